@@ -1,0 +1,102 @@
+"""Typed training configuration and its presets (SPEC 9): smoke, laptop (default), paper, sim2real."""
+
+from __future__ import annotations
+
+import dataclasses
+import types
+import typing
+from dataclasses import dataclass, field
+
+from metaloco import MetalocoError
+from metaloco.envs.config import EnvConfig, RandomizationConfig
+from metaloco.learning.policies import ARCHS, PolicyConfig
+from metaloco.learning.ppo import PPOConfig
+
+TRAIN_ROBOT_SEED = 1
+"""Seed of the default training robot set; evaluation sets use other seeds (checked, not assumed)."""
+
+
+@dataclass
+class TrainConfig:
+    preset: str = "laptop"
+    templates: tuple[str, ...] = ("go1", "aliengo")
+    num_robots: int = 32
+    nominal: bool = False  # train on the template robots themselves (the single-robot baseline), not generated ones
+    robot_seed: int = TRAIN_ROBOT_SEED
+    seed: int = 0  # policy initialization, sampling and environment randomness
+    total_samples: int = 16_000_000
+    checkpoint_minutes: float = 3.0
+    env: EnvConfig = field(default_factory=EnvConfig)
+    policy: PolicyConfig = field(default_factory=PolicyConfig)
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+    torch_threads: int = 2
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict) -> TrainConfig:
+        return _from_dict(cls, data)
+
+    @property
+    def samples_per_iteration(self) -> int:
+        return self.env.num_envs * self.ppo.rollout_steps
+
+    @property
+    def iterations(self) -> int:
+        return max(1, -(-self.total_samples // self.samples_per_iteration))
+
+
+def _from_dict(cls, data):
+    if not isinstance(data, dict):
+        raise MetalocoError(f"config section for {cls.__name__} is not a mapping")
+    hints = typing.get_type_hints(cls)
+    known = {f.name for f in dataclasses.fields(cls)}
+    unknown = set(data) - known
+    if unknown:
+        raise MetalocoError(f"unknown config keys for {cls.__name__}: {', '.join(sorted(unknown))}")
+    kwargs = {}
+    for name, value in data.items():
+        hint = hints[name]
+        if dataclasses.is_dataclass(hint):
+            kwargs[name] = _from_dict(hint, value)
+        elif _is_tuple(hint) and isinstance(value, list):
+            kwargs[name] = tuple(value)
+        else:
+            kwargs[name] = value
+    return cls(**kwargs)
+
+
+def _is_tuple(hint) -> bool:
+    if typing.get_origin(hint) is tuple:
+        return True
+    if isinstance(hint, types.UnionType):
+        return any(typing.get_origin(a) is tuple for a in typing.get_args(hint))
+    return False
+
+
+def preset(name: str, arch: str = "gru") -> TrainConfig:
+    """The named preset for architecture ``arch``."""
+    if arch not in ARCHS:
+        raise MetalocoError(f"unknown architecture '{arch}'; known: {', '.join(ARCHS)}")
+    if name == "smoke":
+        # A complete run in about a minute on 2 cores: few robots, few environments.
+        return TrainConfig(
+            preset=name, num_robots=4, total_samples=64 * 32 * 30, checkpoint_minutes=0.5,
+            env=EnvConfig(num_envs=64), policy=PolicyConfig(arch=arch), ppo=PPOConfig(),
+        )
+    if name == "laptop":
+        # 256 environments x 32 steps per iteration, lr 3e-4, 5 epochs x 4 minibatches of 128 sequences
+        # (2048 transitions): the settings SPEC 14 measured a universal policy with in 30 minutes.
+        return TrainConfig(preset=name, policy=PolicyConfig(arch=arch))
+    if name in ("paper", "sim2real"):
+        # The paper's budget and hyperparameters; minibatches are 512 sequences of 16 steps (SPEC 8 leaves
+        # sequences or transitions open; 512 sequences keeps whole sequences together). Meant for a GPU.
+        env = EnvConfig(num_envs=4096, randomization=RandomizationConfig(enabled=name == "sim2real"))
+        ppo = PPOConfig(learning_rate=5e-5, epochs=10, minibatches=4096 * 32 // 16 // 512, rollout_steps=32)
+        return TrainConfig(preset=name, total_samples=163_840_000, env=env, policy=PolicyConfig(arch=arch),
+                           ppo=ppo, checkpoint_minutes=10.0)
+    raise MetalocoError(f"unknown preset '{name}'; known: smoke, laptop, paper, sim2real")
+
+
+PRESETS = ("smoke", "laptop", "paper", "sim2real")

@@ -1,0 +1,85 @@
+"""Typed configuration of the environment and of domain randomization (SPEC 7)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+OBS_LAYOUT: tuple[tuple[str, int], ...] = (
+    ("joint_pos", 12),
+    ("joint_vel", 12),
+    ("base_height", 1),
+    ("base_lin_vel", 3),
+    ("base_ang_vel", 3),
+    ("gravity", 3),
+    ("v_cmd", 1),
+    ("w_cmd", 1),
+    ("cos_phase", 4),
+    ("sin_phase", 4),
+    ("prev_action", 12),
+)
+"""The 56-value observation, in order; vectors in the base frame, legs FR, FL, RR, RL."""
+
+OBS_DIM = sum(n for _, n in OBS_LAYOUT)
+ACTION_DIM = 12
+
+
+@dataclass
+class RewardSigmas:
+    """Kernel widths of the product-of-exponentials imitation reward (SPEC 7 table)."""
+
+    base_height: float = 0.05
+    base_vel: tuple[float, float, float] = (0.3, 0.1, 0.3)  # forward, vertical, sideways
+    yaw_rate: float = 0.5
+    feet_pos: tuple[float, float, float] = (0.3, 0.05, 0.3)  # forward, vertical, sideways
+    action_rate: float = 1.5
+    feet_slip: float = 0.1
+    roll_pitch: float = 0.5
+
+
+@dataclass
+class RandomizationConfig:
+    """Domain randomization (off by default; the ``sim2real`` preset turns it on). Ranges are uniform.
+
+    Per robot slot, drawn when the slot takes a new robot: floor friction, gravity direction and
+    magnitude, joint damping, armature and friction loss, motor strength (kp, kv and torque limit scale),
+    link masses and the trunk's centre of mass. Per episode: actuator delay in physics steps. Per step:
+    observation noise and random pushes.
+    """
+
+    enabled: bool = False
+    friction: tuple[float, float] = (0.4, 1.25)
+    gravity_tilt: float = 0.05  # rad, direction off vertical
+    gravity_scale: tuple[float, float] = (0.95, 1.05)
+    joint_damping_add: tuple[float, float] = (0.0, 1.0)  # N m s / rad added, times the robot's gains rule
+    joint_armature_add: tuple[float, float] = (0.0, 0.01)
+    joint_frictionloss: tuple[float, float] = (0.0, 0.2)
+    motor_strength: tuple[float, float] = (0.85, 1.15)
+    link_mass_scale: tuple[float, float] = (0.85, 1.15)
+    base_com_shift: float = 0.02  # m, each axis
+    actuator_delay_steps: tuple[int, int] = (0, 2)  # physics steps (5 ms each)
+    obs_noise: dict[str, float] = field(default_factory=lambda: {
+        "joint_pos": 0.01, "joint_vel": 0.5, "base_height": 0.01, "base_lin_vel": 0.05,
+        "base_ang_vel": 0.1, "gravity": 0.03,
+    })
+    push_interval_s: float = 3.0
+    push_velocity: float = 0.4  # m/s, horizontal impulse on the base
+
+
+@dataclass
+class EnvConfig:
+    num_envs: int = 256
+    episode_length: int = 128  # policy steps
+    meta_episode_length: int = 5  # K: episodes a slot keeps its robot (and the policy its hidden state)
+    gait: str = "trot"
+    v_cmd_range: tuple[float, float] = (-0.5, 1.0)  # m/s
+    w_cmd_range: tuple[float, float] = (-0.3, 0.3)  # rad/s
+    policy_dt: float = 0.02  # 50 Hz
+    physics_steps: int = 4  # 200 Hz PD, 0.005 s each
+    action_offset: tuple[float, float, float] = (0.0, 0.75, -1.5)  # hip, thigh, calf; shared by every robot
+    action_scale: float = 0.5
+    action_clip: float = 10.0
+    sigmas: RewardSigmas = field(default_factory=RewardSigmas)
+    randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
+    divergence_velocity: float = 100.0  # |qvel| above this counts as a physics divergence
+    seed: int = 0
+    threads: int | None = None  # physics threads; default: all cores

@@ -1,0 +1,286 @@
+"""The vectorized locomotion environment (SPEC 7): one robot per environment, many robots per batch.
+
+Physics runs in the backend (compiled, batched); everything else — observations, the reference, the
+reward, terminations, resets — is batched torch over all environments, with no per-environment loop.
+
+Meta-episodes: a slot keeps its robot for ``K`` consecutive episodes (falls and time-outs both count),
+then draws another robot of the set. ``info["meta_reset"]`` marks the slots whose recurrent state the
+learner must clear before the next step.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+import torch
+
+from metaloco.envs.config import ACTION_DIM, OBS_DIM, OBS_LAYOUT, EnvConfig
+from metaloco.envs.math import quat_rotate_inverse, roll_pitch_yaw, to_heading, yaw_quat
+from metaloco.envs.randomization import randomize_model
+from metaloco.envs.rewards import RewardInputs, reward_terms, total_reward
+from metaloco.motion.gait import get_gait
+from metaloco.motion.reference import Command, ReferenceGenerator, reference_joint_angles
+from metaloco.robots.batch import RobotTensors
+from metaloco.robots.mjcf import SENSOR_LAYOUT, build_model
+from metaloco.robots.spec import RobotSpec
+from metaloco.sim.backend import MujocoCpuBackend, PhysicsBackend
+
+_FOOT_POS = slice(*SENSOR_LAYOUT["foot_pos"])
+_FOOT_VEL = slice(*SENSOR_LAYOUT["foot_vel"])
+_FOOT_CONTACT = slice(*SENSOR_LAYOUT["foot_contact"])
+_ROBOT_CONTACT = SENSOR_LAYOUT["robot_contact"][0]
+
+
+@dataclass
+class EpisodeStats:
+    """What finished episodes and steps showed since the last ``pop_stats``."""
+
+    returns: list[float] = field(default_factory=list)
+    lengths: list[int] = field(default_factory=list)
+    falls: int = 0
+    timeouts: int = 0
+    divergences: int = 0
+    steps: int = 0
+    term_sums: dict[str, float] = field(default_factory=dict)
+    vx_error_sum: float = 0.0
+
+
+class LocomotionEnv:
+    obs_dim = OBS_DIM
+    action_dim = ACTION_DIM
+
+    def __init__(self, robots: list[RobotSpec], cfg: EnvConfig | None = None,
+                 models: list[mujoco.MjModel] | None = None, backend: PhysicsBackend | None = None,
+                 robot_assignment: list[int] | None = None):
+        """``robot_assignment`` pins slot i to robot ``robot_assignment[i]`` for good (evaluation)."""
+        self.cfg = cfg = cfg or EnvConfig()
+        if not robots:
+            raise ValueError("the environment needs at least one robot")
+        self.robots = robots
+        self.num_envs = n = cfg.num_envs
+        self.num_robots = len(robots)
+        self.base_models = models or [build_model(r) for r in robots]
+        self.robot_params = RobotTensors.from_specs(robots)
+        self.gait = get_gait(cfg.gait)
+        self.reference = ReferenceGenerator(self.gait)
+        self.torch_gen = torch.Generator().manual_seed(cfg.seed)
+        self.np_rng = np.random.default_rng(cfg.seed)
+        self.pinned = robot_assignment is not None
+        assignment = robot_assignment if self.pinned else [i % self.num_robots for i in range(n)]
+        self.env_robot = torch.tensor(assignment, dtype=torch.long)
+        self.backend = backend or MujocoCpuBackend([self._slot_model(int(r)) for r in assignment], cfg.threads)
+        self.params = self.robot_params.take(self.env_robot)
+        self.action_offset = torch.tensor(cfg.action_offset * 4, dtype=torch.float32)
+        self.step_count = torch.zeros(n, dtype=torch.long)
+        self.episode_in_meta = torch.zeros(n, dtype=torch.long)
+        self.prev_action = torch.zeros(n, ACTION_DIM)
+        self.prev_targets = self.action_offset.expand(n, ACTION_DIM).clone()
+        self.cmd = Command(torch.zeros(n), torch.zeros(n), torch.zeros(n, 2), torch.zeros(n), torch.zeros(n))
+        self.gravity_dir = torch.tensor([0.0, 0.0, -1.0]).expand(n, 3).clone()
+        self.delay = torch.zeros(n, dtype=torch.long)
+        self.episode_return = torch.zeros(n)
+        self.qpos = torch.zeros(n, self.backend.nq)
+        self.qvel = torch.zeros(n, self.backend.nv)
+        self.stats = EpisodeStats()
+        self._obs_noise = self._noise_vector()
+
+    # ---- robots in slots ----------------------------------------------------------------------------
+    def _slot_model(self, robot: int) -> mujoco.MjModel:
+        base = self.base_models[robot]
+        if self.cfg.randomization.enabled:
+            return randomize_model(base, self.cfg.randomization, self.np_rng)
+        return base
+
+    def _assign_robots(self, ids: torch.Tensor) -> None:
+        if not self.pinned:
+            self.env_robot[ids] = torch.randint(0, self.num_robots, (len(ids),), generator=self.torch_gen)
+        robots = self.env_robot[ids].tolist()
+        self.backend.set_models(ids.numpy(), [self._slot_model(r) for r in robots])
+        self.params = self.robot_params.take(self.env_robot)
+        if self.cfg.randomization.enabled:
+            g = torch.tensor(np.stack([self.backend.model(int(i)).opt.gravity for i in ids]), dtype=torch.float32)
+            self.gravity_dir[ids] = g / g.norm(dim=-1, keepdim=True)
+
+    # ---- reset --------------------------------------------------------------------------------------
+    def reset(self) -> torch.Tensor:
+        """Every slot starts a new meta-episode. Returns the first observation (B, 56)."""
+        ids = torch.arange(self.num_envs)
+        self.episode_in_meta.zero_()
+        self._assign_robots(ids)
+        self._start_episodes(ids)
+        return self._observe()
+
+    def _uniform(self, n: int, low: float, high: float) -> torch.Tensor:
+        return low + (high - low) * torch.rand(n, generator=self.torch_gen)
+
+    def _start_episodes(self, ids: torch.Tensor) -> None:
+        """Reference state initialization: a fresh command and the reference state at a random phase."""
+        cfg, k = self.cfg, len(ids)
+        self.cmd.v[ids] = self._uniform(k, *cfg.v_cmd_range)
+        self.cmd.w[ids] = self._uniform(k, *cfg.w_cmd_range)
+        self.cmd.gait_time0[ids] = self._uniform(k, 0.0, self.gait.period)
+        self.cmd.start_xy[ids] = 0.0
+        self.cmd.start_yaw[ids] = 0.0
+        self.set_initial_state(ids)
+        self.step_count[ids] = 0
+        self.prev_action[ids] = 0.0
+        self.prev_targets[ids] = self.action_offset
+        self.episode_return[ids] = 0.0
+        if cfg.randomization.enabled:
+            lo, hi = cfg.randomization.actuator_delay_steps
+            self.delay[ids] = torch.randint(lo, hi + 1, (k,), generator=self.torch_gen)
+
+    def set_initial_state(self, ids: torch.Tensor) -> None:
+        """Put slots ``ids`` on their reference at ``tau = 0`` (base pose and velocity, joints and rates)."""
+        params = self.params.take(ids)
+        cmd = Command(self.cmd.v[ids], self.cmd.w[ids], self.cmd.start_xy[ids], self.cmd.start_yaw[ids],
+                      self.cmd.gait_time0[ids])
+        eps = 1e-3
+        zero = torch.zeros(len(ids))
+        ref = self.reference(params, cmd, zero)
+        q0 = reference_joint_angles(params, ref)
+        q1 = reference_joint_angles(params, self.reference(params, cmd, zero + eps))
+        qpos = torch.cat((ref.base_pos, yaw_quat(ref.base_yaw), q0), dim=-1)
+        ang = torch.stack((zero, zero, cmd.w), dim=-1)
+        qvel = torch.cat((ref.base_vel, ang, (q1 - q0) / eps), dim=-1)
+        self.backend.set_state(ids.numpy(), qpos.double().numpy(), qvel.double().numpy())
+        self.qpos[ids] = qpos
+        self.qvel[ids] = qvel
+
+    # ---- step ---------------------------------------------------------------------------------------
+    def step(self, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, dict]:
+        cfg = self.cfg
+        action = torch.nan_to_num(action.detach().float(), 0.0).clamp(-cfg.action_clip, cfg.action_clip)
+        targets = self.action_offset + cfg.action_scale * action
+        control = targets[:, None, :].expand(-1, cfg.physics_steps, -1)
+        if cfg.randomization.enabled:
+            substep = torch.arange(cfg.physics_steps)[None, :, None]
+            control = torch.where(substep < self.delay[:, None, None], self.prev_targets[:, None, :], control)
+            self._push()
+        out = self.backend.step(control.double().numpy())
+        self.prev_targets = targets
+        qpos = torch.from_numpy(out.qpos).float()
+        qvel = torch.from_numpy(out.qvel).float()
+        sensors = torch.from_numpy(out.sensordata).float()
+        diverged = ~(torch.isfinite(qpos).all(-1) & torch.isfinite(qvel).all(-1)
+                     & (qvel.abs().amax(-1) < cfg.divergence_velocity))
+        if diverged.any():
+            qpos = torch.where(diverged[:, None], self.qpos, qpos)
+            qvel = torch.where(diverged[:, None], torch.zeros_like(qvel), qvel)
+            sensors = torch.nan_to_num(sensors, 0.0, 0.0, 0.0)
+        self.qpos, self.qvel = qpos, qvel
+        self.step_count += 1
+
+        roll, pitch, yaw = roll_pitch_yaw(qpos[:, 3:7])
+        terms = self._reward_terms(qpos, qvel, sensors[:, -1], action, roll, pitch, yaw)
+        reward = torch.where(diverged, torch.zeros(()), total_reward(terms))
+        nonfoot = (sensors[:, :, _ROBOT_CONTACT] - sensors[:, :, _FOOT_CONTACT].sum(-1)).amax(-1) > 0.5
+        fell = nonfoot | diverged
+        timeout = (self.step_count >= cfg.episode_length) & ~fell
+        done = fell | timeout
+        self.prev_action = action
+        self.episode_return += reward
+        self._record(terms, fell, timeout, diverged, to_heading(qvel[:, :3], yaw)[:, 0])
+
+        obs = self._observe()
+        info = {"fell": fell, "timeout": timeout, "diverged": diverged, "terms": terms,
+                "meta_reset": torch.zeros_like(done), "terminal_obs": obs}
+        if done.any():
+            ids = done.nonzero().squeeze(-1)
+            terminal_obs = obs.clone()
+            self.episode_in_meta[ids] += 1
+            switch = ids[self.episode_in_meta[ids] >= cfg.meta_episode_length]
+            if len(switch):
+                self.episode_in_meta[switch] = 0
+                self._assign_robots(switch)
+                info["meta_reset"][switch] = True
+            self._start_episodes(ids)
+            obs = torch.where(done[:, None], self._observe(), obs)
+            info["terminal_obs"] = terminal_obs
+        return obs, reward, done, info
+
+    def _reward_terms(self, qpos, qvel, sensors, action, roll, pitch, yaw) -> dict[str, torch.Tensor]:
+        tau = self.step_count.float() * self.cfg.policy_dt
+        ref = self.reference(self.params, self.cmd, tau)
+        quat = qpos[:, 3:7]
+        base = qpos[:, :3]
+        feet = sensors[:, _FOOT_POS].reshape(-1, 4, 3)
+        feet_vel = sensors[:, _FOOT_VEL].reshape(-1, 4, 3)
+        inputs = RewardInputs(
+            base_height=base[:, 2], ref_height=ref.base_pos[:, 2],
+            base_vel_heading=to_heading(qvel[:, :3], yaw), ref_vel_heading=to_heading(ref.base_vel, ref.base_yaw),
+            yaw_rate=self._world_yaw_rate(quat, qvel), ref_yaw_rate=ref.yaw_rate,
+            feet_heading=to_heading(feet - base[:, None, :], yaw),
+            ref_feet_heading=to_heading(ref.feet_pos - ref.base_pos[:, None, :], ref.base_yaw),
+            action=action, prev_action=self.prev_action, feet_vel=feet_vel[..., :2], ref_contact=ref.contact,
+            roll=roll, pitch=pitch,
+        )
+        return reward_terms(inputs, self.cfg.sigmas)
+
+    @staticmethod
+    def _world_yaw_rate(quat: torch.Tensor, qvel: torch.Tensor) -> torch.Tensor:
+        """World-frame z component of the base angular velocity (MuJoCo gives it in the body frame)."""
+        w, x, y, z = quat.unbind(-1)
+        # Third row of R(q): the world z axis expressed against body axes.
+        r20, r21, r22 = 2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)
+        return r20 * qvel[:, 3] + r21 * qvel[:, 4] + r22 * qvel[:, 5]
+
+    def _observe(self) -> torch.Tensor:
+        qpos, qvel = self.qpos, self.qvel
+        quat = qpos[:, 3:7]
+        tau = self.step_count.float() * self.cfg.policy_dt
+        phase = self.gait.phase(self.cmd.gait_time0 + tau)
+        obs = torch.cat((
+            qpos[:, 7:19], qvel[:, 6:18], qpos[:, 2:3], quat_rotate_inverse(quat, qvel[:, :3]), qvel[:, 3:6],
+            quat_rotate_inverse(quat, self.gravity_dir), self.cmd.v[:, None], self.cmd.w[:, None],
+            torch.cos(phase), torch.sin(phase), self.prev_action,
+        ), dim=-1)
+        if self.cfg.randomization.enabled:
+            obs = obs + self._obs_noise * torch.randn(obs.shape, generator=self.torch_gen)
+        return obs
+
+    def _noise_vector(self) -> torch.Tensor:
+        scales = []
+        for name, size in OBS_LAYOUT:
+            scales += [self.cfg.randomization.obs_noise.get(name, 0.0)] * size
+        return torch.tensor(scales)
+
+    def _push(self) -> None:
+        r = self.cfg.randomization
+        every = max(1, round(r.push_interval_s / self.cfg.policy_dt))
+        pushed = ((self.step_count + 1) % every == 0).nonzero().squeeze(-1)
+        if len(pushed) == 0:
+            return
+        angle = self._uniform(len(pushed), 0.0, 2 * math.pi)
+        qvel = self.qvel[pushed].clone()
+        qvel[:, 0] += r.push_velocity * torch.cos(angle)
+        qvel[:, 1] += r.push_velocity * torch.sin(angle)
+        self.backend.set_state(pushed.numpy(), self.qpos[pushed].double().numpy(), qvel.double().numpy())
+
+    def _record(self, terms, fell, timeout, diverged, forward_vel) -> None:
+        s = self.stats
+        s.steps += self.num_envs
+        sums = torch.stack(list(terms.values())).sum(-1)
+        s.term_sums = {k: s.term_sums.get(k, 0.0) + v for k, v in zip(terms, sums)}
+        s.vx_error_sum = s.vx_error_sum + (forward_vel - self.cmd.v).abs().sum()
+        done = fell | timeout
+        if done.any():
+            s.returns += self.episode_return[done].tolist()
+            s.lengths += self.step_count[done].tolist()
+            s.falls += int(fell.sum())
+            s.timeouts += int(timeout.sum())
+            s.divergences += int(diverged.sum())
+
+    def pop_stats(self) -> EpisodeStats:
+        stats, self.stats = self.stats, EpisodeStats()
+        stats.term_sums = {k: float(v) for k, v in stats.term_sums.items()}
+        stats.vx_error_sum = float(stats.vx_error_sum)
+        return stats
+
+    def close(self) -> None:
+        close = getattr(self.backend, "close", None)
+        if close:
+            close()

@@ -1,0 +1,56 @@
+"""The imitation reward (SPEC 7): a product of Gaussian kernels, each term kept for logging.
+
+``r = (r_h r_v r_ee r_yawrate) (r_da r_slip r_rollpitch)``, each ``exp(-sum_i (e_i / sigma_i)^2)``. The
+feet term averages the squared, sigma-scaled error over the four feet before the exponential. Every
+term is 1 at zero error, so the per-step reward lies in (0, 1] and an episode of N steps collects at most N.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+
+from metaloco.envs.config import RewardSigmas
+
+
+@dataclass
+class RewardInputs:
+    base_height: torch.Tensor  # (B,)
+    ref_height: torch.Tensor  # (B,)
+    base_vel_heading: torch.Tensor  # (B, 3) forward, vertical, sideways, in the heading frame
+    ref_vel_heading: torch.Tensor  # (B, 3)
+    yaw_rate: torch.Tensor  # (B,)
+    ref_yaw_rate: torch.Tensor  # (B,)
+    feet_heading: torch.Tensor  # (B, 4, 3) feet relative to the base, heading frame: forward, vertical, sideways
+    ref_feet_heading: torch.Tensor  # (B, 4, 3)
+    action: torch.Tensor  # (B, 12)
+    prev_action: torch.Tensor  # (B, 12)
+    feet_vel: torch.Tensor  # (B, 4, 2) horizontal foot velocities, world
+    ref_contact: torch.Tensor  # (B, 4) 1 where the reference foot is in stance
+    roll: torch.Tensor  # (B,)
+    pitch: torch.Tensor  # (B,)
+
+
+def reward_terms(x: RewardInputs, s: RewardSigmas) -> dict[str, torch.Tensor]:
+    """Each kernel, (B,) in (0, 1]."""
+    vel_sigma = x.base_vel_heading.new_tensor(s.base_vel)
+    feet_sigma = x.feet_heading.new_tensor(s.feet_pos)
+    feet_err = (((x.feet_heading - x.ref_feet_heading) / feet_sigma) ** 2).sum(-1).mean(-1)
+    slip = ((x.feet_vel**2).sum(-1) * x.ref_contact).sum(-1) / s.feet_slip**2
+    return {
+        "base_height": torch.exp(-(((x.base_height - x.ref_height) / s.base_height) ** 2)),
+        "base_vel": torch.exp(-(((x.base_vel_heading - x.ref_vel_heading) / vel_sigma) ** 2).sum(-1)),
+        "feet_pos": torch.exp(-feet_err),
+        "yaw_rate": torch.exp(-(((x.yaw_rate - x.ref_yaw_rate) / s.yaw_rate) ** 2)),
+        "action_rate": torch.exp(-(((x.action - x.prev_action) / s.action_rate) ** 2).sum(-1)),
+        "feet_slip": torch.exp(-slip),
+        "roll_pitch": torch.exp(-(x.roll**2 + x.pitch**2) / s.roll_pitch**2),
+    }
+
+
+def total_reward(terms: dict[str, torch.Tensor]) -> torch.Tensor:
+    out = None
+    for value in terms.values():
+        out = value if out is None else out * value
+    return out

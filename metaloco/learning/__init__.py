@@ -1,0 +1,1 @@
+"""Learning: policies, rollout storage, recurrent meta-RL PPO, presets and the training runner."""

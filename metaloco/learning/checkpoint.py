@@ -1,0 +1,64 @@
+"""Checkpoints: state dicts and a JSON-able record only (``torch.load(..., weights_only=True)``), atomic."""
+
+from __future__ import annotations
+
+import os
+import pickle
+import zipfile
+from pathlib import Path
+
+import torch
+
+from metaloco import MetalocoError, __version__
+from metaloco.config import TrainConfig
+from metaloco.envs.config import ACTION_DIM, OBS_DIM
+from metaloco.learning.policies import ActorCritic
+from metaloco.robots.spec import RobotSpec
+
+FORMAT = "metaloco-checkpoint-1"
+
+
+def save_checkpoint(path: Path, policy: ActorCritic, optimizer: torch.optim.Optimizer | None, cfg: TrainConfig,
+                    robots: list[RobotSpec], progress: dict) -> None:
+    """Write to a temporary file, then rename: a checkpoint is whole or absent, never half-written."""
+    payload = {
+        "format": FORMAT,
+        "code_version": __version__,
+        "arch": cfg.policy.arch,
+        "config": cfg.to_dict(),
+        "robots": [r.to_dict() for r in robots],
+        "progress": progress,
+        "policy": policy.state_dict(),
+        "optimizer": optimizer.state_dict() if optimizer is not None else None,
+    }
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    torch.save(payload, tmp)
+    os.replace(tmp, path)
+
+
+def load_checkpoint(path: Path | str) -> dict:
+    path = Path(path)
+    if not path.exists():
+        raise MetalocoError(f"checkpoint not found: {path}")
+    try:
+        data = torch.load(path, map_location="cpu", weights_only=True)
+    except (RuntimeError, pickle.UnpicklingError, zipfile.BadZipFile, EOFError, OSError) as err:
+        raise MetalocoError(f"{path} is not a readable metaloco checkpoint ({type(err).__name__})") from err
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise MetalocoError(f"{path} is not a metaloco checkpoint (format {FORMAT} expected)")
+    return data
+
+
+def policy_from_checkpoint(data: dict, expect_arch: str | None = None) -> tuple[ActorCritic, TrainConfig]:
+    cfg = TrainConfig.from_dict(data["config"])
+    if expect_arch is not None and cfg.policy.arch != expect_arch:
+        raise MetalocoError(f"checkpoint holds a '{cfg.policy.arch}' policy, not '{expect_arch}'")
+    policy = ActorCritic(cfg.policy, OBS_DIM, ACTION_DIM)
+    try:
+        policy.load_state_dict(data["policy"])
+    except RuntimeError as err:
+        first = str(err).strip().splitlines()[0]
+        raise MetalocoError(f"checkpoint weights do not fit a '{cfg.policy.arch}' policy: {first}") from err
+    policy.eval()
+    return policy, cfg

@@ -1,0 +1,116 @@
+"""Actor-critic policies: GRU (the MetaLoco policy), MLP, and MLP over a history of observations.
+
+All share one interface with an explicit state in and out (zero-sized for the MLP), so training, export
+and deployment treat them alike. Actor and critic each own a memory of the same kind (the critic's GRU
+is separate, so value learning does not shape the actor's memory); the state tensor is
+``[actor_state, critic_state]``. The action distribution is a Gaussian with a state-independent log-std
+that starts at -1. Observations are normalized inside the policy.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+from torch import nn
+
+from metaloco import MetalocoError
+from metaloco.learning.memory import GRUMemory, HistoryMemory, NoMemory
+from metaloco.learning.normalizer import ObsNormalizer
+
+ARCHS = ("gru", "mlp", "mlp_hist")
+
+
+@dataclass
+class PolicyConfig:
+    arch: str = "gru"
+    hidden_sizes: tuple[int, ...] = (256, 128, 64)
+    gru_size: int = 16
+    history_length: int = 16
+    init_log_std: float = -1.0
+
+
+def _make_memory(cfg: PolicyConfig, obs_dim: int) -> nn.Module:
+    if cfg.arch == "gru":
+        return GRUMemory(obs_dim, cfg.gru_size)
+    if cfg.arch == "mlp_hist":
+        return HistoryMemory(obs_dim, cfg.history_length)
+    if cfg.arch == "mlp":
+        return NoMemory()
+    raise MetalocoError(f"unknown architecture '{cfg.arch}'; known: {', '.join(ARCHS)}")
+
+
+def _mlp(inp: int, hidden: tuple[int, ...], out: int, out_gain: float) -> nn.Sequential:
+    layers: list[nn.Module] = []
+    for h in hidden:
+        layers += [nn.Linear(inp, h), nn.ELU()]
+        inp = h
+    last = nn.Linear(inp, out)
+    nn.init.orthogonal_(last.weight, out_gain)
+    nn.init.zeros_(last.bias)
+    return nn.Sequential(*layers, last)
+
+
+class Head(nn.Module):
+    """A memory followed by an MLP on ``[memory output, observation]``."""
+
+    def __init__(self, cfg: PolicyConfig, obs_dim: int, out: int, out_gain: float):
+        super().__init__()
+        self.memory = _make_memory(cfg, obs_dim)
+        width = self.memory.output_size + (obs_dim if self.memory.concat_obs else 0)
+        self.mlp = _mlp(width, cfg.hidden_sizes, out, out_gain)
+
+    def _features(self, mem: torch.Tensor, x: torch.Tensor) -> torch.Tensor:
+        return torch.cat((mem, x), dim=-1) if self.memory.concat_obs else mem
+
+    def step(self, x: torch.Tensor, state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        mem, state = self.memory.step(x, state)
+        return self.mlp(self._features(mem, x)), state
+
+    def sequence(self, x: torch.Tensor, state0: torch.Tensor, starts: torch.Tensor) -> torch.Tensor:
+        return self.mlp(self._features(self.memory.sequence(x, state0, starts), x))
+
+
+class ActorCritic(nn.Module):
+    def __init__(self, cfg: PolicyConfig, obs_dim: int, action_dim: int):
+        super().__init__()
+        self.cfg = cfg
+        self.obs_dim, self.action_dim = obs_dim, action_dim
+        self.normalizer = ObsNormalizer(obs_dim)
+        self.actor = Head(cfg, obs_dim, action_dim, out_gain=0.01)
+        self.critic = Head(cfg, obs_dim, 1, out_gain=1.0)
+        self.log_std = nn.Parameter(torch.full((action_dim,), cfg.init_log_std))
+        self.actor_state_size = self.actor.memory.state_size
+        self.state_size = self.actor_state_size + self.critic.memory.state_size
+
+    def initial_state(self, batch: int) -> torch.Tensor:
+        return torch.zeros(batch, self.state_size)
+
+    def _split(self, state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        return state[..., : self.actor_state_size], state[..., self.actor_state_size:]
+
+    def step(self, obs: torch.Tensor, state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Action mean (B, A), value (B,) and the next state, for one time step."""
+        x = self.normalizer(obs)
+        sa, sc = self._split(state)
+        mean, sa = self.actor.step(x, sa)
+        value, sc = self.critic.step(x, sc)
+        return mean, value[:, 0], torch.cat((sa, sc), dim=-1)
+
+    def value_step(self, obs: torch.Tensor, critic_state: torch.Tensor) -> torch.Tensor:
+        """Value of ``obs`` given the critic state before it (time-out bootstrapping)."""
+        value, _ = self.critic.step(self.normalizer(obs), critic_state)
+        return value[:, 0]
+
+    def actor_step(self, obs: torch.Tensor, actor_state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Deterministic action and next actor state: what export and deployment run."""
+        return self.actor.step(self.normalizer(obs), actor_state)
+
+    def sequence(self, obs: torch.Tensor, state0: torch.Tensor, starts: torch.Tensor):
+        """Replay sequences: obs (T, N, D), state0 (N, S), starts (T, N) -> mean (T, N, A), value (T, N)."""
+        x = self.normalizer(obs)
+        sa, sc = self._split(state0)
+        return self.actor.sequence(x, sa, starts), self.critic.sequence(x, sc, starts)[..., 0]
+
+    def distribution(self, mean: torch.Tensor) -> torch.distributions.Normal:
+        return torch.distributions.Normal(mean, torch.exp(self.log_std).expand_as(mean))

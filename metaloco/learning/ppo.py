@@ -1,0 +1,77 @@
+"""Recurrent PPO for working-memory meta-RL (RL^2 with PPO), readable top to bottom.
+
+Each update replays the stored sequences through the policy from the recurrent state saved at
+collection time, with the state cleared at meta-episode boundaries inside a sequence, and optimizes the
+clipped surrogate, a clipped value loss and an entropy bonus. The MLP baselines take the same path with
+a zero-sized state.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+from torch import nn
+
+from metaloco.learning.policies import ActorCritic
+from metaloco.learning.storage import RolloutStorage
+
+
+@dataclass
+class PPOConfig:
+    learning_rate: float = 3e-4
+    epochs: int = 5
+    minibatches: int = 4  # per epoch; a minibatch holds (sequences / minibatches) whole sequences
+    clip: float = 0.2
+    value_coef: float = 0.5
+    entropy_coef: float = 0.01
+    gamma: float = 0.95
+    lam: float = 0.95
+    max_grad_norm: float = 1.0
+    sequence_length: int = 16
+    rollout_steps: int = 32  # per environment and iteration; a multiple of sequence_length
+
+
+class PPO:
+    def __init__(self, policy: ActorCritic, cfg: PPOConfig):
+        self.policy = policy
+        self.cfg = cfg
+        self.optimizer = torch.optim.Adam(policy.parameters(), lr=cfg.learning_rate)
+
+    def update(self, storage: RolloutStorage) -> dict[str, float]:
+        cfg = self.cfg
+        batch = storage.sequences(cfg.sequence_length)
+        adv = batch.advantages
+        batch.advantages = (adv - adv.mean()) / (adv.std() + 1e-8)
+        n_seq = batch.state0.shape[0]
+        per_mb = max(1, n_seq // cfg.minibatches)
+        totals = {"policy_loss": 0.0, "value_loss": 0.0, "entropy": 0.0, "approx_kl": 0.0, "clip_fraction": 0.0}
+        n_updates = 0
+        for _ in range(cfg.epochs):
+            order = torch.randperm(n_seq)
+            for start in range(0, n_seq - per_mb + 1, per_mb):
+                mb = batch.select(order[start:start + per_mb])
+                mean, value = self.policy.sequence(mb.obs, mb.state0, mb.starts)
+                dist = self.policy.distribution(mean)
+                log_prob = dist.log_prob(mb.actions).sum(-1)
+                entropy = dist.entropy().sum(-1).mean()
+                log_ratio = log_prob - mb.log_probs
+                ratio = torch.exp(log_ratio)
+                surrogate = torch.min(ratio * mb.advantages,
+                                      torch.clamp(ratio, 1 - cfg.clip, 1 + cfg.clip) * mb.advantages)
+                policy_loss = -surrogate.mean()
+                value_clipped = mb.values + torch.clamp(value - mb.values, -cfg.clip, cfg.clip)
+                value_loss = torch.max((value - mb.returns) ** 2, (value_clipped - mb.returns) ** 2).mean()
+                loss = policy_loss + cfg.value_coef * value_loss - cfg.entropy_coef * entropy
+                self.optimizer.zero_grad(set_to_none=True)
+                loss.backward()
+                nn.utils.clip_grad_norm_(self.policy.parameters(), cfg.max_grad_norm)
+                self.optimizer.step()
+                with torch.no_grad():
+                    totals["policy_loss"] += float(policy_loss)
+                    totals["value_loss"] += float(value_loss)
+                    totals["entropy"] += float(entropy)
+                    totals["approx_kl"] += float(((ratio - 1) - log_ratio).mean())
+                    totals["clip_fraction"] += float(((ratio - 1).abs() > cfg.clip).float().mean())
+                n_updates += 1
+        return {k: v / max(n_updates, 1) for k, v in totals.items()}

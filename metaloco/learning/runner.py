@@ -1,0 +1,239 @@
+"""The training runner: collection, PPO updates, logging, checkpoints, resume and clean interruption.
+
+A run directory holds ``config.json``, ``robots.json``, ``checkpoint.pt`` (latest, atomic), ``metrics.jsonl``
+(one line per iteration) and TensorBoard event files under ``tb/``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import torch
+
+from metaloco import MetalocoError, __version__
+from metaloco.config import TrainConfig
+from metaloco.envs.config import ACTION_DIM, OBS_DIM
+from metaloco.envs.locomotion import LocomotionEnv
+from metaloco.learning.checkpoint import load_checkpoint, save_checkpoint
+from metaloco.learning.policies import ActorCritic
+from metaloco.learning.ppo import PPO
+from metaloco.learning.storage import RolloutStorage
+from metaloco.robots.generator import generate_robots
+from metaloco.robots.spec import RobotSpec, load_template
+
+
+def training_robots(cfg: TrainConfig) -> list[RobotSpec]:
+    if cfg.nominal:
+        return [load_template(t) for t in cfg.templates]
+    return generate_robots(list(cfg.templates), cfg.num_robots, cfg.robot_seed)
+
+
+@dataclass
+class IterationTimes:
+    collect: float
+    update: float
+
+
+class Trainer:
+    def __init__(self, cfg: TrainConfig, run_dir: Path | str, resume: bool = False, log_tensorboard: bool = True):
+        self.run_dir = Path(run_dir)
+        self.checkpoint_path = self.run_dir / "checkpoint.pt"
+        self.metrics_path = self.run_dir / "metrics.jsonl"
+        self.iteration, self.samples, self.wall_time = 0, 0, 0.0
+        if resume:
+            if not self.checkpoint_path.exists():
+                raise MetalocoError(f"nothing to resume: {self.checkpoint_path} does not exist")
+            data = load_checkpoint(self.checkpoint_path)
+            cfg = TrainConfig.from_dict(data["config"])
+        elif self.checkpoint_path.exists():
+            raise MetalocoError(f"{self.run_dir} already holds a run; pass --resume to continue it or choose --out")
+        self.cfg = cfg
+        torch.manual_seed(cfg.seed)
+        self.robots = training_robots(cfg)
+        self.env = LocomotionEnv(self.robots, cfg.env)
+        self.policy = ActorCritic(cfg.policy, OBS_DIM, ACTION_DIM)
+        self.ppo = PPO(self.policy, cfg.ppo)
+        self.storage = RolloutStorage(cfg.ppo.rollout_steps, cfg.env.num_envs, OBS_DIM, ACTION_DIM,
+                                      self.policy.state_size)
+        if resume:
+            self.policy.load_state_dict(data["policy"])
+            self.ppo.optimizer.load_state_dict(data["optimizer"])
+            progress = data["progress"]
+            self.iteration, self.samples, self.wall_time = progress["iteration"], progress["samples"], progress["wall_time"]
+            self._truncate_metrics(self.iteration)
+        else:
+            self.run_dir.mkdir(parents=True, exist_ok=True)
+            _write_json(self.run_dir / "config.json", {"code_version": __version__, **cfg.to_dict()})
+            _write_json(self.run_dir / "robots.json", [r.to_dict() for r in self.robots])
+        self.writer = None
+        if log_tensorboard:
+            from torch.utils.tensorboard import SummaryWriter
+
+            self.writer = SummaryWriter(str(self.run_dir / "tb"), purge_step=self.iteration or None)
+
+    # ---- collection ---------------------------------------------------------------------------------
+    @torch.no_grad()
+    def collect(self, obs: torch.Tensor, state: torch.Tensor, starts: torch.Tensor):
+        gamma = self.cfg.ppo.gamma
+        policy, env = self.policy, self.env
+        split = policy.actor_state_size
+        std = torch.exp(policy.log_std)
+        for _ in range(self.cfg.ppo.rollout_steps):
+            state = state * (~starts).float()[:, None]
+            mean, value, next_state = policy.step(obs, state)
+            action = mean + std * torch.randn_like(mean)
+            log_prob = policy.distribution(mean).log_prob(action).sum(-1)
+            next_obs, reward, done, info = env.step(action)
+            timeout = info["timeout"]
+            if timeout.any():
+                ids = timeout.nonzero().squeeze(-1)
+                bootstrap = policy.value_step(info["terminal_obs"][ids], next_state[ids, split:])
+                reward = reward.clone()
+                reward[ids] += gamma * bootstrap
+            self.storage.add(obs, state, starts, action, log_prob, value, reward, done)
+            obs, state, starts = next_obs, next_state, info["meta_reset"]
+        last_value = policy.step(obs, state * (~starts).float()[:, None])[1]
+        self.storage.compute_returns(last_value, gamma, self.cfg.ppo.lam)
+        return obs, state, starts
+
+    # ---- loop ---------------------------------------------------------------------------------------
+    def train(self, progress: bool = True) -> dict:
+        cfg = self.cfg
+        obs = self.env.reset()
+        if self.iteration == 0:
+            self.policy.normalizer.update(obs)
+        state = self.policy.initial_state(cfg.env.num_envs)
+        starts = torch.ones(cfg.env.num_envs, dtype=torch.bool)
+        last_save = time.monotonic()
+        bar = _ProgressBar(cfg.iterations, self.iteration, enabled=progress)
+        previous_sigterm = signal.signal(signal.SIGTERM, _raise_interrupt)
+        record: dict = {}
+        try:
+            while self.iteration < cfg.iterations:
+                t0 = time.monotonic()
+                # One torch thread while collecting: idle torch workers spinning beside the physics threads
+                # slow the batched physics down; the update then uses all of them.
+                torch.set_num_threads(1)
+                obs, state, starts = self.collect(obs, state, starts)
+                torch.set_num_threads(cfg.torch_threads)
+                t1 = time.monotonic()
+                losses = self.ppo.update(self.storage)
+                self.policy.normalizer.update(self.storage.obs.reshape(-1, OBS_DIM))
+                t2 = time.monotonic()
+                self.iteration += 1
+                self.samples += cfg.samples_per_iteration
+                self.wall_time += t2 - t0
+                record = self._log(losses, IterationTimes(t1 - t0, t2 - t1))
+                bar.update(record)
+                if time.monotonic() - last_save > cfg.checkpoint_minutes * 60:
+                    self.save()
+                    last_save = time.monotonic()
+        except KeyboardInterrupt:
+            self.save()
+            bar.close()
+            raise
+        finally:
+            signal.signal(signal.SIGTERM, previous_sigterm)
+        self.save()
+        bar.close()
+        self.close()
+        return record
+
+    def save(self) -> None:
+        save_checkpoint(self.checkpoint_path, self.policy, self.ppo.optimizer, self.cfg, self.robots,
+                        {"iteration": self.iteration, "samples": self.samples, "wall_time": self.wall_time})
+
+    def close(self) -> None:
+        self.env.close()
+        if self.writer is not None:
+            self.writer.close()
+
+    def _log(self, losses: dict, times: IterationTimes) -> dict:
+        stats = self.env.pop_stats()
+        episodes = len(stats.lengths)
+        record = {
+            "iteration": self.iteration,
+            "samples": self.samples,
+            "wall_time": round(self.wall_time, 2),
+            "samples_per_s": round(self.cfg.samples_per_iteration / (times.collect + times.update), 1),
+            "collect_s": round(times.collect, 3),
+            "update_s": round(times.update, 3),
+            "step_reward": stats.term_sums and _product_mean(self.storage, stats),
+            "episode_return": sum(stats.returns) / episodes if episodes else None,
+            "episode_length": sum(stats.lengths) / episodes if episodes else None,
+            "fall_rate": stats.falls / episodes if episodes else None,
+            "episodes": episodes,
+            "divergences": stats.divergences,
+            "vx_error": stats.vx_error_sum / max(stats.steps, 1),
+            "action_std": float(torch.exp(self.policy.log_std.detach()).mean()),
+            **{f"term/{k}": v / max(stats.steps, 1) for k, v in stats.term_sums.items()},
+            **{f"loss/{k}": v for k, v in losses.items()},
+        }
+        with open(self.metrics_path, "a") as f:
+            f.write(json.dumps(record) + "\n")
+        if self.writer is not None:
+            for key, value in record.items():
+                if isinstance(value, (int, float)) and key != "iteration":
+                    self.writer.add_scalar(key, value, self.iteration)
+        return record
+
+    def _truncate_metrics(self, iteration: int) -> None:
+        """Drop metric lines past the checkpoint: the resumed run writes them again."""
+        if not self.metrics_path.exists():
+            return
+        kept = [line for line in self.metrics_path.read_text().splitlines()
+                if line.strip() and json.loads(line)["iteration"] <= iteration]
+        tmp = self.metrics_path.with_suffix(".tmp")
+        tmp.write_text("".join(line + "\n" for line in kept))
+        os.replace(tmp, self.metrics_path)
+
+
+def _product_mean(storage: RolloutStorage, stats) -> float:
+    """Mean per-step reward of the iteration (time-out bootstraps excluded)."""
+    return float(sum(stats.returns) / max(sum(stats.lengths), 1)) if stats.lengths else 0.0
+
+
+def _raise_interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+def _write_json(path: Path, data) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(data, indent=2))
+    os.replace(tmp, path)
+
+
+class _ProgressBar:
+    """Iteration, samples/s, reward, episode length, falls and ETA, on stderr."""
+
+    def __init__(self, total: int, done: int, enabled: bool):
+        self.enabled = enabled
+        if not enabled:
+            return
+        from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+        self.progress = Progress(
+            TextColumn("[bold]it {task.completed}/{task.total}"), BarColumn(),
+            TextColumn("{task.fields[info]}"), TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
+            transient=False,
+        )
+        self.task = self.progress.add_task("train", total=total, completed=done, info="")
+        self.progress.start()
+
+    def update(self, r: dict) -> None:
+        if not self.enabled:
+            return
+        fmt = lambda v, spec: "-" if v is None else format(v, spec)  # noqa: E731
+        info = (f"{r['samples_per_s']:.0f} samples/s  reward {fmt(r['step_reward'], '.3f')}  "
+                f"len {fmt(r['episode_length'], '.0f')}  falls {fmt(r['fall_rate'], '.2f')}")
+        self.progress.update(self.task, completed=r["iteration"], info=info)
+
+    def close(self) -> None:
+        if self.enabled:
+            self.progress.stop()
+            self.enabled = False

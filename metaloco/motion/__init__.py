@@ -1,0 +1,1 @@
+"""Motion: the gait planner (deployable) and the reference motion generator (training only)."""

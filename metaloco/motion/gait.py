@@ -1,0 +1,77 @@
+"""Gait planner (SPEC 5): per-leg contact phase as a pure function of time. No robot parameters.
+
+Phase ``phi`` in ``[-pi, pi)``: swing is ``[-pi, 0)``, stance ``[0, pi)``. It advances piecewise linearly so
+stance lasts ``duty * period`` and swing ``(1 - duty) * period``. Works on numpy arrays and torch tensors
+alike (plain arithmetic only), so the deployed controller runs it without torch.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+from metaloco import MetalocoError
+
+
+@dataclass(frozen=True)
+class Gait:
+    name: str
+    period: float
+    duty: float
+    offsets: tuple[float, float, float, float]
+    """Per-leg phase offsets as fractions of the period, legs FR, FL, RR, RL."""
+
+    def cycle(self, t):
+        """Fraction of the gait cycle for each leg: ``t`` (...) -> (..., 4) in [0, 1). Swing comes first."""
+        return ((t[..., None] / self.period) + _as_like(self.offsets, t)) % 1.0
+
+    def phase(self, t):
+        """Contact phase per leg in ``[-pi, pi)``: (...) -> (..., 4)."""
+        c = self.cycle(t)
+        if self.duty >= 1.0:
+            return c * 0.0 + math.pi / 2  # stand: always mid-stance
+        swing_frac = 1.0 - self.duty
+        in_swing = (c < swing_frac) * 1.0
+        swing_phase = -math.pi + math.pi * c / swing_frac
+        stance_phase = math.pi * (c - swing_frac) / self.duty
+        return in_swing * swing_phase + (1.0 - in_swing) * stance_phase
+
+    def contact(self, t):
+        """1.0 where the leg is in stance: (...) -> (..., 4)."""
+        return (self.phase(t) >= 0) * 1.0
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "period": self.period, "duty": self.duty, "offsets": list(self.offsets)}
+
+
+@functools.lru_cache(maxsize=64)
+def _torch_constant(values: tuple, dtype, device):
+    import torch
+
+    return torch.tensor(values, dtype=dtype, device=device)
+
+
+def _as_like(values, like):
+    """``values`` as an array of ``like``'s kind (numpy or torch) and dtype."""
+    if hasattr(like, "new_tensor"):
+        return _torch_constant(tuple(values), like.dtype, like.device)
+    import numpy as np
+
+    return np.asarray(values, dtype=getattr(like, "dtype", float))
+
+
+GAITS = {
+    "trot": Gait("trot", 0.5, 0.5, (0.0, 0.5, 0.5, 0.0)),
+    "stand": Gait("stand", 0.5, 1.0, (0.0, 0.0, 0.0, 0.0)),
+    "walk": Gait("walk", 0.8, 0.75, (0.0, 0.5, 0.75, 0.25)),
+    "pace": Gait("pace", 0.5, 0.5, (0.0, 0.5, 0.0, 0.5)),
+    "bound": Gait("bound", 0.4, 0.5, (0.0, 0.0, 0.5, 0.5)),
+    "pronk": Gait("pronk", 0.4, 0.5, (0.0, 0.0, 0.0, 0.0)),
+}
+
+
+def get_gait(name: str) -> Gait:
+    if name not in GAITS:
+        raise MetalocoError(f"unknown gait '{name}'; known: {', '.join(GAITS)}")
+    return GAITS[name]

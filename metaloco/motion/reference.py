@@ -1,0 +1,116 @@
+"""Reference motion generator (SPEC 6), batched in torch. A training tool: deployment never runs it.
+
+Given a constant command ``(v_cmd, w_cmd)``, the gait and a robot's stance parameters it gives, at any time
+``tau`` since the start of an episode, the base pose and velocity (the command integrated, at the nominal
+height) and the four feet (world frame). A foot touching down lands where its thigh joint will be at the
+middle of its stance, projected to the ground (a Raibert-style rule), and stays there through the stance;
+in swing it moves linearly in the horizontal plane from lift-off to touch-down and rises with the smooth
+bump ``h (1 - cos 2 pi s) / 2`` whose apex ``h`` is proportional to leg length. Everything is closed form in
+``tau``, so the reference needs no state and any time can be queried (reference state initialization).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import torch
+
+from metaloco.motion.gait import Gait
+from metaloco.robots.batch import RobotTensors
+from metaloco.robots.kinematics import leg_ik
+
+
+@dataclass
+class Reference:
+    base_pos: torch.Tensor  # (B, 3) world
+    base_yaw: torch.Tensor  # (B,)
+    base_vel: torch.Tensor  # (B, 3) world
+    yaw_rate: torch.Tensor  # (B,)
+    feet_pos: torch.Tensor  # (B, 4, 3) world
+    contact: torch.Tensor  # (B, 4) 1 in stance
+    phase: torch.Tensor  # (B, 4) in [-pi, pi)
+
+
+@dataclass
+class Command:
+    """A constant command per environment and the pose and gait clock at the start of the episode."""
+
+    v: torch.Tensor  # (B,) forward speed, m/s
+    w: torch.Tensor  # (B,) turning rate, rad/s
+    start_xy: torch.Tensor  # (B, 2)
+    start_yaw: torch.Tensor  # (B,)
+    gait_time0: torch.Tensor  # (B,) gait clock at tau = 0
+
+
+def base_pose(cmd: Command, tau: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """Base position (B.., 2) and heading (B..) at ``tau`` (broadcast against ``cmd``'s (B,) fields)."""
+    v, w, yaw0 = cmd.v, cmd.w, cmd.start_yaw
+    if tau.dim() > v.dim():  # per-leg times (B, 4)
+        v, w, yaw0 = v[:, None], w[:, None], yaw0[:, None]
+        xy0 = cmd.start_xy[:, None, :]
+    else:
+        xy0 = cmd.start_xy
+    yaw = yaw0 + w * tau
+    half = 0.5 * w * tau
+    # Exact integral of v (cos, sin)(yaw0 + w s) over [0, tau]: v tau sinc(half) (cos, sin)(yaw0 + half).
+    dist = v * tau * torch.sinc(half / math.pi)
+    mid = yaw0 + half
+    xy = xy0 + torch.stack((dist * torch.cos(mid), dist * torch.sin(mid)), dim=-1)
+    return xy, yaw
+
+
+class ReferenceGenerator:
+    def __init__(self, gait: Gait):
+        self.gait = gait
+
+    def footholds(self, robots: RobotTensors, cmd: Command, tau_mid: torch.Tensor) -> torch.Tensor:
+        """World position (B, 4, 3) of each foot when its thigh joint is above it at time ``tau_mid`` (B, 4)."""
+        xy, yaw = base_pose(cmd, tau_mid)
+        c, s = torch.cos(yaw), torch.sin(yaw)
+        fx, fy = robots.foot_stance[..., 0], robots.foot_stance[..., 1]
+        wx = xy[..., 0] + c * fx - s * fy
+        wy = xy[..., 1] + s * fx + c * fy
+        wz = robots.foot_radius[:, None].expand_as(wx)
+        return torch.stack((wx, wy, wz), dim=-1)
+
+    def __call__(self, robots: RobotTensors, cmd: Command, tau: torch.Tensor) -> Reference:
+        gait = self.gait
+        period, duty = gait.period, gait.duty
+        g = cmd.gait_time0 + tau
+        cycle = gait.cycle(g)  # (B, 4)
+        phase = gait.phase(g)
+        swing_frac = 1.0 - duty
+        cycle_start = g[:, None] - cycle * period
+        tau_mid = cycle_start + (swing_frac + 0.5 * duty) * period - cmd.gait_time0[:, None]
+        land = self.footholds(robots, cmd, tau_mid)
+        in_swing = cycle < swing_frac
+        if swing_frac > 0:
+            lift = self.footholds(robots, cmd, tau_mid - period)
+            s = torch.clamp(cycle / swing_frac, 0.0, 1.0)[..., None]
+            swing = lift + (land - lift) * s
+            bump = robots.swing_height[:, None] * 0.5 * (1.0 - torch.cos(2 * math.pi * s[..., 0]))
+            swing = torch.cat((swing[..., :2], (robots.foot_radius[:, None] + bump)[..., None]), dim=-1)
+            feet = torch.where(in_swing[..., None], swing, land)
+        else:
+            feet = land
+        xy, yaw = base_pose(cmd, tau)
+        base_pos = torch.cat((xy, robots.nominal_height[:, None]), dim=-1)
+        base_vel = torch.stack((cmd.v * torch.cos(yaw), cmd.v * torch.sin(yaw), torch.zeros_like(yaw)), dim=-1)
+        return Reference(base_pos, yaw, base_vel, cmd.w.clone(), feet, (~in_swing).float(), phase)
+
+
+def feet_in_base(ref: Reference) -> torch.Tensor:
+    """Reference feet (B, 4, 3) in the reference base frame (heading only, no roll or pitch)."""
+    rel = ref.feet_pos - ref.base_pos[:, None, :]
+    c, s = torch.cos(ref.base_yaw)[:, None], torch.sin(ref.base_yaw)[:, None]
+    x = c * rel[..., 0] + s * rel[..., 1]
+    y = -s * rel[..., 0] + c * rel[..., 1]
+    return torch.stack((x, y, rel[..., 2]), dim=-1)
+
+
+def reference_joint_angles(robots: RobotTensors, ref: Reference) -> torch.Tensor:
+    """Joint angles (B, 12) that place the feet on the reference, by analytic leg IK."""
+    p = feet_in_base(ref) - robots.hip_pos
+    q = leg_ik(p, robots.hip_offset, robots.thigh_length[:, None], robots.calf_length[:, None])
+    return q.reshape(q.shape[0], 12)

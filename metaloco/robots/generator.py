@@ -1,0 +1,80 @@
+"""Procedural morphology generation (paper, "Morphology Generation"; SPEC 4).
+
+For each link type (base, thigh, calf) four factors ``[s_x, s_y, s_z, s_m] ~ U[0.5, 1.5]`` are drawn and
+applied to that type's nominal size and mass, for all four legs alike. The hip joints move with the base's
+``s_x, s_y``; a thigh's or calf's length is its ``l_z``. Hip links and feet keep their nominal parameters.
+
+Gains rule. Torque limits, joint damping and armature are the template's values times
+``w = (m_total * l_leg) / (m_total_template * l_leg_template)``: the gravity torque a leg holds in stance
+grows with weight times leg length. PD gains (kp, kd) take ``w`` times the slenderness ratio (when above 1)
+``(l_leg / hip_x) / (l_leg_template / hip_x_template)``: with every knee pointing backward, a robot whose legs
+are long for the spacing of its hips sways backward onto its rear knees under PD alone unless its joints are
+stiffer. Measured on 100 generated robots holding the stance for 2 s: with ``w`` alone 15 fell onto a
+knee or tilted past 0.35 rad; with the slenderness ratio, none (tests/test_robots.py).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import zlib
+
+import numpy as np
+
+from metaloco import MetalocoError
+from metaloco.robots.spec import RobotSpec, load_template
+
+SCALE_LOW, SCALE_HIGH = 0.5, 1.5
+LINK_TYPES = ("base", "thigh", "calf")
+
+
+def robot_name(template: str, seed: int, index: int) -> str:
+    return f"{template}_s{seed}_{index:03d}"
+
+
+def generate_robot(template: RobotSpec | str, seed: int, index: int) -> RobotSpec:
+    """One procedural robot, reproducible from (template, seed, index)."""
+    tpl = load_template(template) if isinstance(template, str) else template
+    rng = np.random.default_rng([seed, index, zlib.crc32(tpl.template.encode())])
+    scales = {link: tuple(float(v) for v in rng.uniform(SCALE_LOW, SCALE_HIGH, size=4)) for link in LINK_TYPES}
+    bx, by, bz, bm = scales["base"]
+    tx, ty, tz, tm = scales["thigh"]
+    cx, cy, cz, cm = scales["calf"]
+    shaped = dataclasses.replace(
+        tpl,
+        name=robot_name(tpl.template, seed, index),
+        base_size=(tpl.base_size[0] * bx, tpl.base_size[1] * by, tpl.base_size[2] * bz),
+        base_mass=tpl.base_mass * bm,
+        hip_position=(tpl.hip_position[0] * bx, tpl.hip_position[1] * by),
+        thigh_size=(tpl.thigh_size[0] * tx, tpl.thigh_size[1] * ty, tpl.thigh_size[2] * tz),
+        thigh_mass=tpl.thigh_mass * tm,
+        calf_size=(tpl.calf_size[0] * cx, tpl.calf_size[1] * cy, tpl.calf_size[2] * cz),
+        calf_mass=tpl.calf_mass * cm,
+        seed=seed,
+        index=index,
+        scales=scales,
+    )
+    return scale_gains(shaped, tpl)
+
+
+def scale_gains(robot: RobotSpec, template: RobotSpec) -> RobotSpec:
+    """Apply the gains rule (module docstring) to ``robot`` relative to ``template``."""
+    factor = (robot.total_mass * robot.leg_length) / (template.total_mass * template.leg_length)
+    slenderness = max(1.0, (robot.leg_length / robot.hip_position[0]) / (template.leg_length / template.hip_position[0]))
+    return dataclasses.replace(
+        robot,
+        kp=template.kp * factor * slenderness,
+        kd=template.kd * factor * slenderness,
+        torque_limit=tuple(t * factor for t in template.torque_limit),
+        joint_damping=tuple(d * factor for d in template.joint_damping),
+        joint_armature=template.joint_armature * factor,
+    )
+
+
+def generate_robots(templates: list[str], count: int, seed: int) -> list[RobotSpec]:
+    """``count`` robots; robot ``i`` comes from ``templates[i % len(templates)]`` (templates used in turn)."""
+    if count <= 0:
+        raise MetalocoError(f"robot count must be positive, got {count}")
+    if not templates:
+        raise MetalocoError("at least one template is needed")
+    specs = [load_template(t) for t in templates]
+    return [generate_robot(specs[i % len(specs)], seed, i) for i in range(count)]

@@ -1,0 +1,145 @@
+"""MJCF builder: a RobotSpec becomes a self-contained MuJoCo model (XML text, deterministic).
+
+Names the environment relies on: free joint ``root``; bodies ``base``, ``{LEG}_hip``, ``{LEG}_thigh``,
+``{LEG}_calf``, ``{LEG}_foot``; joints ``{LEG}_{hip,thigh,calf}_joint``; geoms ``floor`` and ``{LEG}_foot``;
+sites ``{LEG}_foot_site`` and ``imu``; keyframe ``home``. Sensors, in this order: foot positions (4 x 3, world),
+foot linear velocities (4 x 3, world), foot-floor contact counts (4), contact count of the whole robot with
+the floor (1). Non-foot ground contact = last sensor minus the foot counts.
+
+MjData gets a 256 KB arena (MuJoCo sizes it at 14 MB by default; a stance uses 19 KB): mujoco.rollout resets
+the data for every environment, and clearing 14 MB each time cost a third of the batched step.
+
+Robot geoms collide with the floor only (contype 2 / conaffinity 1 against the floor's 1 / 2). Joints carry
+damping and armature; dry friction loss is left to domain randomization because its 12 extra constraint
+rows cost about 11% of the physics step (measured with mj_step on Go1).
+"""
+
+from __future__ import annotations
+
+import mujoco
+
+from metaloco import JOINTS, LEGS
+from metaloco.robots.spec import RobotSpec, leg_signs
+
+SENSOR_LAYOUT = {"foot_pos": (0, 12), "foot_vel": (12, 24), "foot_contact": (24, 28), "robot_contact": (28, 29)}
+NSENSOR = 29
+
+
+def _f(*values: float) -> str:
+    return " ".join(f"{v:.6g}" for v in values)
+
+
+def cuboid_inertia(mass: float, lx: float, ly: float, lz: float) -> tuple[float, float, float]:
+    """Principal inertia of a solid cuboid in its own frame, ``m/12 * (ly^2+lz^2, lx^2+lz^2, lx^2+ly^2)``.
+
+    The paper prints off-diagonal terms ``m*l_x*l_y``; in the cuboid's own frame the products of inertia
+    vanish, and with those terms the matrix is not positive definite, so the diagonal form is used.
+    """
+    return (mass / 12 * (ly**2 + lz**2), mass / 12 * (lx**2 + lz**2), mass / 12 * (lx**2 + ly**2))
+
+
+def robot_xml(robot: RobotSpec, floor: bool = True) -> str:
+    """The MJCF text of ``robot`` with a floor, PD position actuators and a ``home`` keyframe."""
+    bx, by, bz = robot.base_size
+    legs = []
+    for leg, (sx, sy), hip in zip(LEGS, leg_signs(), robot.hip_positions()):
+        legs.append(_leg_xml(robot, leg, sx, sy, hip))
+    actuators = []
+    for leg in LEGS:
+        for j, joint in enumerate(JOINTS):
+            actuators.append(
+                f'    <position name="{leg}_{joint}" joint="{leg}_{joint}_joint" kp="{robot.kp:.6g}" '
+                f'kv="{robot.kd:.6g}" forcerange="{_f(-robot.torque_limit[j], robot.torque_limit[j])}"/>'
+            )
+    sensors = []
+    for leg in LEGS:
+        sensors.append(f'    <framepos name="{leg}_foot_pos" objtype="site" objname="{leg}_foot_site"/>')
+    for leg in LEGS:
+        sensors.append(f'    <framelinvel name="{leg}_foot_vel" objtype="site" objname="{leg}_foot_site"/>')
+    for leg in LEGS:
+        sensors.append(f'    <contact name="{leg}_foot_contact" body1="{leg}_foot" geom2="floor" data="found"/>')
+    sensors.append('    <contact name="robot_contact" subtree1="base" geom2="floor" data="found"/>')
+    pose = robot.stance_pose
+    qpos = _f(0, 0, robot.nominal_height, 1, 0, 0, 0, *pose)
+    floor_xml = (
+        '    <geom name="floor" type="plane" size="0 0 0.05" material="grid" contype="1" conaffinity="2" '
+        f'friction="{_f(robot.foot_friction, 0.02, 0.01)}"/>\n'
+        '    <light name="sun" pos="0 0 4" dir="0 0 -1" directional="true"/>\n'
+        if floor
+        else ""
+    )
+    base_inertia = cuboid_inertia(robot.base_mass, bx, by, bz)
+    return f"""<mujoco model="{robot.name}">
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="0.005" integrator="implicitfast"/>
+  <size memory="256K"/>
+  <visual><global offwidth="1280" offheight="720"/></visual>
+  <asset>
+    <texture name="grid" type="2d" builtin="checker" rgb1=".25 .3 .35" rgb2=".35 .4 .45" width="256" height="256"/>
+    <material name="grid" texture="grid" texrepeat="8 8" reflectance="0.1"/>
+  </asset>
+  <default>
+    <geom contype="2" conaffinity="1" condim="3" friction="{_f(robot.foot_friction, 0.02, 0.01)}"/>
+  </default>
+  <worldbody>
+{floor_xml}    <body name="base" pos="0 0 {robot.nominal_height:.6g}">
+      <freejoint name="root"/>
+      <inertial pos="{robot.base_com_x:.6g} 0 0" mass="{robot.base_mass:.6g}" diaginertia="{_f(*base_inertia)}"/>
+      <geom name="base" type="box" size="{_f(bx / 2, by / 2, bz / 2)}" rgba=".8 .5 .2 1"/>
+      <site name="imu" pos="0 0 0"/>
+{"".join(legs)}    </body>
+  </worldbody>
+  <actuator>
+{chr(10).join(actuators)}
+  </actuator>
+  <sensor>
+{chr(10).join(sensors)}
+  </sensor>
+  <keyframe>
+    <key name="home" qpos="{qpos}" ctrl="{_f(*pose)}"/>
+  </keyframe>
+</mujoco>
+"""
+
+
+def _leg_xml(robot: RobotSpec, leg: str, sx: int, sy: int, hip: tuple[float, float, float]) -> str:
+    l1, l2 = robot.thigh_length, robot.calf_length
+    tlx, tly, _ = robot.thigh_size
+    clx, cly, _ = robot.calf_size
+    r = robot.foot_radius
+    rng = robot.joint_range
+    damp = robot.joint_damping
+    dyn = f'armature="{robot.joint_armature:.6g}"'
+    hip_inertia = cuboid_inertia(robot.hip_mass, 2 * robot.hip_radius, robot.hip_width, 2 * robot.hip_radius)
+    thigh_inertia = cuboid_inertia(robot.thigh_mass, tlx, tly, l1)
+    calf_inertia = cuboid_inertia(robot.calf_mass, clx, cly, l2)
+    foot_inertia = 0.4 * robot.foot_mass * r**2
+    # The thigh's collision box stops short of the knee so a deeply bent knee is not a ground contact.
+    thigh_geom_len = 0.8 * l1
+    calf_geom_len = max(l2 - 2.5 * r, 0.5 * l2)
+    return f"""      <body name="{leg}_hip" pos="{_f(*hip)}">
+        <joint name="{leg}_hip_joint" axis="1 0 0" range="{_f(*rng["hip"])}" damping="{damp[0]:.6g}" {dyn}/>
+        <inertial pos="0 0 0" mass="{robot.hip_mass:.6g}" diaginertia="{_f(*hip_inertia)}"/>
+        <geom name="{leg}_hip" type="cylinder" size="{_f(robot.hip_radius, robot.hip_width / 2)}" zaxis="0 1 0" rgba=".3 .3 .3 1"/>
+        <body name="{leg}_thigh" pos="{_f(0, sy * robot.hip_offset, 0)}">
+          <joint name="{leg}_thigh_joint" axis="0 1 0" range="{_f(*rng["thigh"])}" damping="{damp[1]:.6g}" {dyn}/>
+          <inertial pos="{_f(0, 0, -l1 / 2)}" mass="{robot.thigh_mass:.6g}" diaginertia="{_f(*thigh_inertia)}"/>
+          <geom name="{leg}_thigh" type="box" pos="{_f(0, 0, -thigh_geom_len / 2)}" size="{_f(tlx / 2, tly / 2, thigh_geom_len / 2)}" rgba=".7 .7 .7 1"/>
+          <body name="{leg}_calf" pos="{_f(0, 0, -l1)}">
+            <joint name="{leg}_calf_joint" axis="0 1 0" range="{_f(*rng["calf"])}" damping="{damp[2]:.6g}" {dyn}/>
+            <inertial pos="{_f(0, 0, -l2 / 2)}" mass="{robot.calf_mass:.6g}" diaginertia="{_f(*calf_inertia)}"/>
+            <geom name="{leg}_calf" type="box" pos="{_f(0, 0, -calf_geom_len / 2)}" size="{_f(clx / 2, cly / 2, calf_geom_len / 2)}" rgba=".5 .5 .5 1"/>
+            <body name="{leg}_foot" pos="{_f(0, 0, -l2)}">
+              <inertial pos="0 0 0" mass="{robot.foot_mass:.6g}" diaginertia="{_f(foot_inertia, foot_inertia, foot_inertia)}"/>
+              <geom name="{leg}_foot" type="sphere" size="{r:.6g}" rgba=".1 .1 .1 1"/>
+              <site name="{leg}_foot_site" pos="0 0 0"/>
+            </body>
+          </body>
+        </body>
+      </body>
+"""
+
+
+def build_model(robot: RobotSpec) -> mujoco.MjModel:
+    """The compiled MuJoCo model of ``robot`` (in memory, no files)."""
+    return mujoco.MjModel.from_xml_string(robot_xml(robot))

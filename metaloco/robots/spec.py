@@ -1,0 +1,202 @@
+"""The robot description (a template or a generated robot) as a typed record, and how to load one."""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from importlib import resources
+from pathlib import Path
+
+from metaloco import LEGS, MetalocoError
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """Everything needed to build one 12-DoF quadruped of the template family (SPEC 4).
+
+    Lengths in metres, masses in kg. ``hip_position`` is the front-left hip joint on the base (x, y); the
+    other legs mirror it. Link ``size`` is ``[l_x, l_y, l_z]`` with ``l_z`` the link's length.
+    """
+
+    name: str
+    template: str
+    base_size: tuple[float, float, float]
+    base_mass: float
+    hip_position: tuple[float, float]
+    hip_mass: float
+    hip_radius: float
+    hip_width: float
+    hip_offset: float
+    thigh_size: tuple[float, float, float]
+    thigh_mass: float
+    calf_size: tuple[float, float, float]
+    calf_mass: float
+    foot_radius: float
+    foot_mass: float
+    foot_friction: float
+    joint_range: dict[str, tuple[float, float]]
+    knee_angle: float
+    kp: float
+    kd: float
+    torque_limit: tuple[float, float, float]
+    velocity_limit: tuple[float, float, float]
+    joint_damping: tuple[float, float, float]
+    joint_armature: float
+    seed: int | None = None
+    index: int | None = None
+    scales: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
+    sources: str = ""
+
+    # ---- derived quantities -------------------------------------------------------------------
+    @property
+    def thigh_length(self) -> float:
+        return self.thigh_size[2]
+
+    @property
+    def calf_length(self) -> float:
+        return self.calf_size[2]
+
+    @property
+    def leg_length(self) -> float:
+        return self.thigh_length + self.calf_length
+
+    @property
+    def total_mass(self) -> float:
+        return self.base_mass + 4 * (self.hip_mass + self.thigh_mass + self.calf_mass + self.foot_mass)
+
+    @property
+    def stance_thigh_angle(self) -> float:
+        """Thigh angle that puts the foot under the thigh joint for the nominal knee angle (SPEC 4)."""
+        l1, l2, c = self.thigh_length, self.calf_length, self.knee_angle
+        return math.atan2(-l2 * math.sin(c), l1 + l2 * math.cos(c))
+
+    @property
+    def stance_pose(self) -> tuple[float, ...]:
+        """Joint angles of the stance, 12 values in leg order FR, FL, RR, RL x (hip, thigh, calf)."""
+        return (0.0, self.stance_thigh_angle, self.knee_angle) * 4
+
+    @property
+    def nominal_height(self) -> float:
+        """Base height of the stance pose with the feet (sphere bottoms) on flat ground."""
+        l1, l2, t, c = self.thigh_length, self.calf_length, self.stance_thigh_angle, self.knee_angle
+        return l1 * math.cos(t) + l2 * math.cos(t + c) + self.foot_radius
+
+    @property
+    def base_com_x(self) -> float:
+        """Forward offset of the trunk's centre of mass that puts the robot's centre of mass over the centre
+        of its feet at the stance pose. With knees pointing backward the legs' mass sits behind the hips;
+        real robots are built balanced (Go1's trunk COM is 2 cm forward), and a generated robot with heavy
+        legs on a light trunk would otherwise not stand on its own PD. Kept inside the middle 80% of the trunk.
+        """
+        l1, l2, t, c = self.thigh_length, self.calf_length, self.stance_thigh_angle, self.knee_angle
+        legs_moment = 4 * (self.thigh_mass * (-0.5 * l1 * math.sin(t))
+                           + self.calf_mass * (-l1 * math.sin(t) - 0.5 * l2 * math.sin(t + c)))
+        limit = 0.4 * self.base_size[0]
+        return min(max(-legs_moment / self.base_mass, -limit), limit)
+
+    @property
+    def swing_height(self) -> float:
+        """Apex of the reference swing: proportional to leg length, 0.08 m for Go1 (SPEC 6)."""
+        return 0.08 / 0.426 * self.leg_length
+
+    def hip_positions(self) -> list[tuple[float, float, float]]:
+        """Hip (abduction) joint positions on the base, in leg order."""
+        x, y = self.hip_position
+        return [(sx * x, sy * y, 0.0) for sx, sy in leg_signs()]
+
+    def foot_stance_positions(self) -> list[tuple[float, float, float]]:
+        """Foot centres in the base frame at the stance pose: under each thigh joint."""
+        z = -(self.nominal_height - self.foot_radius)
+        return [(hx, hy + sy * self.hip_offset, z) for (hx, hy, _), (_, sy) in zip(self.hip_positions(), leg_signs())]
+
+    # ---- serialization ----------------------------------------------------------------------------
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["derived"] = {
+            "total_mass": self.total_mass,
+            "leg_length": self.leg_length,
+            "stance_pose": list(self.stance_pose),
+            "nominal_height": self.nominal_height,
+            "swing_height": self.swing_height,
+        }
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> RobotSpec:
+        d = {k: v for k, v in d.items() if k != "derived"}
+        try:
+            for key in ("base_size", "hip_position", "thigh_size", "calf_size", "torque_limit", "velocity_limit",
+                        "joint_damping"):
+                d[key] = tuple(float(v) for v in d[key])
+            d["joint_range"] = {k: (float(v[0]), float(v[1])) for k, v in d["joint_range"].items()}
+            d["scales"] = {k: tuple(float(x) for x in v) for k, v in d.get("scales", {}).items()}
+            spec = cls(**d)
+        except (KeyError, TypeError, ValueError, IndexError) as err:
+            raise MetalocoError(f"robot parameters are incomplete or malformed: {err}") from err
+        spec.validate()
+        return spec
+
+    def validate(self) -> None:
+        positive = {
+            "base_mass": self.base_mass, "hip_mass": self.hip_mass, "thigh_mass": self.thigh_mass,
+            "calf_mass": self.calf_mass, "foot_radius": self.foot_radius, "kp": self.kp,
+            "thigh length": self.thigh_length, "calf length": self.calf_length,
+        }
+        for name, value in positive.items():
+            if not (value > 0 and math.isfinite(value)):
+                raise MetalocoError(f"robot '{self.name}': {name} must be positive, got {value}")
+        if set(self.joint_range) != {"hip", "thigh", "calf"}:
+            raise MetalocoError(f"robot '{self.name}': joint_range needs hip, thigh and calf")
+        lo, hi = self.joint_range["calf"]
+        if not lo <= self.knee_angle <= hi:
+            raise MetalocoError(f"robot '{self.name}': knee angle {self.knee_angle} outside calf range {lo}..{hi}")
+
+
+def leg_signs() -> list[tuple[int, int]]:
+    """(front +1 / rear -1, left +1 / right -1) for each leg in LEGS order."""
+    return [(1 if leg[0] == "F" else -1, 1 if leg[1] == "L" else -1) for leg in LEGS]
+
+
+def template_names() -> list[str]:
+    files = resources.files("metaloco.robots").joinpath("templates")
+    return sorted(p.name[: -len(".json")] for p in files.iterdir() if p.name.endswith(".json"))
+
+
+def load_template(name: str) -> RobotSpec:
+    """A shipped template (go1, go2, a1, aliengo, b1) as a RobotSpec."""
+    if name not in template_names():
+        raise MetalocoError(f"unknown template '{name}'; known: {', '.join(template_names())}")
+    raw = json.loads(resources.files("metaloco.robots").joinpath("templates", f"{name}.json").read_text())
+    return RobotSpec(
+        name=raw["name"], template=raw["name"],
+        base_size=tuple(raw["base"]["size"]), base_mass=raw["base"]["mass"],
+        hip_position=tuple(raw["hip"]["position"]), hip_mass=raw["hip"]["mass"], hip_radius=raw["hip"]["radius"],
+        hip_width=raw["hip"]["width"], hip_offset=raw["hip"]["offset"],
+        thigh_size=tuple(raw["thigh"]["size"]), thigh_mass=raw["thigh"]["mass"],
+        calf_size=tuple(raw["calf"]["size"]), calf_mass=raw["calf"]["mass"],
+        foot_radius=raw["foot"]["radius"], foot_mass=raw["foot"]["mass"], foot_friction=raw["foot"]["friction"],
+        joint_range={k: tuple(v) for k, v in raw["joint_range"].items()},
+        knee_angle=raw["knee_angle"], kp=raw["kp"], kd=raw["kd"],
+        torque_limit=tuple(raw["torque_limit"]), velocity_limit=tuple(raw["velocity_limit"]),
+        joint_damping=tuple(raw["joint_damping"]), joint_armature=raw["joint_armature"], sources=raw["sources"],
+    )
+
+
+def load_robot(name_or_path: str | Path) -> RobotSpec:
+    """A template by name, or a generated robot from its parameter JSON (or the MJCF beside it)."""
+    text = str(name_or_path)
+    if text in template_names():
+        return load_template(text)
+    path = Path(text)
+    if path.suffix == ".xml":
+        path = path.with_suffix(".json")
+    if not path.exists():
+        raise MetalocoError(f"no robot named '{text}': not a template ({', '.join(template_names())}) nor a file")
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as err:
+        raise MetalocoError(f"cannot read robot file {path}: {err}") from err
+    if not isinstance(data, dict):
+        raise MetalocoError(f"robot file {path} does not hold robot parameters")
+    return RobotSpec.from_dict(data)
