@@ -86,6 +86,11 @@ class LocomotionEnv:
         self.qvel = torch.zeros(n, self.backend.nv)
         self.stats = EpisodeStats()
         self._obs_noise = self._noise_vector()
+        self.fixed_commands: tuple[torch.Tensor, torch.Tensor] | None = None
+
+    def set_commands(self, v: torch.Tensor, w: torch.Tensor) -> None:
+        """Fix each slot's command (B,) for the episodes that start from now on (evaluation)."""
+        self.fixed_commands = (v.float().clone(), w.float().clone())
 
     # ---- robots in slots ----------------------------------------------------------------------------
     def _slot_model(self, robot: int) -> mujoco.MjModel:
@@ -98,7 +103,8 @@ class LocomotionEnv:
         if not self.pinned:
             self.env_robot[ids] = torch.randint(0, self.num_robots, (len(ids),), generator=self.torch_gen)
         robots = self.env_robot[ids].tolist()
-        self.backend.set_models(ids.numpy(), [self._slot_model(r) for r in robots])
+        if not self.pinned:  # pinned slots keep the models the backend was built with
+            self.backend.set_models(ids.numpy(), [self._slot_model(r) for r in robots])
         self.params = self.robot_params.take(self.env_robot)
         if self.cfg.randomization.enabled:
             g = torch.tensor(np.stack([self.backend.model(int(i)).opt.gravity for i in ids]), dtype=torch.float32)
@@ -119,8 +125,12 @@ class LocomotionEnv:
     def _start_episodes(self, ids: torch.Tensor) -> None:
         """Reference state initialization: a fresh command and the reference state at a random phase."""
         cfg, k = self.cfg, len(ids)
-        self.cmd.v[ids] = self._uniform(k, *cfg.v_cmd_range)
-        self.cmd.w[ids] = self._uniform(k, *cfg.w_cmd_range)
+        if self.fixed_commands is None:
+            self.cmd.v[ids] = self._uniform(k, *cfg.v_cmd_range)
+            self.cmd.w[ids] = self._uniform(k, *cfg.w_cmd_range)
+        else:
+            self.cmd.v[ids] = self.fixed_commands[0][ids]
+            self.cmd.w[ids] = self.fixed_commands[1][ids]
         self.cmd.gait_time0[ids] = self._uniform(k, 0.0, self.gait.period)
         self.cmd.start_xy[ids] = 0.0
         self.cmd.start_yaw[ids] = 0.0

@@ -62,3 +62,14 @@ def policy_from_checkpoint(data: dict, expect_arch: str | None = None) -> tuple[
         raise MetalocoError(f"checkpoint weights do not fit a '{cfg.policy.arch}' policy: {first}") from err
     policy.eval()
     return policy, cfg
+
+
+SHIPPED_POLICY = Path(__file__).resolve().parent.parent / "policies" / "gru" / "checkpoint.pt"
+
+
+def default_policy_path() -> Path:
+    """The universal GRU policy shipped with the package (used when a command is given no --policy)."""
+    if not SHIPPED_POLICY.exists():
+        raise MetalocoError(f"no shipped policy at {SHIPPED_POLICY}; pass --policy CKPT "
+                            "(train one with `metaloco train`)")
+    return SHIPPED_POLICY

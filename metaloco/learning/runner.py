@@ -64,7 +64,8 @@ class Trainer:
             self.policy.load_state_dict(data["policy"])
             self.ppo.optimizer.load_state_dict(data["optimizer"])
             progress = data["progress"]
-            self.iteration, self.samples, self.wall_time = progress["iteration"], progress["samples"], progress["wall_time"]
+            self.iteration, self.samples = progress["iteration"], progress["samples"]
+            self.wall_time = progress["wall_time"]
             self._truncate_metrics(self.iteration)
         else:
             self.run_dir.mkdir(parents=True, exist_ok=True)

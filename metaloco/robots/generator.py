@@ -59,7 +59,8 @@ def generate_robot(template: RobotSpec | str, seed: int, index: int) -> RobotSpe
 def scale_gains(robot: RobotSpec, template: RobotSpec) -> RobotSpec:
     """Apply the gains rule (module docstring) to ``robot`` relative to ``template``."""
     factor = (robot.total_mass * robot.leg_length) / (template.total_mass * template.leg_length)
-    slenderness = max(1.0, (robot.leg_length / robot.hip_position[0]) / (template.leg_length / template.hip_position[0]))
+    slenderness = max(1.0, (robot.leg_length / robot.hip_position[0])
+                      / (template.leg_length / template.hip_position[0]))
     return dataclasses.replace(
         robot,
         kp=template.kp * factor * slenderness,

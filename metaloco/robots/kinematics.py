@@ -24,7 +24,9 @@ def leg_fk(q: torch.Tensor, offset: torch.Tensor, l1: torch.Tensor, l2: torch.Te
 def leg_ik(p: torch.Tensor, offset: torch.Tensor, l1: torch.Tensor, l2: torch.Tensor) -> torch.Tensor:
     """Joint angles (knee bent backward, calf < 0) that put the foot at ``p`` relative to the hip joint.
 
-    Unreachable targets are clamped to the nearest reachable configuration (leg fully stretched or folded).
+    The solution has the foot below the thigh joint in the leg's plane (the locomotion workspace; a folded
+    leg with the foot above the hip has a second solution this never returns). Unreachable targets are
+    clamped to the nearest reachable configuration (leg fully stretched or folded).
     """
     px, py, pz = p.unbind(-1)
     r_yz2 = py * py + pz * pz

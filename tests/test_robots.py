@@ -1,0 +1,146 @@
+"""Templates, the procedural generator and the MJCF builder: physical invariants and reproducibility."""
+
+import json
+import subprocess
+import sys
+
+import mujoco
+import numpy as np
+import pytest
+
+from metaloco.robots.generator import SCALE_HIGH, SCALE_LOW, generate_robot, generate_robots
+from metaloco.robots.mjcf import build_model, robot_xml
+from metaloco.robots.spec import load_template, template_names
+
+TEMPLATES = ["go1", "aliengo", "go2", "a1", "b1"]
+
+
+def _all_robots(hundred_robots):
+    return [load_template(t) for t in TEMPLATES] + hundred_robots
+
+
+def test_shipped_templates():
+    assert set(TEMPLATES) <= set(template_names())
+    go1 = load_template("go1")
+    assert go1.total_mass == pytest.approx(12.744, abs=1e-3)  # robot_facts.md: menagerie sum 12.7434
+    assert go1.thigh_length == go1.calf_length == 0.213
+    assert load_template("aliengo").total_mass == pytest.approx(20.637, abs=1e-2)
+
+
+def test_scales_within_bounds_and_applied_per_link_type(hundred_robots):
+    for r in hundred_robots:
+        tpl = load_template(r.template)
+        for link in ("base", "thigh", "calf"):
+            assert all(SCALE_LOW <= s <= SCALE_HIGH for s in r.scales[link])
+        sx, sy, sz, sm = r.scales["base"]
+        assert r.base_size == pytest.approx((tpl.base_size[0] * sx, tpl.base_size[1] * sy, tpl.base_size[2] * sz))
+        assert r.base_mass == pytest.approx(tpl.base_mass * sm)
+        assert r.hip_position == pytest.approx((tpl.hip_position[0] * sx, tpl.hip_position[1] * sy))
+        assert r.thigh_length == pytest.approx(tpl.thigh_length * r.scales["thigh"][2])
+        assert r.calf_mass == pytest.approx(tpl.calf_mass * r.scales["calf"][3])
+        assert r.hip_mass == tpl.hip_mass  # hips keep their nominal parameters
+        assert 0.5 * tpl.thigh_mass <= r.thigh_mass <= 1.5 * tpl.thigh_mass
+
+
+def test_reproducible_from_template_seed_index():
+    a = generate_robot("go1", 3, 17)
+    b = generate_robot("go1", 3, 17)
+    assert a == b and robot_xml(a) == robot_xml(b)
+    assert generate_robot("go1", 4, 17).scales != a.scales
+
+
+def test_models_load_with_positive_definite_inertia(hundred_robots):
+    for r in _all_robots(hundred_robots):
+        m = build_model(r)
+        assert (m.nq, m.nv, m.nu) == (19, 18, 12)
+        inertia = m.body_inertia[1:]
+        assert (inertia > 0).all()
+        a, b, c = inertia[:, 0], inertia[:, 1], inertia[:, 2]
+        assert ((a + b >= c) & (b + c >= a) & (a + c >= b)).all()  # triangle inequality
+        assert m.opt.timestep == 0.005 and m.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+
+
+def test_home_keyframe_feet_under_thigh_joints_on_floor(hundred_robots):
+    for r in _all_robots(hundred_robots):
+        m = build_model(r)
+        d = mujoco.MjData(m)
+        mujoco.mj_resetDataKeyframe(m, d, 0)
+        mujoco.mj_forward(m, d)
+        for leg in ("FR", "FL", "RR", "RL"):
+            foot = d.site(f"{leg}_foot_site").xpos
+            thigh = d.body(f"{leg}_thigh").xpos
+            assert foot[:2] == pytest.approx(thigh[:2], abs=1e-5)  # MJCF numbers carry 6 digits
+            assert foot[2] == pytest.approx(r.foot_radius, abs=1e-5)  # sphere bottom on the floor
+
+
+def _tilt(quat):
+    w, x, y, z = quat
+    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1, 1))
+    return abs(roll), abs(pitch)
+
+
+def test_every_robot_holds_its_stance_under_its_own_pd(hundred_robots):
+    """2 s of simulation holding the home pose: only feet touch, tilt < 0.35 rad, base above 60% height."""
+    for r in _all_robots(hundred_robots):
+        m = build_model(r)
+        d = mujoco.MjData(m)
+        mujoco.mj_resetDataKeyframe(m, d, 0)
+        worst_tilt, nonfoot = 0.0, 0.0
+        for _ in range(400):
+            mujoco.mj_step(m, d)
+            nonfoot = max(nonfoot, d.sensordata[28] - d.sensordata[24:28].sum())
+            worst_tilt = max(worst_tilt, *_tilt(d.qpos[3:7]))
+        assert nonfoot == 0, f"{r.name}: a non-foot part touches the floor"
+        assert worst_tilt < 0.35, f"{r.name}: tilted {worst_tilt:.2f} rad"
+        assert d.qpos[2] > 0.6 * r.nominal_height, f"{r.name}: sagged to {d.qpos[2] / r.nominal_height:.2f}"
+
+
+def test_gains_rule_scales_with_weight_and_leg_length():
+    tpl = load_template("go1")
+    r = generate_robot(tpl, 0, 0)
+    w = (r.total_mass * r.leg_length) / (tpl.total_mass * tpl.leg_length)
+    assert r.torque_limit[2] == pytest.approx(tpl.torque_limit[2] * w)
+    assert r.kp >= tpl.kp * w - 1e-9  # the slenderness factor never lowers the gains
+
+
+def _cli(*args, check=True):
+    return subprocess.run([sys.executable, "-m", "metaloco.cli", *args], capture_output=True, text=True, check=check)
+
+
+def test_cli_generate_is_byte_identical_and_loads(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    _cli("robots", "generate", "--template", "go1,aliengo", "--count", "3", "--seed", "5", "--out", str(a))
+    out = _cli("robots", "generate", "--template", "go1,aliengo", "--count", "3", "--seed", "5", "--out", str(b),
+               "--json")
+    index = json.loads(out.stdout)
+    assert [e["name"] for e in index["robots"]] == ["go1_s5_000", "aliengo_s5_001", "go1_s5_002"]
+    for entry in index["robots"]:
+        for key in ("xml", "json"):
+            assert (a / entry[key]).read_bytes() == (b / entry[key]).read_bytes()
+        mujoco.MjModel.from_xml_path(str(a / entry["xml"]))
+    shown = json.loads(_cli("robots", "show", str(a / "go1_s5_000.json"), "--json").stdout)
+    assert shown["name"] == "go1_s5_000" and shown["total_mass"] > 0
+
+
+@pytest.mark.parametrize("args, message", [
+    (["robots", "generate", "--template", "nope", "--count", "2", "--out", "OUT"], "unknown template"),
+    (["robots", "generate", "--count", "0", "--out", "OUT"], "must be positive"),
+    (["robots", "generate", "--count", "2", "--out", "/no/such/parent/out"], "does not exist"),
+    (["robots", "show", "missing_robot.json"], "no robot named"),
+    (["reference", "--robot", "go1", "--vx", "9", "--out", "OUT.npz"], "out of range"),
+])
+def test_cli_bad_input_fails_cleanly(tmp_path, args, message):
+    args = [a.replace("OUT", str(tmp_path / "out")) for a in args]
+    result = _cli(*args, check=False)
+    assert result.returncode != 0
+    assert message in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "out").exists() and not (tmp_path / "out.npz").exists()
+
+
+def test_cli_rejects_a_file_that_is_not_a_robot(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"name": "x"}')
+    result = _cli("robots", "show", str(bad), check=False)
+    assert result.returncode == 2 and "incomplete or malformed" in result.stderr
