@@ -144,6 +144,7 @@ def train(
     seed: int = typer.Option(0, help="Seed of initialization and sampling."),
     out: Path | None = typer.Option(None, help="Run directory (default runs/<arch>_<preset>_s<seed>)."),
     resume: bool = typer.Option(False, help="Continue the run in --out from its last checkpoint."),
+    checkpoint_minutes: float | None = typer.Option(None, help="Minutes between checkpoints (preset: 3)."),
     progress: bool = typer.Option(True, help="Show the progress bar."),
     as_json: bool = typer.Option(False, "--json"),
 ) -> None:
@@ -166,6 +167,8 @@ def train(
     if samples is not None:
         cfg.total_samples = samples
     cfg.seed = seed
+    if checkpoint_minutes is not None:
+        cfg.checkpoint_minutes = checkpoint_minutes
     run_dir = out or Path("runs") / f"{arch}_{preset_name}_s{seed}"
     _check_out_dir(run_dir)
     trainer = Trainer(cfg, run_dir, resume=resume)
@@ -208,6 +211,215 @@ def bench_train_cmd(
 
     result = bench_train(preset_name, arch, iterations)
     emit(result, as_json, "\n".join(f"{k:>28}: {v}" for k, v in result.items()))
+
+
+# ---- evaluation -------------------------------------------------------------------------------------
+def _protocols(protocol: str) -> tuple[str, ...]:
+    from metaloco.evaluation.protocols import PROTOCOLS
+
+    return tuple(PROTOCOLS) if protocol == "all" else tuple(_split(protocol))
+
+
+@app.command("eval")
+def eval_cmd(
+    policy: Path | None = typer.Option(None, help="Checkpoint (default: the shipped GRU policy)."),
+    protocol: str | None = typer.Option(None, help="walk | mass | roll | all, or a comma list "
+                                                   "(default: all; walk with --robot)."),
+    test_robots: int = typer.Option(40, help="Robots in the generated test set."),
+    episodes: int = typer.Option(2000, help="Episodes per protocol, spread over the robots (roll: one per robot "
+                                            "and speed)."),
+    test_templates: str | None = typer.Option(None, help="Templates of the generated test set (default go1,aliengo;"
+                                                         " e.g. go2,a1,b1 for templates never trained on)."),
+    test_seed: int | None = typer.Option(None, help="Seed of the generated test set (default 1000; must differ "
+                                                     "from training's)."),
+    robots_dir: Path | None = typer.Option(None, "--robots", help="Evaluate a folder of generated robots instead."),
+    robot: Path | None = typer.Option(None, help="Evaluate one user robot (MJCF or URDF) instead."),
+    arch: str | None = typer.Option(None, help="Refuse a checkpoint of another architecture (gru | mlp | mlp_hist)."),
+    seed: int = typer.Option(0, help="Seed of the episodes' initial phases."),
+    out: Path | None = typer.Option(None, help="Output folder for eval.json and eval.md (default: beside the "
+                                               "checkpoint in eval/, or ./eval for the shipped policy)."),
+    progress: bool = typer.Option(True, help="Show the progress bar (on stderr)."),
+    as_json: bool = typer.Option(False, "--json"),
+) -> None:
+    """Evaluate a policy with the paper's protocols: walk test, mass curriculum, roll quality (SPEC 10)."""
+    from metaloco.evaluation.evaluate import evaluate_checkpoint, write_eval
+    from metaloco.learning.checkpoint import default_policy_path
+
+    path = policy or default_policy_path()
+    out = out or (path.parent / "eval" if policy is not None else Path("eval"))
+    _check_out_dir(out)
+    results = evaluate_checkpoint(
+        path, _protocols(protocol or ("walk" if robot is not None else "all")), arch=arch, episodes=episodes,
+        test_robots=test_robots, test_templates=tuple(_split(test_templates)) if test_templates else None,
+        test_seed=test_seed, robots_dir=robots_dir, robot_path=robot, seed=seed, progress=progress and not as_json)
+    json_path, md_path = write_eval(results, out)
+    lines = []
+    for name, table in results["protocols"].items():
+        key = "s_m" if name == "mass" else "speed"
+        cells = [f"{r[key]:g}: MER {r['mer']:.1f} surv {r['survival']:.2f} err {r['tracking_error']:.3f}"
+                 for r in table["rows"]]
+        lines.append(f"{name:>5}  " + " | ".join(cells))
+        if name == "roll":
+            lines.append(f"{'':>5}  mean roll RMSE {table['mean_roll_rmse_deg']:.2f} deg")
+    emit({"eval_json": str(json_path), "eval_md": str(md_path), **results}, as_json,
+         "\n".join(lines + [f"wrote {json_path} and {md_path}"]))
+
+
+def _evaluate_missing(run_dirs: list[Path], evaluate: bool, episodes: int, test_robots: int, progress: bool) -> None:
+    """Evaluate the runs that have no RUN_DIR/eval/eval.json yet (or say which, with --no-evaluate)."""
+    from metaloco.evaluation.evaluate import evaluate_run
+    from metaloco.evaluation.report import eval_path
+
+    missing = [d for d in run_dirs if not eval_path(d).exists()]
+    if missing and not evaluate:
+        fail(f"not evaluated: {', '.join(map(str, missing))}; run `metaloco eval --policy RUN_DIR/checkpoint.pt` "
+             "or drop --no-evaluate")
+    for d in missing:
+        typer.echo(f"evaluating {d} (no {eval_path(d)})", err=True)
+        evaluate_run(d, episodes=episodes, test_robots=test_robots, progress=progress)
+
+
+@app.command("report")
+def report_cmd(
+    run_dirs: list[Path] = typer.Argument(..., help="Run directories (from `metaloco train` or `metaloco study`)."),
+    out: Path = typer.Option(Path("report"), help="Output folder for report.md and the plots."),
+    evaluate: bool = typer.Option(True, "--evaluate/--no-evaluate", help="Evaluate runs lacking eval/eval.json."),
+    episodes: int = typer.Option(2000, help="Episodes per protocol when a run is evaluated."),
+    test_robots: int = typer.Option(40, help="Test robots when a run is evaluated."),
+    progress: bool = typer.Option(True, help="Show the progress bar (on stderr)."),
+    as_json: bool = typer.Option(False, "--json"),
+) -> None:
+    """The paper's tables (ours beside its numbers), budgets and plots for a set of runs."""
+    from metaloco.evaluation.report import write_report
+
+    _check_out_dir(out)
+    _evaluate_missing(run_dirs, evaluate, episodes, test_robots, progress and not as_json)
+    path = write_report(run_dirs, out)
+    files = sorted(str(p) for p in out.glob("*.png"))
+    emit({"report": str(path), "plots": files}, as_json, f"wrote {path} and {len(files)} plots")
+
+
+@app.command("study")
+def study_cmd(
+    study: str = typer.Argument(..., help="arch (gru, mlp, mlp_hist) | robots (GRU-32, GRU-8, MLP-8) | k (1, 2, 5)"),
+    seeds: int = typer.Option(3, help="Seeds per variant."),
+    preset_name: str = typer.Option("laptop", "--preset", help="smoke | laptop | paper | sim2real"),
+    samples: int | None = typer.Option(None, help="Total samples per run (overrides the preset)."),
+    out: Path | None = typer.Option(None, help="Study folder (default studies/<study>)."),
+    resume: bool = typer.Option(False, help="Continue unfinished runs from their checkpoints."),
+    episodes: int = typer.Option(2000, help="Episodes per evaluation protocol."),
+    test_robots: int = typer.Option(40, help="Test robots of the evaluations."),
+    progress: bool = typer.Option(True, help="Show progress bars."),
+    as_json: bool = typer.Option(False, "--json"),
+) -> None:
+    """Train a study's runs one after another (finished ones skipped), then evaluate and report them."""
+    from metaloco.evaluation.report import write_report
+    from metaloco.evaluation.study import run_study
+
+    folder = out or Path("studies") / study
+    _check_out_dir(folder)
+    show = progress and not as_json
+    run_dirs = run_study(study, seeds, preset_name, folder, resume, samples, show,
+                         log=lambda text: typer.echo(text, err=True))
+    _evaluate_missing(run_dirs, True, episodes, test_robots, show)
+    path = write_report(run_dirs, folder / "report")
+    emit({"runs": [str(d) for d in run_dirs], "report": str(path)}, as_json, f"wrote {path}")
+
+
+@app.command("render")
+def render_cmd(
+    policy: Path | None = typer.Option(None, help="Checkpoint (default: the shipped GRU policy)."),
+    robots: int = typer.Option(4, help="Test robots side by side (1..16)."),
+    vx: float = typer.Option(0.3, help="Forward speed command, m/s (-1.5..1.5)."),
+    duration: float = typer.Option(4.0, help="Seconds (0..60]."),
+    out: Path = typer.Option(..., help="Output video, .mp4 or .gif."),
+    as_json: bool = typer.Option(False, "--json"),
+) -> None:
+    """A video of unseen test robots walking under the policy, one tile per robot with its name and command."""
+    from metaloco.evaluation.evaluate import select_robots
+    from metaloco.evaluation.render import render_video
+    from metaloco.learning.checkpoint import default_policy_path, load_checkpoint, policy_from_checkpoint
+
+    if not 1 <= robots <= 16:
+        fail(f"--robots {robots} is out of range (1..16)")
+    data = load_checkpoint(policy or default_policy_path())
+    net, cfg = policy_from_checkpoint(data)
+    specs, models, _ = select_robots(data["robots"], robots)
+    info = render_video(net, cfg.env, specs, models, vx, duration, out)
+    emit(info, as_json, f"wrote {out} ({info['frames']} frames, {info['width']}x{info['height']}, {info['fps']} fps)")
+
+
+# ---- deployment ------------------------------------------------------------------------------------------
+@app.command("export")
+def export_cmd(
+    policy: Path | None = typer.Option(None, help="Checkpoint (default: the shipped GRU policy)."),
+    out: Path = typer.Option(Path("policy.onnx"), help="Output .onnx; the sidecar .json goes beside it."),
+    as_json: bool = typer.Option(False, "--json"),
+) -> None:
+    """Export the policy's actor to ONNX (normalizer and state inside) with a JSON sidecar, verified."""
+    from metaloco.deploy.export import export_onnx
+    from metaloco.learning.checkpoint import default_policy_path
+
+    info = export_onnx(policy or default_policy_path(), out)
+    emit(info, as_json, f"wrote {info['onnx']} and {info['sidecar']} ({info['arch']}, state size "
+                        f"{info['state_size']}, onnxruntime matches torch to {info['max_abs_error']:.1e})")
+
+
+@robots_app.command("import")
+def robots_import(
+    path: Path = typer.Argument(..., help="A 12-DoF quadruped, MJCF (.xml) or URDF (.urdf)."),
+    out: Path = typer.Option(Path("."), help="Output folder (created; its parent must exist)."),
+    kp: float | None = typer.Option(None, help="PD stiffness, N m/rad (default: scaled by the robot's mass)."),
+    kd: float | None = typer.Option(None, help="PD damping, N m s/rad (give with --kp)."),
+    primitives_only: bool = typer.Option(False, "--primitives-only", help="Drop mesh geoms (missing meshes)."),
+    as_json: bool = typer.Option(False, "--json"),
+) -> None:
+    """Map a robot onto the canonical convention: writes DIR/<name>.xml (MJCF) and DIR/<name>.json (parameters)."""
+    from metaloco.robots.importer import import_robot, write_imported
+
+    _check_out_dir(out.resolve())
+    result = import_robot(path, kp, kd, primitives_only)
+    files = write_imported(result, out)
+    info = {**files, "mapping": result.mapping, "robot": robot_summary(result.spec)}
+    if as_json:
+        emit(info, True)
+        return
+    lines = [f"imported {path} as '{result.spec.name}': base body '{result.mapping['base']}'"
+             + (" (free joint added)" if result.mapping["free_joint_added"] else "")]
+    for leg, m in result.mapping["legs"].items():
+        joints = ", ".join(f"{src} -> {dst}" for src, dst in m["joints"].items())
+        lines.append(f"  {leg}: {joints}; signs {m['signs']}; zero offsets {m['zero_offsets']}; foot {m['foot']}")
+    lines.append(f"  mass {result.spec.total_mass:.2f} kg, stance height {result.mapping['stance_height']:.3f} m, "
+                 f"kp {result.spec.kp:.1f}, kd {result.spec.kd:.2f}")
+    lines.append(f"wrote {files['xml']} and {files['json']}")
+    typer.echo("\n".join(lines))
+
+
+@app.command("play")
+def play_cmd(
+    robot: str = typer.Option(..., help="Template name, metaloco robot .json/.xml, or any MJCF/URDF (imported)."),
+    policy: Path | None = typer.Option(None, help="Checkpoint (default: the shipped GRU policy)."),
+    vx: float = typer.Option(0.5, help="Forward speed command, m/s (-1.5..1.5)."),
+    wz: float = typer.Option(0.0, help="Turning rate command, rad/s (-2..2)."),
+    duration: float = typer.Option(5.0, help="Seconds (0..60]."),
+    video: Path | None = typer.Option(None, help="Also write a video, .mp4 or .gif (640x480, 50 fps)."),
+    as_json: bool = typer.Option(False, "--json"),
+) -> None:
+    """Run the exported policy on one robot through the runtime controller (plain MuJoCo stepping)."""
+    from metaloco.deploy.play import play
+    from metaloco.learning.checkpoint import default_policy_path
+
+    if not -1.5 <= vx <= 1.5:
+        fail(f"--vx {vx} is out of range (-1.5..1.5 m/s)")
+    if not -2.0 <= wz <= 2.0:
+        fail(f"--wz {wz} is out of range (-2..2 rad/s)")
+    if not 0 < duration <= 60:
+        fail(f"--duration {duration} is out of range (0..60 s)")
+    info = play(robot, policy or default_policy_path(), vx, wz, duration, video)
+    state = "survived" if info["survived"] else f"fell at {info['fell_at']:.2f} s"
+    emit(info, as_json, f"{info['robot']}: {state}; mean forward speed {info['mean_forward_speed']:.3f} m/s "
+                        f"(command {vx}), mean yaw rate {info['mean_yaw_rate']:.3f} rad/s (command {wz})"
+                        + (f"; wrote {video} ({info['frames']} frames)" if video else ""))
 
 
 def main() -> None:

@@ -8,7 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from metaloco.robots.generator import SCALE_HIGH, SCALE_LOW, generate_robot, generate_robots
+from metaloco.robots.generator import SCALE_HIGH, SCALE_LOW, generate_robot
 from metaloco.robots.mjcf import build_model, robot_xml
 from metaloco.robots.spec import load_template, template_names
 

@@ -117,7 +117,7 @@ class LocomotionEnv:
         self.episode_in_meta.zero_()
         self._assign_robots(ids)
         self._start_episodes(ids)
-        return self._observe()
+        return self.observe()
 
     def _uniform(self, n: int, low: float, high: float) -> torch.Tensor:
         return low + (high - low) * torch.rand(n, generator=self.torch_gen)
@@ -136,15 +136,17 @@ class LocomotionEnv:
         self.cmd.start_yaw[ids] = 0.0
         self.set_initial_state(ids)
         self.step_count[ids] = 0
-        self.prev_action[ids] = 0.0
-        self.prev_targets[ids] = self.action_offset
         self.episode_return[ids] = 0.0
         if cfg.randomization.enabled:
             lo, hi = cfg.randomization.actuator_delay_steps
             self.delay[ids] = torch.randint(lo, hi + 1, (k,), generator=self.torch_gen)
 
     def set_initial_state(self, ids: torch.Tensor) -> None:
-        """Put slots ``ids`` on their reference at ``tau = 0`` (base pose and velocity, joints and rates)."""
+        """Put slots ``ids`` on their reference at ``tau = 0`` (base pose and velocity, joints and rates).
+
+        The previous action is the one whose targets are the reference joint angles, so the observation
+        and the action-rate term see a robot that was following its reference.
+        """
         params = self.params.take(ids)
         cmd = Command(self.cmd.v[ids], self.cmd.w[ids], self.cmd.start_xy[ids], self.cmd.start_yaw[ids],
                       self.cmd.gait_time0[ids])
@@ -159,6 +161,8 @@ class LocomotionEnv:
         self.backend.set_state(ids.numpy(), qpos.double().numpy(), qvel.double().numpy())
         self.qpos[ids] = qpos
         self.qvel[ids] = qvel
+        self.prev_targets[ids] = q0
+        self.prev_action[ids] = (q0 - self.action_offset) / self.cfg.action_scale
 
     # ---- step ---------------------------------------------------------------------------------------
     def step(self, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, dict]:
@@ -195,7 +199,7 @@ class LocomotionEnv:
         self.episode_return += reward
         self._record(terms, fell, timeout, diverged, to_heading(qvel[:, :3], yaw)[:, 0])
 
-        obs = self._observe()
+        obs = self.observe()
         info = {"fell": fell, "timeout": timeout, "diverged": diverged, "terms": terms,
                 "meta_reset": torch.zeros_like(done), "terminal_obs": obs}
         if done.any():
@@ -208,7 +212,7 @@ class LocomotionEnv:
                 self._assign_robots(switch)
                 info["meta_reset"][switch] = True
             self._start_episodes(ids)
-            obs = torch.where(done[:, None], self._observe(), obs)
+            obs = torch.where(done[:, None], self.observe(), obs)
             info["terminal_obs"] = terminal_obs
         return obs, reward, done, info
 
@@ -238,7 +242,8 @@ class LocomotionEnv:
         r20, r21, r22 = 2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)
         return r20 * qvel[:, 3] + r21 * qvel[:, 4] + r22 * qvel[:, 5]
 
-    def _observe(self) -> torch.Tensor:
+    def observe(self) -> torch.Tensor:
+        """The observation (B, 56) of the current state."""
         qpos, qvel = self.qpos, self.qvel
         quat = qpos[:, 3:7]
         tau = self.step_count.float() * self.cfg.policy_dt

@@ -113,7 +113,8 @@ def run_episodes(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec
     return out
 
 
-def _run_batch(policy, env_cfg, robots, models, jobs, steps, seed, advance) -> EpisodeResults:
+def _run_batch(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec], models: list[mujoco.MjModel],
+               jobs: list[Job], steps: int, seed: int, advance: Advance | None) -> EpisodeResults:
     n = len(jobs)
     assignment = [j.robot for j in jobs]
     scales = [j.mass_scale for j in jobs]
@@ -173,7 +174,6 @@ def roll_rms_deg(res: EpisodeResults) -> np.ndarray:
 # ---- protocols ----------------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class Protocol:
-    name: str
     steps: int
     jobs: Callable[[int, int], list[Job]]  # (number of robots, episodes) -> the episodes to run
     tables: Callable[[list[Job], EpisodeResults, list[str]], dict]  # (jobs, results, robot names) -> tables
@@ -226,9 +226,9 @@ def roll_tables(jobs: list[Job], res: EpisodeResults, names: list[str]) -> dict:
 
 
 PROTOCOLS = {
-    "walk": Protocol("walk", WALK_STEPS, walk_jobs, walk_tables),
-    "mass": Protocol("mass", MASS_STEPS, mass_jobs, mass_tables),
-    "roll": Protocol("roll", ROLL_STEPS, roll_jobs, roll_tables),
+    "walk": Protocol(WALK_STEPS, walk_jobs, walk_tables),
+    "mass": Protocol(MASS_STEPS, mass_jobs, mass_tables),
+    "roll": Protocol(ROLL_STEPS, roll_jobs, roll_tables),
 }
 
 

@@ -33,6 +33,36 @@ def training_robots(cfg: TrainConfig) -> list[RobotSpec]:
     return generate_robots(list(cfg.templates), cfg.num_robots, cfg.robot_seed)
 
 
+@torch.no_grad()
+def collect_rollout(policy: ActorCritic, env, storage: RolloutStorage, obs: torch.Tensor, state: torch.Tensor,
+                    starts: torch.Tensor, gamma: float, lam: float):
+    """Fill ``storage`` with one rollout and its GAE returns; returns where the environments now stand.
+
+    ``env`` is any batched environment with the LocomotionEnv step interface. The recurrent state is
+    cleared where ``starts`` marks a new meta-episode, and stored as it goes into each step, so the update
+    replays every sequence from exactly the state the actions were taken with. A time-out adds the
+    discounted value of its terminal observation to its last reward (bootstrapping); a fall does not.
+    """
+    split = policy.actor_state_size
+    std = torch.exp(policy.log_std)
+    for _ in range(storage.steps):
+        state = state * (~starts).float()[:, None]
+        mean, value, next_state = policy.step(obs, state)
+        action = mean + std * torch.randn_like(mean)
+        log_prob = policy.distribution(mean).log_prob(action).sum(-1)
+        next_obs, reward, done, info = env.step(action)
+        timeout = info["timeout"]
+        if timeout.any():
+            ids = timeout.nonzero().squeeze(-1)
+            reward = reward.clone()
+            reward[ids] += gamma * policy.value_step(info["terminal_obs"][ids], next_state[ids, split:])
+        storage.add(obs, state, starts, action, log_prob, value, reward, done)
+        obs, state, starts = next_obs, next_state, info["meta_reset"]
+    last_value = policy.step(obs, state * (~starts).float()[:, None])[1]
+    storage.compute_returns(last_value, gamma, lam)
+    return obs, state, starts
+
+
 @dataclass
 class IterationTimes:
     collect: float
@@ -77,31 +107,6 @@ class Trainer:
 
             self.writer = SummaryWriter(str(self.run_dir / "tb"), purge_step=self.iteration or None)
 
-    # ---- collection ---------------------------------------------------------------------------------
-    @torch.no_grad()
-    def collect(self, obs: torch.Tensor, state: torch.Tensor, starts: torch.Tensor):
-        gamma = self.cfg.ppo.gamma
-        policy, env = self.policy, self.env
-        split = policy.actor_state_size
-        std = torch.exp(policy.log_std)
-        for _ in range(self.cfg.ppo.rollout_steps):
-            state = state * (~starts).float()[:, None]
-            mean, value, next_state = policy.step(obs, state)
-            action = mean + std * torch.randn_like(mean)
-            log_prob = policy.distribution(mean).log_prob(action).sum(-1)
-            next_obs, reward, done, info = env.step(action)
-            timeout = info["timeout"]
-            if timeout.any():
-                ids = timeout.nonzero().squeeze(-1)
-                bootstrap = policy.value_step(info["terminal_obs"][ids], next_state[ids, split:])
-                reward = reward.clone()
-                reward[ids] += gamma * bootstrap
-            self.storage.add(obs, state, starts, action, log_prob, value, reward, done)
-            obs, state, starts = next_obs, next_state, info["meta_reset"]
-        last_value = policy.step(obs, state * (~starts).float()[:, None])[1]
-        self.storage.compute_returns(last_value, gamma, self.cfg.ppo.lam)
-        return obs, state, starts
-
     # ---- loop ---------------------------------------------------------------------------------------
     def train(self, progress: bool = True) -> dict:
         cfg = self.cfg
@@ -120,7 +125,8 @@ class Trainer:
                 # One torch thread while collecting: idle torch workers spinning beside the physics threads
                 # slow the batched physics down; the update then uses all of them.
                 torch.set_num_threads(1)
-                obs, state, starts = self.collect(obs, state, starts)
+                obs, state, starts = collect_rollout(self.policy, self.env, self.storage, obs, state, starts,
+                                                     cfg.ppo.gamma, cfg.ppo.lam)
                 torch.set_num_threads(cfg.torch_threads)
                 t1 = time.monotonic()
                 losses = self.ppo.update(self.storage)

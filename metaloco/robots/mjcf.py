@@ -6,6 +6,9 @@ sites ``{LEG}_foot_site`` and ``imu``; keyframe ``home``. Sensors, in this order
 foot linear velocities (4 x 3, world), foot-floor contact counts (4), contact count of the whole robot with
 the floor (1). Non-foot ground contact = last sensor minus the foot counts.
 
+MuJoCo's automatic reset on a diverging state is disabled: the environment detects the divergence itself
+(non-finite or huge state), resets that environment alone and counts it.
+
 MjData gets a 256 KB arena (MuJoCo sizes it at 14 MB by default; a stance uses 19 KB): mujoco.rollout resets
 the data for every environment, and clearing 14 MB each time cost a third of the batched step.
 
@@ -71,7 +74,7 @@ def robot_xml(robot: RobotSpec, floor: bool = True) -> str:
     base_inertia = cuboid_inertia(robot.base_mass, bx, by, bz)
     return f"""<mujoco model="{robot.name}">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.005" integrator="implicitfast"/>
+  <option timestep="0.005" integrator="implicitfast"><flag autoreset="disable"/></option>
   <size memory="256K"/>
   <visual><global offwidth="1280" offheight="720"/></visual>
   <asset>

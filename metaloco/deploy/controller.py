@@ -1,0 +1,143 @@
+"""Runtime controller: ONNX policy + gait clock + hidden state -> 12 joint targets (numpy + onnxruntime only).
+
+Control loop at the policy's rate (50 Hz), PD at the robot's own rate::
+
+    ctrl = Controller("policy.onnx")
+    ctrl.reset()
+    ctrl.set_command(vx=0.5, wz=0.0)
+    while running:
+        targets = ctrl(RobotState(joint_pos=q, joint_vel=dq, base_height=h, base_lin_vel=v_b,
+                                  base_ang_vel=w_b, gravity=g_b))  # canonical order FR, FL, RR, RL
+        send_position_targets(targets)  # then wait for the next 20 ms tick
+
+Vectors are in the base frame (x forward, y left, z up); joints follow the canonical convention (SPEC 3).
+``state_from_qpos_qvel`` builds a RobotState from a MuJoCo free-base state of a canonical model.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import onnxruntime as ort
+
+from metaloco import MetalocoError
+from metaloco.motion.gait import Gait
+
+
+@dataclass
+class RobotState:
+    """What the controller needs from the robot each tick (canonical joint order, base-frame vectors)."""
+
+    joint_pos: np.ndarray  # (12,) rad
+    joint_vel: np.ndarray  # (12,) rad/s
+    base_height: float  # m above the ground
+    base_lin_vel: np.ndarray  # (3,) m/s, base frame
+    base_ang_vel: np.ndarray  # (3,) rad/s, base frame
+    gravity: np.ndarray  # (3,) unit gravity direction, base frame ((0, 0, -1) when level)
+
+
+def quat_rotate_inverse(quat: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``R(quat)^T v`` for a unit quaternion (w, x, y, z): a world vector in the body frame."""
+    w, u = quat[0], np.asarray(quat[1:4])
+    return v * (2 * w * w - 1) - 2 * w * np.cross(u, v) + 2 * u * np.dot(u, v)
+
+
+def state_from_qpos_qvel(qpos: np.ndarray, qvel: np.ndarray) -> RobotState:
+    """RobotState of a canonical MuJoCo model: free joint first, then the 12 leg joints in leg order.
+
+    MuJoCo gives the free joint's linear velocity in the world frame and its angular velocity in the body frame.
+    """
+    qpos, qvel = np.asarray(qpos, dtype=np.float64), np.asarray(qvel, dtype=np.float64)
+    quat = qpos[3:7]
+    return RobotState(
+        joint_pos=qpos[7:19], joint_vel=qvel[6:18], base_height=float(qpos[2]),
+        base_lin_vel=quat_rotate_inverse(quat, qvel[0:3]), base_ang_vel=qvel[3:6],
+        gravity=quat_rotate_inverse(quat, np.array([0.0, 0.0, -1.0])),
+    )
+
+
+class Controller:
+    """Runs an exported policy (``metaloco export``): builds the training observation, keeps the clock and state."""
+
+    def __init__(self, onnx_path: Path | str, threads: int = 1):
+        path = Path(onnx_path)
+        if not path.exists():
+            raise MetalocoError(f"policy file not found: {path}")
+        options = ort.SessionOptions()
+        options.intra_op_num_threads = threads
+        try:
+            self.session = ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
+        except Exception as err:  # onnxruntime raises its own exception classes per failure kind
+            raise MetalocoError(f"{path} is not a loadable ONNX model: {err}") from err
+        raw = self.session.get_modelmeta().custom_metadata_map.get("metaloco")
+        if raw is None:
+            raise MetalocoError(f"{path} has no metaloco metadata; export it with `metaloco export`")
+        self.meta = meta = json.loads(raw)
+        g = meta["gait"]
+        self.gait = Gait(g["name"], float(g["period"]), float(g["duty"]), tuple(g["offsets"]))
+        self.dt = 1.0 / float(meta["control_rate_hz"])
+        self.state_size = int(meta["state_size"])
+        self.layout = [(e["name"], int(e["size"])) for e in meta["observation"]]
+        self.action_offset = np.tile(np.asarray(meta["action_offset"], dtype=np.float64), 4)
+        self.action_scale = float(meta["action_scale"])
+        self.command = (0.0, 0.0)
+        self.reset()
+
+    def reset(self, gait_time: float = 0.0) -> None:
+        """Start over: zero hidden state, gait clock at ``gait_time`` seconds.
+
+        Until the first action, the previous action is the one whose targets are the measured joint angles (as
+        in training: the episode starts from a robot that was holding its pose).
+        """
+        self.state = np.zeros((1, self.state_size), dtype=np.float32)
+        self.prev_action: np.ndarray | None = None
+        self.time0 = float(gait_time)
+        self.steps = 0
+
+    def set_command(self, vx: float, wz: float) -> None:
+        """Forward speed (m/s, base heading) and turning rate (rad/s) from now on."""
+        self.command = (float(vx), float(wz))
+
+    @property
+    def gait_time(self) -> float:
+        return self.time0 + self.steps * self.dt
+
+    def observation(self, robot_state: RobotState | Mapping) -> np.ndarray:
+        """The 56-value observation the policy was trained on, for this tick (does not advance the clock)."""
+        s = robot_state if isinstance(robot_state, RobotState) else RobotState(**robot_state)
+        phase = self.gait.phase(np.asarray(self.gait_time))
+        parts = {
+            "joint_pos": s.joint_pos, "joint_vel": s.joint_vel, "base_height": [s.base_height],
+            "base_lin_vel": s.base_lin_vel, "base_ang_vel": s.base_ang_vel, "gravity": s.gravity,
+            "v_cmd": [self.command[0]], "w_cmd": [self.command[1]], "cos_phase": np.cos(phase),
+            "sin_phase": np.sin(phase), "prev_action": self._prev_action(s),
+        }
+        values = []
+        for name, size in self.layout:
+            v = np.asarray(parts[name], dtype=np.float32).reshape(-1)
+            if v.shape != (size,):
+                raise MetalocoError(f"robot state '{name}' has {v.size} values, expected {size}")
+            values.append(v)
+        return np.concatenate(values)
+
+    def _prev_action(self, s: RobotState) -> np.ndarray:
+        if self.prev_action is not None:
+            return self.prev_action
+        q = np.asarray(s.joint_pos, dtype=np.float64).reshape(-1)
+        return (q - self.action_offset) / self.action_scale if q.shape == (12,) else q
+
+    def __call__(self, robot_state: RobotState | Mapping) -> np.ndarray:
+        """Joint position targets (12,) for this tick; advances the gait clock by one control period."""
+        feed = {"obs": self.observation(robot_state)[None]}
+        if self.state_size:
+            feed["state"] = self.state
+        out = self.session.run(None, feed)
+        targets, self.prev_action = out[0][0], out[1][0]
+        if self.state_size:
+            self.state = out[2]
+        self.steps += 1
+        return targets.astype(np.float64)

@@ -1,0 +1,100 @@
+"""Evaluate a checkpoint: choose the test robots, run the protocols, write ``eval.json`` and ``eval.md``."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import mujoco
+
+from metaloco import MetalocoError, __version__
+from metaloco.evaluation.protocols import BATCH_SIZE, DEFAULT_EPISODES, PROTOCOLS, run_protocols
+from metaloco.evaluation.report import eval_markdown
+from metaloco.evaluation.results import EVAL_FORMAT, write_text_atomic
+from metaloco.evaluation.robots import TEST_COUNT, TEST_SEED, TEST_TEMPLATES, seen_in_training, unseen_robot_set
+from metaloco.learning.checkpoint import load_checkpoint, policy_from_checkpoint
+from metaloco.robots.importer import load_robot_model
+from metaloco.robots.io import read_robot_set
+from metaloco.robots.mjcf import build_model
+from metaloco.robots.spec import RobotSpec
+
+
+def select_robots(training: list[dict], test_robots: int = TEST_COUNT, test_templates: tuple[str, ...] | None = None,
+                  test_seed: int | None = None, robots_dir: Path | None = None, robot_path: Path | None = None,
+                  ) -> tuple[list[RobotSpec], list[mujoco.MjModel], dict]:
+    """The robots to evaluate on, their models and a JSON-able description of the set.
+
+    By default a generated set disjoint from ``training`` (refused otherwise); ``robots_dir`` is a folder of
+    generated robots (robots also seen in training are listed, not refused: evaluating on them can be the point);
+    ``robot_path`` is one user robot (MJCF or URDF, through the importer).
+    """
+    if robots_dir is not None and robot_path is not None:
+        raise MetalocoError("pass either --robots DIR or --robot PATH, not both")
+    if test_templates is not None and (robots_dir is not None or robot_path is not None):
+        raise MetalocoError("--test-templates builds a generated test set; it does not apply to --robots/--robot")
+    if robot_path is not None:
+        spec, model = load_robot_model(robot_path)
+        return [spec], [model], {"source": "robot", "path": str(robot_path), "robots": [spec.name]}
+    if robots_dir is not None:
+        robots = read_robot_set(robots_dir)
+        info = {"source": "folder", "path": str(robots_dir), "seen_in_training": seen_in_training(robots, training)}
+    else:
+        templates = tuple(test_templates or TEST_TEMPLATES)
+        seed = TEST_SEED if test_seed is None else test_seed
+        robots = unseen_robot_set(training, test_robots, templates, seed)
+        info = {"source": "generated", "templates": list(templates), "seed": seed, "count": test_robots}
+    info["robots"] = [r.name for r in robots]
+    return robots, [build_model(r) for r in robots], info
+
+
+def evaluate_checkpoint(policy_path: Path, protocols: tuple[str, ...] = tuple(PROTOCOLS), arch: str | None = None,
+                        episodes: int = DEFAULT_EPISODES, test_robots: int = TEST_COUNT,
+                        test_templates: tuple[str, ...] | None = None, test_seed: int | None = None,
+                        robots_dir: Path | None = None, robot_path: Path | None = None, seed: int = 0,
+                        batch_size: int = BATCH_SIZE, progress: bool = False) -> dict:
+    """The evaluation results of one checkpoint (JSON-able)."""
+    unknown = [p for p in protocols if p not in PROTOCOLS]
+    if unknown or not protocols:
+        raise MetalocoError(f"unknown protocol '{','.join(unknown)}'; known: {', '.join(PROTOCOLS)}, all")
+    if episodes < 1:
+        raise MetalocoError(f"--episodes must be positive, got {episodes}")
+    if test_robots < 1:
+        raise MetalocoError(f"--test-robots must be positive, got {test_robots}")
+    if batch_size < 1:
+        raise MetalocoError(f"batch size must be positive, got {batch_size}")
+    data = load_checkpoint(policy_path)
+    policy, cfg = policy_from_checkpoint(data, expect_arch=arch)
+    robots, models, test_set = select_robots(data["robots"], test_robots, test_templates, test_seed, robots_dir,
+                                             robot_path)
+    tables = run_protocols(policy, cfg.env, robots, models, list(protocols), episodes, seed, batch_size, progress)
+    return {
+        "format": EVAL_FORMAT,
+        "code_version": __version__,
+        "policy": str(policy_path),
+        "arch": cfg.policy.arch,
+        "training": {"preset": cfg.preset, "seed": cfg.seed, "num_robots": len(data["robots"]),
+                     "meta_episode_length": cfg.env.meta_episode_length, **data["progress"]},
+        "test_set": test_set,
+        "settings": {"episodes": episodes, "seed": seed, "batch_size": batch_size},
+        "protocols": tables,
+    }
+
+
+def write_eval(results: dict, out: Path) -> tuple[Path, Path]:
+    """``out/eval.json`` and ``out/eval.md``, each written whole or not at all."""
+    out = Path(out)
+    if not out.parent.exists():
+        raise MetalocoError(f"the parent folder of {out} does not exist")
+    out.mkdir(exist_ok=True)
+    json_path, md_path = out / "eval.json", out / "eval.md"
+    write_text_atomic(json_path, json.dumps(results, indent=2) + "\n")
+    write_text_atomic(md_path, eval_markdown(results))
+    return json_path, md_path
+
+
+
+def evaluate_run(run_dir: Path, **settings) -> dict:
+    """Evaluate a run directory's checkpoint into ``RUN_DIR/eval`` (where reports look for it)."""
+    results = evaluate_checkpoint(Path(run_dir) / "checkpoint.pt", **settings)
+    write_eval(results, Path(run_dir) / "eval")
+    return results

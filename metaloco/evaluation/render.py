@@ -1,0 +1,108 @@
+"""Videos: test robots walking side by side, each rendered offscreen with a tracking camera, tiles in one frame.
+
+The robots run in one LocomotionEnv with pinned slots and a fixed command, under the deterministic policy. A
+robot that falls starts again from its reference (the env's reset), which the video shows as it happens.
+Frames are drawn every other control step (25 fps of a 50 Hz policy), 320x240 per robot, up to 4 per row.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import replace
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import torch
+
+from metaloco import MetalocoError
+from metaloco.envs.config import EnvConfig, RandomizationConfig
+from metaloco.envs.locomotion import LocomotionEnv
+from metaloco.evaluation.protocols import trunk_body
+from metaloco.learning.policies import ActorCritic
+from metaloco.robots.spec import RobotSpec
+from metaloco.sim.backend import MujocoCpuBackend
+
+TILE_W, TILE_H = 320, 240
+COLUMNS = 4
+STEPS_PER_FRAME = 2
+FORMATS = (".mp4", ".gif")
+
+
+def _label(tile: np.ndarray, text: str) -> np.ndarray:
+    from PIL import Image, ImageDraw
+
+    image = Image.fromarray(tile)
+    draw = ImageDraw.Draw(image)
+    draw.rectangle((0, 0, TILE_W, 16), fill=(0, 0, 0))
+    draw.text((4, 2), text, fill=(255, 255, 255))
+    return np.asarray(image)
+
+
+@torch.no_grad()
+def render_video(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec], models: list[mujoco.MjModel],
+                 vx: float, duration: float, out: Path, progress: bool = False) -> dict:
+    """Write ``out`` (.mp4 or .gif); returns frames, size and fps."""
+    import imageio.v2 as imageio
+
+    out = Path(out)
+    if out.suffix not in FORMATS:
+        raise MetalocoError(f"--out must end in {' or '.join(FORMATS)}, got '{out.name}'")
+    if not out.parent.exists():
+        raise MetalocoError(f"the folder of {out} does not exist")
+    if not 0 < duration <= 60:
+        raise MetalocoError(f"--duration {duration} is out of range (0..60 s)")
+    if not -1.5 <= vx <= 1.5:
+        raise MetalocoError(f"--vx {vx} is out of range (-1.5..1.5 m/s)")
+    n = len(robots)
+    steps = round(duration / env_cfg.policy_dt)
+    cfg = replace(env_cfg, num_envs=n, episode_length=steps, seed=0, randomization=RandomizationConfig())
+    env = LocomotionEnv(robots, cfg, models=models, backend=MujocoCpuBackend(models, cfg.threads),
+                        robot_assignment=list(range(n)))
+    renderers = [mujoco.Renderer(m, TILE_H, TILE_W) for m in models]
+    datas = [mujoco.MjData(m) for m in models]
+    cameras = []
+    for robot, model in zip(robots, models):
+        cam = mujoco.MjvCamera()
+        cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
+        cam.trackbodyid = trunk_body(model)
+        cam.distance = 1.6 * (robot.base_size[0] + robot.leg_length)
+        cam.azimuth, cam.elevation = 120.0, -20.0
+        cameras.append(cam)
+    cols = min(n, COLUMNS)
+    rows = math.ceil(n / cols)
+    fps = round(1.0 / (cfg.policy_dt * STEPS_PER_FRAME))
+    tmp = out.with_name(f".{out.stem}.tmp{out.suffix}")
+    writer = (imageio.get_writer(tmp, format="FFMPEG", fps=fps, macro_block_size=8) if out.suffix == ".mp4"
+              else imageio.get_writer(tmp, format="GIF", duration=1000 / fps, loop=0))
+    frames = 0
+    try:
+        env.set_commands(torch.full((n,), float(vx)), torch.zeros(n))
+        obs = env.reset()
+        state = torch.zeros(n, policy.actor_state_size)
+        for t in range(steps):
+            action, state = policy.actor_step(obs, state)
+            obs, _, _, _ = env.step(action)
+            if t % STEPS_PER_FRAME:
+                continue
+            canvas = np.zeros((rows * TILE_H, cols * TILE_W, 3), dtype=np.uint8)
+            for i, (renderer, data, cam) in enumerate(zip(renderers, datas, cameras)):
+                data.qpos[:] = env.qpos[i].double().numpy()
+                mujoco.mj_forward(models[i], data)
+                renderer.update_scene(data, cam)
+                tile = _label(renderer.render(), f"{robots[i].name}  v_cmd {vx:+.2f} m/s")
+                r, c = divmod(i, cols)
+                canvas[r * TILE_H:(r + 1) * TILE_H, c * TILE_W:(c + 1) * TILE_W] = tile
+            writer.append_data(canvas)
+            frames += 1
+        writer.close()
+        os.replace(tmp, out)
+    finally:
+        writer.close()
+        tmp.unlink(missing_ok=True)
+        for renderer in renderers:
+            renderer.close()
+        env.close()
+    return {"out": str(out), "frames": frames, "width": cols * TILE_W, "height": rows * TILE_H, "fps": fps,
+            "robots": [r.name for r in robots], "vx": vx, "duration": duration}

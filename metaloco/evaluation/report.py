@@ -1,0 +1,305 @@
+"""Reports: the paper's tables with its numbers beside ours, budgets, and plots, from evaluation results and runs.
+
+Runs are grouped by architecture, training robot count and meta-episode length (e.g. ``GRU-32``, ``MLP-8``,
+``GRU-32 K=1``); a group's cell is the mean (± std) over its seeds. The paper's simulator was ODE, ours MuJoCo:
+compare orderings and bands, not digits (SPEC 10).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from metaloco import MetalocoError
+from metaloco.evaluation.protocols import MASS_SCALES, ROLL_SPEEDS, WALK_SPEEDS
+from metaloco.evaluation.results import read_eval, write_text_atomic
+
+ARCH_LABELS = {"gru": "GRU", "mlp_hist": "MLP+hist", "mlp": "MLP"}
+PAPER = {
+    "walk": {"gru": (103.761, 99.520, 92.162, 83.048), "mlp_hist": (95.480, 89.564, 81.708, 72.413),
+             "mlp": (99.160, 95.886, 90.764, 82.610)},
+    "mass": {"gru": (183.761, 187.313, 185.936, 172.843), "mlp_hist": (164.648, 167.127, 166.120, 165.581),
+             "mlp": (178.338, 182.313, 179.579, 170.092)},
+    "roll": {"gru": (1.405, 1.281, 1.223, 1.251, 1.144, 1.282, 1.122, 1.076, 1.090, 1.402, 1.357),
+             "mlp_hist": (3.872, 3.446, 3.397, 3.268, 3.209, 3.316, 3.268, 3.397, 3.850, 4.149, 4.326),
+             "mlp": (2.357, 2.291, 2.249, 2.257, 2.247, 2.272, 2.349, 2.447, 2.554, 3.194, 2.867)},
+}
+"""The paper's tables (32 training robots, K = 5): walk MER at ±0.1..±0.4, mass MER at s_m 0.8..1.2, roll RMSE
+[deg] at -0.5..0.5 m/s."""
+
+
+@dataclass(frozen=True)
+class TableSpec:
+    title: str
+    key: str  # the row field in the results
+    keys: tuple[float, ...]
+    key_header: str
+    metric: str
+    metric_header: str
+
+
+TABLES = {
+    "walk": TableSpec("Walk test (4 s): mean episodic reward", "speed", WALK_SPEEDS, "v_cmd [m/s]", "mer", "MER"),
+    "mass": TableSpec("Mass curriculum (8 s, v_cmd ±0.3, trunk x s_m every 2 s): mean episodic reward", "s_m",
+                      MASS_SCALES, "s_m", "mer", "MER"),
+    "roll": TableSpec("Roll quality (4 s): RMSE of base roll [deg], mean over test robots", "speed", ROLL_SPEEDS,
+                      "v_cmd [m/s]", "roll_rmse_deg", "roll RMSE"),
+}
+
+
+def _key_label(protocol: str, key: float) -> str:
+    return f"±{key:.1f}" if protocol == "walk" else f"{key:g}"
+
+
+def _cell(values: list[float], digits: int) -> str:
+    if not values:
+        return "-"
+    if len(values) == 1:
+        return f"{values[0]:.{digits}f}"
+    return f"{np.mean(values):.{digits}f} ± {np.std(values):.{digits}f}"
+
+
+def _row(evaluation: dict, protocol: str, key: float) -> dict | None:
+    table = evaluation["protocols"].get(protocol)
+    if table is None:
+        return None
+    spec = TABLES[protocol]
+    return next((r for r in table["rows"] if math.isclose(r[spec.key], key)), None)
+
+
+def protocol_table(protocol: str, groups: dict[str, list[dict]]) -> str:
+    """A markdown table in the paper's layout: one row per key, per group the metric, survival and tracking
+    error, then the paper's column for each architecture."""
+    spec = TABLES[protocol]
+    header = [spec.key_header]
+    for label in groups:
+        header += [f"{label} {spec.metric_header}", f"{label} survival", f"{label} track err [m/s]"]
+    header += [f"paper {ARCH_LABELS[a]}" for a in PAPER[protocol]]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    digits = 2 if protocol == "roll" else 1
+    for i, key in enumerate(spec.keys):
+        cells = [_key_label(protocol, key)]
+        for evaluations in groups.values():
+            rows = [r for r in (_row(e, protocol, key) for e in evaluations) if r is not None]
+            cells += [_cell([r[spec.metric] for r in rows], digits), _cell([r["survival"] for r in rows], 3),
+                      _cell([r["tracking_error"] for r in rows], 3)]
+        cells += [f"{PAPER[protocol][a][i]:.{digits}f}" for a in PAPER[protocol]]
+        lines.append("| " + " | ".join(cells) + " |")
+    return f"### {spec.title}\n\n" + "\n".join(lines) + "\n"
+
+
+def eval_markdown(evaluation: dict) -> str:
+    """The summary of one evaluation (``eval.md``)."""
+    label = ARCH_LABELS.get(evaluation["arch"], evaluation["arch"])
+    test_set = evaluation["test_set"]
+    lines = [f"# Evaluation of {evaluation['policy']}", "",
+             f"- policy: {label}, trained {evaluation['training']['samples']:,} samples on "
+             f"{evaluation['training']['num_robots']} robots",
+             f"- test set: {test_set['source']}, {len(test_set['robots'])} robots"
+             + (f" (templates {', '.join(test_set['templates'])}, seed {test_set['seed']})"
+                if test_set["source"] == "generated" else f" ({test_set['path']})"),
+             f"- episodes: {evaluation['settings']['episodes']} per protocol (roll: one per robot and speed)", ""]
+    if test_set.get("seen_in_training"):
+        lines += [f"**{len(test_set['seen_in_training'])} of these robots were training robots.**", ""]
+    for protocol in TABLES:
+        if protocol in evaluation["protocols"]:
+            lines.append(protocol_table(protocol, {label: [evaluation]}))
+    roll = evaluation["protocols"].get("roll")
+    if roll is not None:
+        lines += ["### Roll RMSE per test robot [deg]", "", "| robot | roll RMSE |", "|---|---|"]
+        lines += [f"| {r['robot']} | {r['roll_rmse_deg']:.2f} |" for r in roll["per_robot"]]
+        lines.append("")
+    return "\n".join(lines)
+
+
+# ---- runs ---------------------------------------------------------------------------------------------------
+@dataclass
+class Run:
+    path: Path
+    config: dict
+    metrics: list[dict]
+    evaluation: dict
+
+    @property
+    def label(self) -> str:
+        arch = ARCH_LABELS.get(self.config["policy"]["arch"], self.config["policy"]["arch"])
+        robots = self.evaluation["training"]["num_robots"]
+        k = self.config["env"]["meta_episode_length"]
+        return f"{arch}-{robots}" + ("" if k == 5 else f" K={k}")
+
+    @property
+    def budget(self) -> dict:
+        training = self.evaluation["training"]
+        return {"iterations": training["iteration"], "samples": training["samples"],
+                "wall_time_s": training["wall_time"]}
+
+
+def eval_path(run_dir: Path) -> Path:
+    return Path(run_dir) / "eval" / "eval.json"
+
+
+def load_run(run_dir: Path) -> Run:
+    """A run directory with its config, metrics and evaluation (``RUN_DIR/eval/eval.json``)."""
+    run_dir = Path(run_dir)
+    config_path = run_dir / "config.json"
+    if not config_path.exists():
+        raise MetalocoError(f"{run_dir} is not a run directory (no config.json)")
+    if not eval_path(run_dir).exists():
+        raise MetalocoError(f"{run_dir} has not been evaluated: run `metaloco eval --policy "
+                            f"{run_dir / 'checkpoint.pt'} --out {run_dir / 'eval'}`")
+    metrics_path = run_dir / "metrics.jsonl"
+    metrics = ([json.loads(line) for line in metrics_path.read_text().splitlines() if line.strip()]
+               if metrics_path.exists() else [])
+    return Run(run_dir, json.loads(config_path.read_text()), metrics, read_eval(eval_path(run_dir)))
+
+
+_PREFERRED_ORDER = ("GRU-32", "GRU-8", "MLP-8")
+
+
+def group_runs(runs: list[Run]) -> dict[str, list[Run]]:
+    """Runs by label, the paper's GRU-32 / GRU-8 / MLP-8 comparison first, then in the order given."""
+    groups: dict[str, list[Run]] = {}
+    for run in runs:
+        groups.setdefault(run.label, []).append(run)
+    rank = {g: i for i, g in enumerate(_PREFERRED_ORDER)}
+    order = sorted(groups, key=lambda g: rank.get(g, len(rank)))
+    return {g: groups[g] for g in order}
+
+
+def report_markdown(runs: list[Run], plots: list[str]) -> str:
+    groups = group_runs(runs)
+    evaluations = {label: [r.evaluation for r in members] for label, members in groups.items()}
+    lines = ["# MetaLoco report", "",
+             "Ours: mean ± std over seeds; paper: its tables (32 training robots, K = 5, ODE simulator) — "
+             "compare orderings and bands, not digits.", ""]
+    for protocol in TABLES:
+        if any(protocol in e["protocols"] for evs in evaluations.values() for e in evs):
+            lines.append(protocol_table(protocol, evaluations))
+    lines += ["### Budgets", "", "| run | group | seed | preset | iterations | samples | wall-clock [min] |",
+              "|---|---|---|---|---|---|---|"]
+    for label, members in groups.items():
+        for r in members:
+            b = r.budget
+            lines.append(f"| {r.path.name} | {label} | {r.config['seed']} | {r.config['preset']} | {b['iterations']} "
+                         f"| {b['samples']:,} | {b['wall_time_s'] / 60:.1f} |")
+    lines += ["", "### Plots", ""] + [f"![{p}]({p})" for p in plots] + [""]
+    return "\n".join(lines)
+
+
+def write_report(run_dirs: list[Path], out: Path) -> Path:
+    """``out/report.md`` and its plots ``out/*.png`` from evaluated run directories."""
+    if not run_dirs:
+        raise MetalocoError("no run directories given")
+    runs = [load_run(d) for d in run_dirs]
+    out = Path(out)
+    if not out.parent.exists():
+        raise MetalocoError(f"the parent folder of {out} does not exist")
+    out.mkdir(exist_ok=True)
+    groups = group_runs(runs)
+    plots = [name for name, draw in (("learning_curves.png", _plot_learning_curves),
+                                     ("roll_per_robot.png", _plot_roll_per_robot),
+                                     ("mer_groups.png", _plot_mer_groups)) if draw(groups, out / name)]
+    path = out / "report.md"
+    write_text_atomic(path, report_markdown(runs, plots))
+    return path
+
+
+# ---- plots ----------------------------------------------------------------------------------------------
+def _figure():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, path: Path) -> None:
+    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    fig.savefig(tmp, dpi=110, bbox_inches="tight")
+    os.replace(tmp, path)
+
+
+def _plot_learning_curves(groups: dict[str, list[Run]], path: Path) -> bool:
+    """Step reward vs samples per group: mean and std over seeds (curves cut to the shortest seed)."""
+    curves = {label: [r.metrics for r in members if r.metrics] for label, members in groups.items()}
+    curves = {k: v for k, v in curves.items() if v}
+    if not curves:
+        return False
+    plt = _figure()
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for label, runs in curves.items():
+        length = min(len(m) for m in runs)
+        x = np.array([rec["samples"] for rec in runs[0][:length]], dtype=float)
+        y = np.array([[np.nan if rec.get("step_reward") is None else rec["step_reward"] for rec in m[:length]]
+                      for m in runs])
+        mean, std = np.nanmean(y, axis=0), np.nanstd(y, axis=0)
+        ax.plot(x, mean, label=f"{label} ({len(runs)} seed{'s' * (len(runs) > 1)})")
+        ax.fill_between(x, mean - std, mean + std, alpha=0.25)
+    ax.set_xlabel("samples")
+    ax.set_ylabel("mean step reward")
+    ax.set_title("Learning curves")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    _save(fig, path)
+    plt.close(fig)
+    return True
+
+
+def _plot_roll_per_robot(groups: dict[str, list[Run]], path: Path) -> bool:
+    """Roll RMSE of each test robot (mean over speeds, then over seeds), per group."""
+    series, names = {}, []
+    for label, members in groups.items():
+        tables = [m.evaluation["protocols"]["roll"]["per_robot"] for m in members
+                  if "roll" in m.evaluation["protocols"]]
+        if tables:
+            length = min(len(t) for t in tables)
+            series[label] = np.mean([[r["roll_rmse_deg"] for r in t[:length]] for t in tables], axis=0)
+            names = names or [r["robot"] for r in tables[0]]
+    if not series:
+        return False
+    plt = _figure()
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    for label, values in series.items():
+        ax.plot(np.arange(len(values)), values, "o-", ms=3, label=label)
+    ax.set_xticks(np.arange(len(names)), names, rotation=90, fontsize=6)
+    ax.set_xlabel("test robot")
+    ax.set_ylabel("roll RMSE [deg]")
+    ax.set_title("Roll RMSE per test robot")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    _save(fig, path)
+    plt.close(fig)
+    return True
+
+
+def _plot_mer_groups(groups: dict[str, list[Run]], path: Path) -> bool:
+    """MER of the groups side by side (the paper's GRU-32 vs GRU-8 vs MLP-8 figure) for walk and mass."""
+    protocols = [p for p in ("walk", "mass")
+                 if any(p in r.evaluation["protocols"] for members in groups.values() for r in members)]
+    if not protocols:
+        return False
+    plt = _figure()
+    fig, axes = plt.subplots(1, len(protocols), figsize=(6 * len(protocols), 3.5), squeeze=False)
+    width = 0.8 / len(groups)
+    for ax, protocol in zip(axes[0], protocols):
+        spec = TABLES[protocol]
+        for g, (label, members) in enumerate(groups.items()):
+            means = []
+            for key in spec.keys:
+                rows = [r for r in (_row(m.evaluation, protocol, key) for m in members) if r is not None]
+                means.append(np.mean([r["mer"] for r in rows]) if rows else np.nan)
+            ax.bar(np.arange(len(spec.keys)) + g * width, means, width, label=label)
+        ax.set_xticks(np.arange(len(spec.keys)) + 0.4 - width / 2, [_key_label(protocol, k) for k in spec.keys])
+        ax.set_xlabel(spec.key_header)
+        ax.set_ylabel("MER")
+        ax.set_title(f"{protocol} test")
+        ax.legend()
+    _save(fig, path)
+    plt.close(fig)
+    return True

@@ -1,0 +1,193 @@
+"""The vectorized locomotion environment: observation frames, reward kernels, terminations, meta-episodes."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from metaloco.envs import EnvConfig, LocomotionEnv
+from metaloco.envs.config import OBS_DIM, RewardSigmas
+from metaloco.envs.rewards import RewardInputs, reward_terms, total_reward
+from metaloco.motion.reference import reference_joint_angles
+
+
+def _env(robots, **kw):
+    return LocomotionEnv(robots, EnvConfig(**{"num_envs": 8, "threads": 1, **kw}))
+
+
+def _reference_action(env):
+    tau = (env.step_count.float() + 1) * env.cfg.policy_dt
+    q = reference_joint_angles(env.params, env.reference(env.params, env.cmd, tau))
+    return (q - env.action_offset) / env.cfg.action_scale
+
+
+def test_observation_layout_and_frames(train_robots):
+    env = _env(train_robots)
+    env.reset()
+    roll, yaw = 0.3, math.pi / 2
+    qw, qx = math.cos(roll / 2), math.sin(roll / 2)
+    env.qpos[0, 3:7] = torch.tensor([qw, qx, 0.0, 0.0])  # rolled about x
+    env.qpos[1, 3:7] = torch.tensor([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])  # facing world +y
+    env.qvel[1, :3] = torch.tensor([1.0, 0.0, 0.2])
+    env.qvel[1, 3:6] = torch.tensor([0.1, -0.2, 0.3])
+    env.qpos[1, 2] = 0.31
+    obs = env.observe()
+    assert obs.shape == (8, OBS_DIM) == (8, 56)
+    assert obs[0, 31:34] == pytest.approx([0.0, -math.sin(roll), -math.cos(roll)], abs=1e-6)
+    assert obs[1, 24] == pytest.approx(0.31)
+    assert obs[1, 25:28] == pytest.approx([0.0, -1.0, 0.2], abs=1e-6)  # world +x seen from a base facing +y
+    assert obs[1, 28:31] == pytest.approx([0.1, -0.2, 0.3], abs=1e-6)
+    assert obs[:, 34] == pytest.approx(env.cmd.v.tolist()) and obs[:, 35] == pytest.approx(env.cmd.w.tolist())
+    phase = env.gait.phase(env.cmd.gait_time0)
+    assert torch.allclose(obs[:, 36:40], torch.cos(phase)) and torch.allclose(obs[:, 40:44], torch.sin(phase))
+    assert torch.equal(obs[:, :12], env.qpos[:, 7:19]) and torch.equal(obs[:, 44:], env.prev_action)
+
+
+def _inputs(b=3, **errors):
+    z = torch.zeros
+    x = RewardInputs(
+        base_height=torch.full((b,), 0.3), ref_height=torch.full((b,), 0.3),
+        base_vel_heading=z(b, 3), ref_vel_heading=z(b, 3), yaw_rate=z(b), ref_yaw_rate=z(b),
+        feet_heading=z(b, 4, 3), ref_feet_heading=z(b, 4, 3), action=z(b, 12), prev_action=z(b, 12),
+        feet_vel=z(b, 4, 2), ref_contact=torch.ones(b, 4), roll=z(b), pitch=z(b))
+    for name, value in errors.items():
+        getattr(x, name).add_(value)
+    return x
+
+
+def test_every_kernel_is_one_at_zero_error():
+    terms = reward_terms(_inputs(), RewardSigmas())
+    assert set(terms) == {"base_height", "base_vel", "feet_pos", "yaw_rate", "action_rate", "feet_slip",
+                          "roll_pitch"}
+    for value in terms.values():
+        assert torch.allclose(value, torch.ones(3))
+    assert torch.allclose(total_reward(terms), torch.ones(3))
+
+
+def test_kernels_match_their_formula_on_constructed_errors():
+    s = RewardSigmas()
+    e = 0.04
+    cases = {
+        "base_height": (dict(base_height=e), math.exp(-(e / s.base_height) ** 2)),
+        "yaw_rate": (dict(yaw_rate=e), math.exp(-(e / s.yaw_rate) ** 2)),
+        "roll_pitch": (dict(roll=e, pitch=2 * e), math.exp(-(5 * e**2) / s.roll_pitch**2)),
+        "base_vel": (dict(base_vel_heading=torch.tensor([e, e, 0.0])),
+                     math.exp(-((e / 0.3) ** 2 + (e / 0.1) ** 2))),
+        "action_rate": (dict(action=torch.full((12,), e)), math.exp(-12 * (e / s.action_rate) ** 2)),
+        "feet_slip": (dict(feet_vel=torch.tensor([e, 0.0])), math.exp(-4 * (e / s.feet_slip) ** 2)),
+        # every foot 'e' too high: mean over feet of (e / 0.05)^2
+        "feet_pos": (dict(feet_heading=torch.tensor([0.0, e, 0.0])), math.exp(-((e / 0.05) ** 2))),
+    }
+    for name, (errors, expected) in cases.items():
+        terms = reward_terms(_inputs(**errors), s)
+        assert float(terms[name][0]) == pytest.approx(expected, rel=1e-5), name
+        others = [float(v[0]) for k, v in terms.items() if k != name]
+        assert others == pytest.approx([1.0] * len(others))
+
+
+def test_slip_counts_only_reference_stance_feet():
+    x = _inputs(feet_vel=torch.tensor([0.5, 0.0]))
+    x.ref_contact[:] = 0.0
+    assert float(reward_terms(x, RewardSigmas())["feet_slip"][0]) == pytest.approx(1.0)
+
+
+def test_started_from_the_reference_the_first_reward_is_high(train_robots):
+    env = _env(train_robots, seed=1)
+    env.set_commands(torch.full((8,), 0.3), torch.zeros(8))
+    env.reset()
+    _, reward, done, info = env.step(_reference_action(env))
+    assert not done.any()
+    for name in ("base_height", "feet_pos", "yaw_rate", "action_rate", "roll_pitch"):
+        assert float(info["terms"][name].min()) > 0.85, name
+    # The same robots started 0.6 rad off upright with the same action collect almost nothing.
+    env.reset()
+    tilted = env.qpos.clone()
+    tilted[:, 3:7] = torch.tensor([math.cos(0.3), math.sin(0.3), 0.0, 0.0])
+    env.backend.set_state(np.arange(8), tilted.double().numpy(), env.qvel.double().numpy())
+    _, tilted_reward, _, _ = env.step(_reference_action(env))
+    assert float(reward.mean()) > 20 * float(tilted_reward.mean())
+
+
+def test_trunk_on_the_floor_terminates_and_normal_stance_does_not(train_robots):
+    env = _env(train_robots, seed=2)
+    env.set_commands(torch.zeros(8), torch.zeros(8))
+    env.reset()
+    for _ in range(25):
+        _, _, done, info = env.step(_reference_action(env))
+        assert not info["fell"].any()
+    low = env.qpos.clone()
+    low[0, 2] = 0.03  # trunk box into the floor
+    env.backend.set_state(np.arange(8), low.double().numpy(), env.qvel.double().numpy())
+    _, reward, done, info = env.step(_reference_action(env))
+    assert bool(info["fell"][0]) and bool(done[0]) and not bool(info["timeout"][0])
+    assert not info["fell"][1:].any()
+
+
+def test_time_out_after_episode_length(train_robots):
+    env = _env(train_robots, episode_length=5)
+    env.set_commands(torch.zeros(8), torch.zeros(8))
+    env.reset()
+    for _ in range(5):
+        _, _, done, info = env.step(_reference_action(env))
+    assert info["timeout"].all() and not info["fell"].any() and done.all()
+    assert (env.step_count == 0).all()  # restarted
+
+
+def test_slot_keeps_its_robot_exactly_k_episodes(train_robots):
+    k = 3
+    env = _env(train_robots, episode_length=4, meta_episode_length=k, seed=5)
+    env.reset()
+    episodes = torch.zeros(8, dtype=torch.long)
+    robot = env.env_robot.clone()
+    for _ in range(4 * k * 4):
+        _, _, done, info = env.step(_reference_action(env))
+        episodes += done.long()
+        meta = info["meta_reset"]
+        assert (episodes[meta] == k).all()  # a meta reset comes exactly after k episodes
+        assert torch.equal(env.env_robot[~meta], robot[~meta])  # the robot changes only at meta resets
+        episodes[meta] = 0
+        robot = env.env_robot.clone()
+    assert (episodes < k).all()
+
+
+def test_same_seed_same_observations(train_robots):
+    def run():
+        env = _env(train_robots, seed=11, episode_length=6, meta_episode_length=2)
+        obs = [env.reset()]
+        gen = torch.Generator().manual_seed(0)
+        for _ in range(20):
+            obs.append(env.step(0.3 * torch.randn(8, 12, generator=gen))[0])
+        env.close()
+        return torch.stack(obs)
+    assert torch.equal(run(), run())
+
+
+def test_forced_divergence_resets_only_that_environment(train_robots):
+    env = _env(train_robots, seed=3)
+    env.reset()
+    env.step(_reference_action(env))
+    env.pop_stats()
+    qvel = env.qvel.clone()
+    qvel[3, 6:] = 1e9  # blows the physics up
+    env.backend.set_state(np.arange(8), env.qpos.double().numpy(), qvel.double().numpy())
+    steps_before = env.step_count.clone()
+    obs, reward, done, info = env.step(_reference_action(env))
+    assert bool(info["diverged"][3]) and int(info["diverged"].sum()) == 1
+    assert bool(done[3]) and float(reward[3]) == 0.0
+    assert torch.isfinite(obs).all() and torch.isfinite(reward).all()
+    assert int(env.step_count[3]) == 0 and (env.step_count[np.r_[0:3, 4:8]] == steps_before[np.r_[0:3, 4:8]] + 1).all()
+    assert env.pop_stats().divergences == 1
+
+
+def test_gymnasium_wrapper_passes_check_env():
+    from gymnasium.utils.env_checker import check_env
+
+    from metaloco.envs.gym_wrapper import LocomotionGymEnv
+
+    env = LocomotionGymEnv()
+    check_env(env, skip_render_check=True)
+    obs, _ = env.reset(seed=0)
+    obs2, reward, terminated, truncated, info = env.step(np.zeros(12, dtype=np.float32))
+    assert obs.shape == (56,) and 0.0 <= reward <= 1.0 and set(info["terms"]) >= {"base_height"}
+    env.close()

@@ -1,0 +1,316 @@
+"""Evaluation: protocols on policies of known behaviour, the mass curriculum, test-set disjointness, CLI, report,
+render, study configs and bad input."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+from typer.testing import CliRunner
+
+from metaloco import MetalocoError
+from metaloco.cli import app
+from metaloco.config import preset
+from metaloco.evaluation import protocols
+from metaloco.evaluation.evaluate import evaluate_checkpoint, evaluate_run, select_robots
+from metaloco.evaluation.protocols import MASS_SCALES, ROLL_SPEEDS, WALK_SPEEDS, Job, run_episodes, run_protocols
+from metaloco.evaluation.robots import TEST_SEED, robot_key, unseen_robot_set
+from metaloco.evaluation.study import STUDIES, run_state, study_runs
+from metaloco.learning.checkpoint import save_checkpoint
+from metaloco.learning.policies import ActorCritic, PolicyConfig
+from metaloco.learning.runner import Trainer, training_robots
+from metaloco.robots.generator import generate_robots
+from metaloco.robots.io import write_robot_set
+from metaloco.robots.mjcf import build_model
+
+ENV_CFG = preset("smoke", "gru").env
+
+
+def make_policy(arch: str = "gru", bias: torch.Tensor | float | None = 0.0) -> ActorCritic:
+    """A policy whose action is the constant ``bias`` (0: targets at the fixed offset, the robot stands)."""
+    policy = ActorCritic(PolicyConfig(arch=arch), 56, 12)
+    last = policy.actor.mlp[-1]
+    with torch.no_grad():
+        last.weight.zero_()
+        last.bias.zero_()
+        last.bias += bias
+    return policy.eval()
+
+
+def save_policy(path: Path, arch: str = "gru", bias=0.0) -> Path:
+    cfg = preset("smoke", arch)
+    save_checkpoint(path, make_policy(arch, bias), None, cfg, training_robots(cfg),
+                    {"iteration": 0, "samples": 0, "wall_time": 0.0})
+    return path
+
+
+CROUCH = torch.tensor([2.0, 3.0, 3.0] * 4)  # far outside the stance: every robot collapses
+
+
+@pytest.fixture(scope="module")
+def test_robots():
+    robots = generate_robots(["go1", "aliengo"], 2, TEST_SEED)
+    return robots, [build_model(r) for r in robots]
+
+
+@pytest.fixture(scope="module")
+def gru_ckpt(tmp_path_factory) -> Path:
+    return save_policy(tmp_path_factory.mktemp("ckpt") / "checkpoint.pt")
+
+
+# ---- protocols on known behaviour -------------------------------------------------------------------------------
+def test_walk_standing_policy(test_robots):
+    robots, models = test_robots
+    walk = run_protocols(make_policy(), ENV_CFG, robots, models, ["walk"], episodes=8)["walk"]
+    assert [r["speed"] for r in walk["rows"]] == list(WALK_SPEEDS)
+    for row in walk["rows"]:
+        assert row["episodes"] == 2
+        assert 0.0 <= row["mer"] <= walk["steps"]
+        assert row["survival"] == 1.0  # standing on the stance targets does not fall
+        # It stands still, so it misses the command by the command.
+        assert row["tracking_error"] == pytest.approx(row["speed"], abs=0.05)
+    mers = [r["mer"] for r in walk["rows"]]
+    assert mers == sorted(mers, reverse=True)  # standing still costs more reward at higher commands
+
+
+def test_walk_collapsing_policy(test_robots):
+    robots, models = test_robots
+    walk = run_protocols(make_policy(bias=CROUCH), ENV_CFG, robots, models, ["walk"], episodes=8)["walk"]
+    for row in walk["rows"]:
+        assert row["survival"] == 0.0
+        assert 0.0 <= row["mer"] < 1.0
+
+
+def test_episode_results_are_deterministic_and_bounded(test_robots):
+    robots, models = test_robots
+    jobs = [Job(0, 0.3), Job(1, -0.3), Job(0, 0.1)]
+    a = run_episodes(make_policy(bias=0.3), ENV_CFG, robots, models, jobs, 60, seed=3, batch_size=2)
+    b = run_episodes(make_policy(bias=0.3), ENV_CFG, robots, models, jobs, 60, seed=3, batch_size=2)
+    np.testing.assert_array_equal(a.returns, b.returns)
+    assert np.all(a.alive_steps <= 60) and np.all(a.returns <= a.alive_steps)
+
+
+def test_roll_tables(test_robots):
+    robots, models = test_robots
+    roll = run_protocols(make_policy(), ENV_CFG, robots, models, ["roll"])["roll"]
+    assert [r["speed"] for r in roll["rows"]] == list(ROLL_SPEEDS)
+    assert all(r["episodes"] == len(robots) for r in roll["rows"])
+    assert [r["robot"] for r in roll["per_robot"]] == [r.name for r in robots]
+    values = [r["roll_rmse_deg"] for r in roll["rows"]]
+    assert all(0.0 <= v < 10.0 for v in values)
+    assert roll["mean_roll_rmse_deg"] == pytest.approx(np.mean(values))
+
+
+# ---- the mass curriculum -----------------------------------------------------------------------------------------
+def test_trunk_factor_schedule():
+    f = protocols.trunk_factor
+    assert [f(1.2, t) for t in (0, 99)] == [1.0, 1.0]
+    assert f(1.2, 100) == 1.2 and f(1.2, 199) == 1.2
+    assert f(1.2, 200) == 1.2**2 and f(1.2, 399) == 1.2**3
+
+
+def test_mass_curriculum_scales_trunk_at_2_4_6_s(test_robots, monkeypatch):
+    robots, models = test_robots
+    body = protocols.trunk_body(models[0])
+    nominal = [(m.body_mass[body], m.body_inertia[body].copy()) for m in models]
+    seen: list[list[tuple[float, np.ndarray]]] = []
+
+    class RecordingEnv(protocols.LocomotionEnv):
+        def step(self, action):
+            seen.append([(self.backend.model(i).body_mass[body], self.backend.model(i).body_inertia[body].copy())
+                         for i in range(self.num_envs)])
+            return super().step(action)
+
+    monkeypatch.setattr(protocols, "LocomotionEnv", RecordingEnv)
+    jobs = [Job(0, 0.3, 0.8), Job(1, -0.3, 1.2)]
+    run_episodes(make_policy(), ENV_CFG, robots, models, jobs, protocols.MASS_STEPS)
+    assert len(seen) == 400
+    for t, slots in enumerate(seen):
+        for job, (mass, inertia) in zip(jobs, slots):
+            factor = job.mass_scale ** (t // 100)
+            m0, i0 = nominal[job.robot]
+            assert mass == m0 * factor
+            np.testing.assert_array_equal(inertia, i0 * factor)
+    # The robots' own models are untouched: each slot scaled a copy.
+    assert [(m.body_mass[body], *m.body_inertia[body]) for m in models] == [(m, *i) for m, i in nominal]
+
+
+def test_mass_rows(test_robots):
+    robots, models = test_robots
+    mass = run_protocols(make_policy(), ENV_CFG, robots, models, ["mass"], episodes=8)["mass"]
+    assert [r["s_m"] for r in mass["rows"]] == list(MASS_SCALES)
+    assert all(0.0 <= r["mer"] <= 400 and 0.0 <= r["survival"] <= 1.0 for r in mass["rows"])
+
+
+# ---- test set ----------------------------------------------------------------------------------------------------
+def test_test_set_disjoint_from_training():
+    training = [r.to_dict() for r in training_robots(preset("laptop"))]
+    robots = unseen_robot_set(training)
+    assert len(robots) == 40 and {r.template for r in robots} == {"go1", "aliengo"}
+    assert not {robot_key(r) for r in robots} & {robot_key(t) for t in training}
+    assert not {r.name for r in robots} & {t["name"] for t in training}
+
+
+def test_overlapping_test_set_refused():
+    training = [r.to_dict() for r in training_robots(preset("laptop"))]
+    with pytest.raises(MetalocoError, match="test seed 1 was used"):
+        unseen_robot_set(training, seed=1)
+    # Same parameters under another seed label still count as the same robot.
+    relabeled = [{**r.to_dict(), "seed": 77, "name": "x"} for r in generate_robots(["go1", "aliengo"], 4, TEST_SEED)]
+    with pytest.raises(MetalocoError, match="equal training robots"):
+        unseen_robot_set(relabeled, count=4)
+
+
+def test_test_templates_and_robot_folder(tmp_path):
+    training = [r.to_dict() for r in training_robots(preset("smoke"))]
+    robots, models, info = select_robots(training, 3, ("go2", "a1", "b1"))
+    assert [r.template for r in robots] == ["go2", "a1", "b1"] and len(models) == 3
+    assert info["source"] == "generated"
+    folder = tmp_path / "set"
+    write_robot_set(training_robots(preset("smoke"))[:2], folder)
+    robots, _, info = select_robots(training, robots_dir=folder)
+    assert info["seen_in_training"] == [r.name for r in robots]  # listed, not refused
+
+
+# ---- CLI, report, render -------------------------------------------------------------------------------------------
+def invoke(*args: str):
+    return CliRunner().invoke(app, [str(a) for a in args])
+
+
+def test_cli_eval_all(gru_ckpt, tmp_path):
+    out = tmp_path / "eval"
+    result = invoke("eval", "--policy", gru_ckpt, "--test-robots", 2, "--episodes", 8, "--out", out, "--json")
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    saved = json.loads((out / "eval.json").read_text())
+    assert saved["protocols"] == data["protocols"]
+    assert set(saved["protocols"]) == {"walk", "mass", "roll"}
+    assert saved["test_set"]["seed"] == TEST_SEED and len(saved["test_set"]["robots"]) == 2
+    md = (out / "eval.md").read_text()
+    assert "Walk test" in md and "103.8" in md and "Roll RMSE per test robot" in md
+
+
+def test_cli_eval_one_robot(gru_ckpt, tmp_path):
+    robot = tmp_path / "set"
+    write_robot_set(generate_robots(["go2"], 1, 5), robot)
+    result = invoke("eval", "--policy", gru_ckpt, "--robot", robot / "go2_s5_000.xml", "--episodes", 4,
+                    "--out", tmp_path / "eval", "--json")
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert list(data["protocols"]) == ["walk"]  # --robot defaults to the walk test
+    assert data["test_set"] == {"source": "robot", "path": str(robot / "go2_s5_000.xml"), "robots": ["go2_s5_000"]}
+
+
+def test_report_from_two_tiny_runs(tmp_path):
+    runs = []
+    for arch in ("gru", "mlp"):
+        cfg = preset("smoke", arch)
+        cfg.total_samples = 64 * 32 * 2
+        cfg.ppo.epochs = 1  # the report needs runs, not learning
+        run_dir = tmp_path / arch
+        Trainer(cfg, run_dir, log_tensorboard=False).train(progress=False)
+        runs.append(run_dir)
+    evaluate_run(runs[0], episodes=8, test_robots=2)
+    evaluate_run(runs[1], protocols=("walk",), episodes=8, test_robots=2)
+    out = tmp_path / "report"
+    result = invoke("report", *runs, "--out", out, "--no-evaluate", "--json")
+    assert result.exit_code == 0, result.output
+    md = (out / "report.md").read_text()
+    for text in ("GRU-4 MER", "MLP-4 MER", "paper MLP+hist", "183.8", "3.87", "Budgets", "4,096"):
+        assert text in md
+    assert {p.name for p in out.glob("*.png")} == {"learning_curves.png", "roll_per_robot.png", "mer_groups.png"}
+
+
+def test_report_refuses_unevaluated_run(tmp_path):
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    (run_dir / "config.json").write_text("{}")
+    result = invoke("report", run_dir, "--out", tmp_path / "r", "--no-evaluate")
+    assert result.exit_code == 2 and "not evaluated" in result.output
+
+
+@pytest.mark.parametrize("suffix", [".gif", ".mp4"])
+def test_render_video(gru_ckpt, tmp_path, suffix):
+    import imageio.v2 as imageio
+
+    out = tmp_path / f"walk{suffix}"
+    result = invoke("render", "--policy", gru_ckpt, "--robots", 2, "--duration", 0.4, "--out", out, "--json")
+    assert result.exit_code == 0, result.output
+    frames = [frame for frame in imageio.get_reader(out)]  # list() would ask the ffmpeg reader for a length
+    assert len(frames) == 10 and frames[0].shape == (240, 640, 3)
+    assert json.loads(result.stdout)["frames"] == 10
+    assert not list(tmp_path.glob(".*"))  # no temporary file left
+
+
+# ---- study -------------------------------------------------------------------------------------------------------
+def test_study_configs():
+    runs = dict(study_runs("robots", 2, "smoke"))
+    assert list(runs) == ["gru_32_seed0", "gru_32_seed1", "gru_8_seed0", "gru_8_seed1", "mlp_8_seed0", "mlp_8_seed1"]
+    assert [(c.policy.arch, c.num_robots, c.seed) for c in runs.values()][::2] == [("gru", 32, 0), ("gru", 8, 0),
+                                                                                  ("mlp", 8, 0)]
+    ks = [c.env.meta_episode_length for _, c in study_runs("k", 1, "smoke")]
+    assert ks == [1, 2, 5] and set(STUDIES) == {"arch", "robots", "k"}
+    with pytest.raises(MetalocoError, match="unknown study"):
+        study_runs("size", 1, "smoke")
+
+
+def test_study_run_states(tmp_path):
+    (name, cfg), = study_runs("arch", 1, "smoke", samples=64 * 32)[:1]
+    run_dir = tmp_path / name
+    assert run_state(run_dir, cfg) == "new"
+    Trainer(cfg, run_dir, log_tensorboard=False).train(progress=False)
+    assert run_state(run_dir, cfg) == "done"
+    longer = study_runs("arch", 1, "smoke", samples=64 * 32 * 2)[0][1]
+    with pytest.raises(MetalocoError, match="another configuration"):
+        run_state(run_dir, longer)
+
+
+@pytest.mark.slow
+def test_study_end_to_end(tmp_path):
+    out = tmp_path / "k"
+    args = ("study", "k", "--seeds", 1, "--preset", "smoke", "--samples", 64 * 32, "--episodes", 8,
+            "--test-robots", 2, "--out", out, "--json")
+    result = invoke(*args)
+    assert result.exit_code == 0, result.output
+    assert (out / "report" / "report.md").exists()
+    again = invoke(*args)  # finished runs are skipped, evaluations reused
+    assert again.exit_code == 0 and again.stderr.count("finished, skipped") == 3
+    assert json.loads(again.stdout)["runs"] == json.loads(result.stdout)["runs"]
+
+
+# ---- bad input ---------------------------------------------------------------------------------------------------
+def test_missing_checkpoint(tmp_path):
+    with pytest.raises(MetalocoError, match="checkpoint not found"):
+        evaluate_checkpoint(tmp_path / "none.pt")
+    result = invoke("eval", "--policy", tmp_path / "none.pt", "--out", tmp_path / "e")
+    assert isinstance(result.exception, MetalocoError)
+
+
+def test_checkpoint_of_another_architecture(tmp_path):
+    path = save_policy(tmp_path / "mlp.pt", "mlp")
+    with pytest.raises(MetalocoError, match="holds a 'mlp' policy, not 'gru'"):
+        evaluate_checkpoint(path, arch="gru")
+
+
+def test_empty_robot_folder(gru_ckpt, tmp_path):
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(MetalocoError, match="no robots in"):
+        evaluate_checkpoint(gru_ckpt, robots_dir=tmp_path / "empty")
+
+
+@pytest.mark.parametrize(("kwargs", "message"), [
+    ({"protocols": ("jump",)}, "unknown protocol 'jump'"),
+    ({"episodes": 0}, "--episodes must be positive"),
+    ({"test_templates": ("go2",), "robots_dir": Path(".")}, "does not apply"),
+])
+def test_bad_settings(gru_ckpt, kwargs, message):
+    with pytest.raises(MetalocoError, match=message):
+        evaluate_checkpoint(gru_ckpt, **kwargs)
+
+
+def test_render_bad_output(gru_ckpt, tmp_path):
+    result = invoke("render", "--policy", gru_ckpt, "--robots", 1, "--out", tmp_path / "walk.avi")
+    assert isinstance(result.exception, MetalocoError) and "must end in .mp4 or .gif" in str(result.exception)

@@ -1,0 +1,170 @@
+"""Recurrent PPO: sequence replay, a memory task, training, checkpoints and resume."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+import torch
+
+from metaloco import MetalocoError
+from metaloco.config import TrainConfig, preset
+from metaloco.learning.checkpoint import load_checkpoint, policy_from_checkpoint, save_checkpoint
+from metaloco.learning.policies import ActorCritic, PolicyConfig
+from metaloco.learning.ppo import PPO, PPOConfig
+from metaloco.learning.runner import Trainer, collect_rollout
+from metaloco.learning.storage import RolloutStorage
+
+
+@pytest.mark.parametrize("arch", ["gru", "mlp_hist", "mlp"])
+def test_sequence_replay_reproduces_collection_exactly(arch):
+    torch.manual_seed(0)
+    T, B, D = 32, 5, 7
+    policy = ActorCritic(PolicyConfig(arch=arch, hidden_sizes=(16,), history_length=4), D, 2)
+    obs = torch.randn(T, B, D)
+    starts = torch.zeros(T, B, dtype=torch.bool)
+    starts[0, :2] = True
+    starts[5, 1] = starts[20, 1] = starts[9, 3] = starts[16, 4] = starts[17, 0] = True
+    storage = RolloutStorage(T, B, D, 2, policy.state_size)
+    state = torch.randn(B, policy.state_size)  # a state carried over from an earlier rollout
+    means, values = [], []
+    with torch.no_grad():
+        for t in range(T):
+            state = state * (~starts[t]).float()[:, None]
+            mean, value, next_state = policy.step(obs[t], state)
+            storage.add(obs[t], state, starts[t], mean, torch.zeros(B), value, torch.zeros(B), torch.zeros(B))
+            means.append(mean)
+            values.append(value)
+            state = next_state
+        storage.compute_returns(torch.zeros(B), 0.9, 0.9)
+        batch = storage.sequences(16)
+        replay_mean, replay_value = policy.sequence(batch.obs, batch.state0, batch.starts)
+    # Column n of the batch is chunk n // B of environment n % B.
+    step_mean = torch.stack(means).reshape(2, 16, B, 2).transpose(0, 1).reshape(16, 2 * B, 2)
+    step_value = torch.stack(values).reshape(2, 16, B).transpose(0, 1).reshape(16, 2 * B)
+    assert torch.allclose(replay_mean, step_mean, atol=1e-5)
+    assert torch.allclose(replay_value, step_value, atol=1e-5)
+    assert torch.equal(batch.state0[B:], storage.states[16])  # second chunk starts from the stored state
+
+
+class CueTask:
+    """A task only memory solves: a cue (+1 or -1) shows at the first step of each episode only; every step
+    pays ``exp(-(a - cue)^2)``. Without memory the best constant is a = 0 after the first step."""
+
+    def __init__(self, n: int, length: int = 8, seed: int = 0):
+        self.n, self.length = n, length
+        self.gen = torch.Generator().manual_seed(seed)
+        self.t = torch.zeros(n, dtype=torch.long)
+        self.cue = torch.zeros(n)
+
+    def _obs(self):
+        first = (self.t == 0).float()
+        return torch.stack((self.cue * first, first), dim=-1)
+
+    def reset(self):
+        self.cue = torch.randint(0, 2, (self.n,), generator=self.gen).float() * 2 - 1
+        self.t.zero_()
+        return self._obs()
+
+    def step(self, action):
+        reward = torch.exp(-((action[:, 0] - self.cue) ** 2))
+        self.t += 1
+        done = self.t >= self.length
+        terminal = self._obs()
+        new_cue = torch.randint(0, 2, (self.n,), generator=self.gen).float() * 2 - 1
+        self.cue = torch.where(done, new_cue, self.cue)
+        self.t = torch.where(done, torch.zeros_like(self.t), self.t)
+        info = {"timeout": torch.zeros(self.n, dtype=torch.bool), "meta_reset": done, "terminal_obs": terminal}
+        return self._obs(), reward, done, info
+
+
+def _train_cue(arch: str, iterations: int = 60) -> float:
+    torch.manual_seed(0)
+    env = CueTask(64)
+    policy = ActorCritic(PolicyConfig(arch=arch, hidden_sizes=(32, 32), init_log_std=-0.5), 2, 1)
+    ppo = PPO(policy, PPOConfig(learning_rate=3e-3, rollout_steps=16, gamma=0.5, entropy_coef=0.0))
+    storage = RolloutStorage(16, 64, 2, 1, policy.state_size)
+    obs, state = env.reset(), policy.initial_state(64)
+    starts = torch.ones(64, dtype=torch.bool)
+    for _ in range(iterations):
+        obs, state, starts = collect_rollout(policy, env, storage, obs, state, starts, 0.5, 0.9)
+        ppo.update(storage)
+    return float(storage.rewards.mean())
+
+
+def test_gru_solves_a_memory_task_the_mlp_cannot():
+    gru, mlp = _train_cue("gru"), _train_cue("mlp")
+    assert mlp < 0.55  # a = 0 pays exp(-1) = 0.37 after the first step
+    assert gru > mlp + 0.2
+
+
+def _smoke_cfg(samples_iterations: int) -> TrainConfig:
+    cfg = preset("smoke", "gru")
+    cfg.total_samples = cfg.samples_per_iteration * samples_iterations
+    return cfg
+
+
+def test_checkpoint_round_trip_weights_only(tmp_path):
+    trainer = Trainer(_smoke_cfg(1), tmp_path / "run", log_tensorboard=False)
+    trainer.train(progress=False)
+    data = torch.load(tmp_path / "run" / "checkpoint.pt", weights_only=True)
+    assert data["progress"]["iteration"] == 1 and data["arch"] == "gru" and len(data["robots"]) == 4
+    policy, cfg = policy_from_checkpoint(data)
+    obs = torch.randn(3, 56)
+    for a, b in zip(policy.actor_step(obs, torch.zeros(3, 16)), trainer.policy.actor_step(obs, torch.zeros(3, 16))):
+        assert torch.equal(a, b)
+    assert json.loads((tmp_path / "run" / "config.json").read_text())["policy"]["arch"] == "gru"
+
+
+def test_bad_checkpoints_give_clear_errors(tmp_path):
+    bad = tmp_path / "bad.pt"
+    bad.write_bytes(b"not a checkpoint")
+    with pytest.raises(MetalocoError, match="not a readable metaloco checkpoint"):
+        load_checkpoint(bad)
+    with pytest.raises(MetalocoError, match="not found"):
+        load_checkpoint(tmp_path / "missing.pt")
+    cfg = _smoke_cfg(1)
+    policy = ActorCritic(cfg.policy, 56, 12)
+    path = tmp_path / "gru.pt"
+    save_checkpoint(path, policy, None, cfg, [], {"iteration": 0, "samples": 0, "wall_time": 0.0})
+    with pytest.raises(MetalocoError, match="holds a 'gru' policy, not 'mlp'"):
+        policy_from_checkpoint(load_checkpoint(path), expect_arch="mlp")
+    data = load_checkpoint(path)
+    data["config"]["policy"]["arch"] = "mlp"  # weights of one architecture under another's config
+    with pytest.raises(MetalocoError, match="do not fit"):
+        policy_from_checkpoint(data)
+
+
+def test_smoke_training_raises_the_reward(tmp_path):
+    trainer = Trainer(_smoke_cfg(30), tmp_path / "run", log_tensorboard=False)
+    trainer.train(progress=False)
+    lines = [json.loads(x) for x in (tmp_path / "run" / "metrics.jsonl").read_text().splitlines()]
+    assert len(lines) == 30
+    first = sum(x["step_reward"] for x in lines[:5]) / 5
+    last = sum(x["step_reward"] for x in lines[-5:]) / 5
+    assert last > 1.5 * first
+
+
+def test_killed_run_resumes_from_its_checkpoint(tmp_path):
+    run = tmp_path / "run"
+    cmd = [sys.executable, "-m", "metaloco.cli", "train", "--preset", "smoke", "--samples", str(64 * 32 * 12),
+           "--out", str(run), "--checkpoint-minutes", "0.02", "--no-progress"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        if (run / "checkpoint.pt").exists() and load_checkpoint(run / "checkpoint.pt")["progress"]["iteration"] >= 2:
+            break
+        time.sleep(0.2)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    saved = load_checkpoint(run / "checkpoint.pt")["progress"]["iteration"]
+    assert 2 <= saved < 12
+    done = subprocess.run(cmd + ["--resume", "--json"], capture_output=True, text=True, check=True)
+    assert json.loads(done.stdout)["iterations"] == 12
+    iterations = [json.loads(x)["iteration"] for x in (run / "metrics.jsonl").read_text().splitlines()]
+    assert iterations == list(range(1, 13))  # nothing lost, nothing twice
+    again = subprocess.run(cmd, capture_output=True, text=True)
+    assert again.returncode == 2 and "already holds a run" in again.stderr
