@@ -422,6 +422,58 @@ def play_cmd(
                         + (f"; wrote {video} ({info['frames']} frames)" if video else ""))
 
 
+# ---- demo -------------------------------------------------------------------------------------------
+@app.command("demo")
+def demo_cmd(
+    out: Path = typer.Option(Path("demo"), help="Output folder."),
+    samples: int = typer.Option(2_500_000, help="Training samples of the short universal-policy run."),
+    episodes: int = typer.Option(400, help="Episodes per evaluation protocol on the unseen robots."),
+    progress: bool = typer.Option(True, help="Show progress bars."),
+) -> None:
+    """The whole pipeline in about ten minutes on 2 cores: robots, a reference, a short GRU training run on
+    32 generated robots, evaluation on 40 unseen robots, the report and a video."""
+    from metaloco.config import preset
+    from metaloco.evaluation.evaluate import evaluate_run, select_robots
+    from metaloco.evaluation.render import render_video
+    from metaloco.evaluation.report import write_report
+    from metaloco.learning.checkpoint import load_checkpoint, policy_from_checkpoint
+    from metaloco.learning.runner import Trainer, training_robots
+    from metaloco.motion.export import reference_arrays, save_reference, save_reference_plot
+    from metaloco.robots.io import write_robot_set
+    from metaloco.robots.spec import load_template
+
+    _check_out_dir(out.resolve())
+    out.mkdir(exist_ok=True)
+    cfg = preset("laptop", "gru")
+    cfg.total_samples = samples
+    step = lambda text: typer.echo(f"[demo] {text}", err=True)  # noqa: E731
+    step(f"1/5 writing the {cfg.num_robots} training robots to {out / 'robots'}")
+    write_robot_set(training_robots(cfg), out / "robots")
+    go1 = load_template("go1")
+    arrays = reference_arrays(go1, 0.5, 0.0, 2.0)
+    save_reference(arrays, out / "reference_go1.npz")
+    save_reference_plot(arrays, go1, out / "reference_go1.png")
+    run_dir = out / "run"
+    step(f"2/5 training a GRU policy for {samples:,} samples in {run_dir} (Ctrl-C stops and keeps a checkpoint)")
+    resume = (run_dir / "checkpoint.pt").exists()
+    trainer = Trainer(cfg, run_dir, resume=resume)
+    if trainer.iteration < trainer.cfg.iterations:
+        trainer.train(progress=progress)
+    else:
+        trainer.close()
+    step(f"3/5 evaluating on 40 unseen robots ({episodes} episodes per protocol)")
+    evaluate_run(run_dir, episodes=episodes, progress=progress)
+    step("4/5 writing the report")
+    report = write_report([run_dir], out / "report")
+    step("5/5 rendering four unseen robots walking")
+    data = load_checkpoint(run_dir / "checkpoint.pt")
+    net, run_cfg = policy_from_checkpoint(data)
+    specs, models, _ = select_robots(data["robots"], 4)
+    video = out / "walk.mp4"
+    render_video(net, run_cfg.env, specs, models, 0.3, 4.0, video)
+    typer.echo(f"report: {report}\nvideo: {video}\nreference plot: {out / 'reference_go1.png'}")
+
+
 def main() -> None:
     os.environ.setdefault("MUJOCO_GL", "egl")
     try:

@@ -2,10 +2,13 @@
 
 import os
 
-import pytest
-import torch
-
 os.environ.setdefault("MUJOCO_GL", "egl")
+# Idle OpenMP workers yield instead of spinning, so tests beside another torch process do not starve it.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
+import pytest  # noqa: E402
+import torch  # noqa: E402
+
 torch.set_num_threads(1)
 
 

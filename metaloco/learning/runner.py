@@ -118,6 +118,7 @@ class Trainer:
         last_save = time.monotonic()
         bar = _ProgressBar(cfg.iterations, self.iteration, enabled=progress)
         previous_sigterm = signal.signal(signal.SIGTERM, _raise_interrupt)
+        previous_threads = torch.get_num_threads()
         record: dict = {}
         try:
             while self.iteration < cfg.iterations:
@@ -146,6 +147,7 @@ class Trainer:
             raise
         finally:
             signal.signal(signal.SIGTERM, previous_sigterm)
+            torch.set_num_threads(previous_threads)
         self.save()
         bar.close()
         self.close()
