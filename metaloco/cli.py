@@ -35,6 +35,15 @@ def _split(csv: str) -> list[str]:
     return [t.strip() for t in csv.split(",") if t.strip()]
 
 
+def _check_command(vx: float, wz: float, duration: float) -> None:
+    if not -1.5 <= vx <= 1.5:
+        fail(f"--vx {vx} is out of range (-1.5..1.5 m/s)")
+    if not -2.0 <= wz <= 2.0:
+        fail(f"--wz {wz} is out of range (-2..2 rad/s)")
+    if not 0 < duration <= 60:
+        fail(f"--duration {duration} is out of range (0..60 s)")
+
+
 def _check_out_dir(out: Path) -> None:
     if not out.parent.exists():
         fail(f"the parent folder of {out} does not exist")
@@ -112,12 +121,7 @@ def reference(
     from metaloco.motion.export import reference_arrays, save_reference, save_reference_plot
     from metaloco.robots.spec import load_robot
 
-    if not -1.5 <= vx <= 1.5:
-        fail(f"--vx {vx} is out of range (-1.5..1.5 m/s)")
-    if not -2.0 <= wz <= 2.0:
-        fail(f"--wz {wz} is out of range (-2..2 rad/s)")
-    if not 0 < duration <= 60:
-        fail(f"--duration {duration} is out of range (0..60 s)")
+    _check_command(vx, wz, duration)
     for path in (out, plot):
         if path is not None and not path.parent.exists():
             fail(f"the folder of {path} does not exist")
@@ -342,6 +346,7 @@ def render_cmd(
 
     if not 1 <= robots <= 16:
         fail(f"--robots {robots} is out of range (1..16)")
+    _check_command(vx, 0.0, duration)
     data = load_checkpoint(policy or default_policy_path())
     net, cfg = policy_from_checkpoint(data)
     specs, models, _ = select_robots(data["robots"], robots)
@@ -409,12 +414,7 @@ def play_cmd(
     from metaloco.deploy.play import play
     from metaloco.learning.checkpoint import default_policy_path
 
-    if not -1.5 <= vx <= 1.5:
-        fail(f"--vx {vx} is out of range (-1.5..1.5 m/s)")
-    if not -2.0 <= wz <= 2.0:
-        fail(f"--wz {wz} is out of range (-2..2 rad/s)")
-    if not 0 < duration <= 60:
-        fail(f"--duration {duration} is out of range (0..60 s)")
+    _check_command(vx, wz, duration)
     info = play(robot, policy or default_policy_path(), vx, wz, duration, video)
     state = "survived" if info["survived"] else f"fell at {info['fell_at']:.2f} s"
     emit(info, as_json, f"{info['robot']}: {state}; mean forward speed {info['mean_forward_speed']:.3f} m/s "
