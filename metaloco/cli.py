@@ -346,7 +346,6 @@ def render_cmd(
 
     if not 1 <= robots <= 16:
         fail(f"--robots {robots} is out of range (1..16)")
-    _check_command(vx, 0.0, duration)
     data = load_checkpoint(policy or default_policy_path())
     net, cfg = policy_from_checkpoint(data)
     specs, models, _ = select_robots(data["robots"], robots)
