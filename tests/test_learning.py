@@ -143,8 +143,9 @@ def test_smoke_training_raises_the_reward(tmp_path):
     trainer.train(progress=False)
     lines = [json.loads(x) for x in (tmp_path / "run" / "metrics.jsonl").read_text().splitlines()]
     assert len(lines) == 30
-    first = sum(x["step_reward"] for x in lines[:5]) / 5
-    last = sum(x["step_reward"] for x in lines[-5:]) / 5
+    rewards = [x["step_reward"] for x in lines if x["step_reward"] is not None]  # None: no episode ended
+    first = sum(rewards[:5]) / 5
+    last = sum(rewards[-5:]) / 5
     assert last > 1.5 * first
 
 

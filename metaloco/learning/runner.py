@@ -172,7 +172,7 @@ class Trainer:
             "samples_per_s": round(self.cfg.samples_per_iteration / (times.collect + times.update), 1),
             "collect_s": round(times.collect, 3),
             "update_s": round(times.update, 3),
-            "step_reward": stats.term_sums and _product_mean(self.storage, stats),
+            "step_reward": sum(stats.returns) / sum(stats.lengths) if episodes else None,
             "episode_return": sum(stats.returns) / episodes if episodes else None,
             "episode_length": sum(stats.lengths) / episodes if episodes else None,
             "fall_rate": stats.falls / episodes if episodes else None,
@@ -200,11 +200,6 @@ class Trainer:
         tmp = self.metrics_path.with_suffix(".tmp")
         tmp.write_text("".join(line + "\n" for line in kept))
         os.replace(tmp, self.metrics_path)
-
-
-def _product_mean(storage: RolloutStorage, stats) -> float:
-    """Mean per-step reward of the iteration (time-out bootstraps excluded)."""
-    return float(sum(stats.returns) / max(sum(stats.lengths), 1)) if stats.lengths else 0.0
 
 
 def _raise_interrupt(signum, frame):

@@ -24,6 +24,8 @@ class StepOutput:
 
 class PhysicsBackend(Protocol):
     num_envs: int
+    nq: int
+    nv: int
 
     def set_models(self, env_ids: np.ndarray, models: list[mujoco.MjModel]) -> None: ...
 
