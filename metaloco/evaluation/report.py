@@ -225,6 +225,17 @@ def _save(fig, path: Path) -> None:
     os.replace(tmp, path)
 
 
+def _finish(plt, fig, ax, path: Path, xlabel: str, ylabel: str, title: str) -> None:
+    """Labels, legend and grid of a one-axis plot, then write it and free the figure."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend()
+    ax.grid(alpha=0.3)
+    _save(fig, path)
+    plt.close(fig)
+
+
 def _plot_learning_curves(groups: dict[str, list[Run]], path: Path) -> bool:
     """Step reward vs samples per group: mean and std over seeds (curves cut to the shortest seed)."""
     curves = {label: [r.metrics for r in members if r.metrics] for label, members in groups.items()}
@@ -241,13 +252,7 @@ def _plot_learning_curves(groups: dict[str, list[Run]], path: Path) -> bool:
         mean, std = np.nanmean(y, axis=0), np.nanstd(y, axis=0)
         ax.plot(x, mean, label=f"{label} ({len(runs)} seed{'s' * (len(runs) > 1)})")
         ax.fill_between(x, mean - std, mean + std, alpha=0.25)
-    ax.set_xlabel("samples")
-    ax.set_ylabel("mean step reward")
-    ax.set_title("Learning curves")
-    ax.legend()
-    ax.grid(alpha=0.3)
-    _save(fig, path)
-    plt.close(fig)
+    _finish(plt, fig, ax, path, "samples", "mean step reward", "Learning curves")
     return True
 
 
@@ -268,13 +273,7 @@ def _plot_roll_per_robot(groups: dict[str, list[Run]], path: Path) -> bool:
     for label, values in series.items():
         ax.plot(np.arange(len(values)), values, "o-", ms=3, label=label)
     ax.set_xticks(np.arange(len(names)), names, rotation=90, fontsize=6)
-    ax.set_xlabel("test robot")
-    ax.set_ylabel("roll RMSE [deg]")
-    ax.set_title("Roll RMSE per test robot")
-    ax.legend()
-    ax.grid(alpha=0.3)
-    _save(fig, path)
-    plt.close(fig)
+    _finish(plt, fig, ax, path, "test robot", "roll RMSE [deg]", "Roll RMSE per test robot")
     return True
 
 
