@@ -139,10 +139,15 @@ def test_bad_checkpoints_give_clear_errors(tmp_path):
 
 
 def test_smoke_training_raises_the_reward(tmp_path):
-    trainer = Trainer(_smoke_cfg(30), tmp_path / "run", log_tensorboard=False)
+    cfg = _smoke_cfg(30)
+    cfg.snapshot_minutes = (1e-6, 1e6)  # one crossed in the first iteration, one never
+    trainer = Trainer(cfg, tmp_path / "run", log_tensorboard=False)
     trainer.train(progress=False)
     lines = [json.loads(x) for x in (tmp_path / "run" / "metrics.jsonl").read_text().splitlines()]
     assert len(lines) == 30
+    snapshots = sorted(p.name for p in (tmp_path / "run" / "snapshots").iterdir())
+    assert snapshots == ["1e-06min.pt"]
+    assert load_checkpoint(tmp_path / "run" / "snapshots" / "1e-06min.pt")["progress"]["iteration"] == 1
     rewards = [x["step_reward"] for x in lines if x["step_reward"] is not None]  # None: no episode ended
     first = sum(rewards[:5]) / 5
     last = sum(rewards[-5:]) / 5

@@ -1,5 +1,6 @@
 """Templates, the procedural generator and the MJCF builder: physical invariants and reproducibility."""
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -8,7 +9,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from metaloco.robots.generator import SCALE_HIGH, SCALE_LOW, generate_robot
+from metaloco.robots.generator import SCALE_HIGH, SCALE_LOW, generate_robot, scale_gains
 from metaloco.robots.mjcf import build_model, robot_xml
 from metaloco.robots.spec import load_template, template_names
 
@@ -101,7 +102,24 @@ def test_gains_rule_scales_with_weight_and_leg_length():
     r = generate_robot(tpl, 0, 0)
     w = (r.total_mass * r.leg_length) / (tpl.total_mass * tpl.leg_length)
     assert r.torque_limit[2] == pytest.approx(tpl.torque_limit[2] * w)
-    assert r.kp >= tpl.kp * w - 1e-9  # the slenderness factor never lowers the gains
+    assert r.kp >= tpl.kp * w - 1e-9  # the corrections never lower the gains
+
+
+def test_gains_rule_exact_on_constructed_legs():
+    """Go1 with its calf 1.5x and thigh 0.5x as long (same leg length, same hips, same mass): w = 1 and the
+    slenderness is 1, so only the knee lever acts, 1.5x. Doubling the hip spacing as well leaves it 1.5x
+    (slenderness below 1 is ignored); doubling the trunk mass doubles w."""
+    tpl = load_template("go1")
+    long_calf = dataclasses.replace(
+        tpl, thigh_size=(*tpl.thigh_size[:2], 0.5 * tpl.thigh_length),
+        calf_size=(*tpl.calf_size[:2], 1.5 * tpl.calf_length))
+    assert scale_gains(long_calf, tpl).kp == pytest.approx(1.5 * tpl.kp)
+    assert scale_gains(long_calf, tpl).kd == pytest.approx(1.5 * tpl.kd)
+    wide = dataclasses.replace(long_calf, hip_position=(2 * tpl.hip_position[0], tpl.hip_position[1]))
+    assert scale_gains(wide, tpl).kp == pytest.approx(1.5 * tpl.kp)
+    heavy = dataclasses.replace(tpl, base_mass=tpl.base_mass + tpl.total_mass)
+    assert scale_gains(heavy, tpl).kp == pytest.approx(2 * tpl.kp)
+    assert scale_gains(heavy, tpl).torque_limit[0] == pytest.approx(2 * tpl.torque_limit[0])
 
 
 def _cli(*args, check=True):

@@ -42,7 +42,9 @@ class RandomizationConfig:
 
     Per robot slot, drawn when the slot takes a new robot: floor friction, gravity direction and
     magnitude, joint damping, armature and friction loss, motor strength (kp, kv and torque limit scale),
-    link masses and the trunk's centre of mass. Per episode: actuator delay in physics steps. Per step:
+    link masses, the trunk's centre of mass and the terrain (a height field of ``terrain_height`` m peak to
+    peak with bumps every 0.4 m, flat within 0.5 m of the start; ``metaloco.sim.terrain``). Per episode:
+    actuator delay in physics steps. Per step:
     observation noise and random pushes.
     """
 
@@ -56,6 +58,7 @@ class RandomizationConfig:
     motor_strength: tuple[float, float] = (0.85, 1.15)
     link_mass_scale: tuple[float, float] = (0.85, 1.15)
     base_com_shift: float = 0.02  # m, each axis
+    terrain_height: float = 0.04  # m peak to peak; 0 keeps the flat plane
     actuator_delay_steps: tuple[int, int] = (0, 2)  # physics steps (5 ms each)
     obs_noise: dict[str, float] = field(default_factory=lambda: {
         "joint_pos": 0.01, "joint_vel": 0.5, "base_height": 0.01, "base_lin_vel": 0.05,

@@ -62,7 +62,11 @@ class LocomotionEnv:
         self.robots = robots
         self.num_envs = n = cfg.num_envs
         self.num_robots = len(robots)
-        self.base_models = models or [build_model(r) for r in robots]
+        terrain = cfg.randomization.terrain_height if cfg.randomization.enabled else 0.0
+        self.base_models = models or [build_model(r, terrain) for r in robots]
+        if terrain > 0 and not all(m.nhfield for m in self.base_models):
+            raise ValueError("terrain randomization needs models built with a height-field floor "
+                             "(build_model(robot, terrain_height))")
         self.robot_params = RobotTensors.from_specs(robots)
         self.gait = get_gait(cfg.gait)
         self.reference = ReferenceGenerator(self.gait)
@@ -147,17 +151,19 @@ class LocomotionEnv:
         The previous action is the one whose targets are the reference joint angles, so the observation
         and the action-rate term see a robot that was following its reference.
         """
-        params = self.params.take(ids)
-        cmd = Command(self.cmd.v[ids], self.cmd.w[ids], self.cmd.start_xy[ids], self.cmd.start_yaw[ids],
-                      self.cmd.gait_time0[ids])
-        eps = 1e-3
-        zero = torch.zeros(len(ids))
-        ref = self.reference(params, cmd, zero)
-        q0 = reference_joint_angles(params, ref)
-        q1 = reference_joint_angles(params, self.reference(params, cmd, zero + eps))
-        qpos = torch.cat((ref.base_pos, yaw_quat(ref.base_yaw), q0), dim=-1)
-        ang = torch.stack((zero, zero, cmd.w), dim=-1)
-        qvel = torch.cat((ref.base_vel, ang, (q1 - q0) / eps), dim=-1)
+        # The reference at tau = 0 and at tau = eps in one batched call: joint rates by finite difference.
+        k, eps = len(ids), 1e-3
+        both = torch.cat((ids, ids))
+        params = self.params.take(both)
+        cmd = Command(self.cmd.v[both], self.cmd.w[both], self.cmd.start_xy[both], self.cmd.start_yaw[both],
+                      self.cmd.gait_time0[both])
+        tau = torch.cat((torch.zeros(k), torch.full((k,), eps)))
+        ref = self.reference(params, cmd, tau)
+        q0, q1 = reference_joint_angles(params, ref).split(k)
+        zero = torch.zeros(k)
+        qpos = torch.cat((ref.base_pos[:k], yaw_quat(ref.base_yaw[:k]), q0), dim=-1)
+        ang = torch.stack((zero, zero, cmd.w[:k]), dim=-1)
+        qvel = torch.cat((ref.base_vel[:k], ang, (q1 - q0) / eps), dim=-1)
         self.backend.set_state(ids.numpy(), qpos.double().numpy(), qvel.double().numpy())
         self.qpos[ids] = qpos
         self.qvel[ids] = qvel

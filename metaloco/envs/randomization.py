@@ -8,10 +8,12 @@ import mujoco
 import numpy as np
 
 from metaloco.envs.config import RandomizationConfig
+from metaloco.sim.terrain import random_heights
 
 
 def randomize_model(base: mujoco.MjModel, cfg: RandomizationConfig, rng: np.random.Generator) -> mujoco.MjModel:
-    """A copy of ``base`` with friction, gravity, joint dynamics, motor strength and masses redrawn."""
+    """A copy of ``base`` with friction, gravity, joint dynamics, motor strength, masses and, when ``base``
+    has a height-field floor, the terrain redrawn."""
     m = copy.copy(base)
     friction = rng.uniform(*cfg.friction)
     m.geom_friction[:, 0] = friction
@@ -35,4 +37,6 @@ def randomize_model(base: mujoco.MjModel, cfg: RandomizationConfig, rng: np.rand
     m.body_inertia[:] = base.body_inertia * mass_scale[:, None]
     base_id = mujoco.mj_name2id(base, mujoco.mjtObj.mjOBJ_BODY, "base")
     m.body_ipos[base_id] = base.body_ipos[base_id] + rng.uniform(-cfg.base_com_shift, cfg.base_com_shift, size=3)
+    if m.nhfield:
+        m.hfield_data[:] = random_heights(rng).ravel()
     return m

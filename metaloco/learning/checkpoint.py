@@ -32,6 +32,7 @@ def save_checkpoint(path: Path, policy: ActorCritic, optimizer: torch.optim.Opti
         "optimizer": optimizer.state_dict() if optimizer is not None else None,
     }
     path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")
     torch.save(payload, tmp)
     os.replace(tmp, path)

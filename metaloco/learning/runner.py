@@ -141,6 +141,9 @@ class Trainer:
                 if time.monotonic() - last_save > cfg.checkpoint_minutes * 60:
                     self.save()
                     last_save = time.monotonic()
+                for minutes in cfg.snapshot_minutes:
+                    if self.wall_time - (t2 - t0) < minutes * 60 <= self.wall_time:
+                        self.save(self.run_dir / "snapshots" / f"{minutes:g}min.pt")
         except KeyboardInterrupt:
             self.save()
             bar.close()
@@ -153,8 +156,8 @@ class Trainer:
         self.close()
         return record
 
-    def save(self) -> None:
-        save_checkpoint(self.checkpoint_path, self.policy, self.ppo.optimizer, self.cfg, self.robots,
+    def save(self, path: Path | None = None) -> None:
+        save_checkpoint(path or self.checkpoint_path, self.policy, self.ppo.optimizer, self.cfg, self.robots,
                         {"iteration": self.iteration, "samples": self.samples, "wall_time": self.wall_time})
 
     def close(self) -> None:

@@ -28,7 +28,10 @@ class Gait:
 
     def phase(self, t):
         """Contact phase per leg in ``[-pi, pi)``: (...) -> (..., 4)."""
-        c = self.cycle(t)
+        return self.phase_of_cycle(self.cycle(t))
+
+    def phase_of_cycle(self, c):
+        """Contact phase in ``[-pi, pi)`` of cycle fractions ``c`` (from ``cycle``)."""
         if self.duty >= 1.0:
             return c * 0.0 + math.pi / 2  # stand: always mid-stance
         swing_frac = 1.0 - self.duty

@@ -44,13 +44,10 @@ class Command:
 
 
 def base_pose(cmd: Command, tau: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-    """Base position (B.., 2) and heading (B..) at ``tau`` (broadcast against ``cmd``'s (B,) fields)."""
-    v, w, yaw0 = cmd.v, cmd.w, cmd.start_yaw
-    if tau.dim() > v.dim():  # per-leg times (B, 4)
-        v, w, yaw0 = v[:, None], w[:, None], yaw0[:, None]
-        xy0 = cmd.start_xy[:, None, :]
-    else:
-        xy0 = cmd.start_xy
+    """Base position (B.., 2) and heading (B..) at ``tau`` (B..), broadcast against ``cmd``'s (B,) fields."""
+    extra = (1,) * (tau.dim() - 1)  # per-leg (and per-footfall) times carry trailing dimensions
+    v, w = cmd.v.view(-1, *extra), cmd.w.view(-1, *extra)
+    yaw0, xy0 = cmd.start_yaw.view(-1, *extra), cmd.start_xy.view(-1, *extra, 2)
     yaw = yaw0 + w * tau
     half = 0.5 * w * tau
     # Exact integral of v (cos, sin)(yaw0 + w s) over [0, tau]: v tau sinc(half) (cos, sin)(yaw0 + half).
@@ -65,13 +62,15 @@ class ReferenceGenerator:
         self.gait = gait
 
     def footholds(self, robots: RobotTensors, cmd: Command, tau_mid: torch.Tensor) -> torch.Tensor:
-        """World position (B, 4, 3) of each foot when its thigh joint is above it at time ``tau_mid`` (B, 4)."""
+        """World position (B, ..., 4, 3) of each foot when its thigh joint is above it at ``tau_mid`` (B, ..., 4)."""
         xy, yaw = base_pose(cmd, tau_mid)
         c, s = torch.cos(yaw), torch.sin(yaw)
-        fx, fy = robots.foot_stance[..., 0], robots.foot_stance[..., 1]
+        extra = (1,) * (tau_mid.dim() - 2)
+        stance = robots.foot_stance.view(-1, *extra, 4, robots.foot_stance.shape[-1])
+        fx, fy = stance[..., 0], stance[..., 1]
         wx = xy[..., 0] + c * fx - s * fy
         wy = xy[..., 1] + s * fx + c * fy
-        wz = robots.foot_radius[:, None].expand_as(wx)
+        wz = robots.foot_radius.view(-1, *extra, 1).expand_as(wx)
         return torch.stack((wx, wy, wz), dim=-1)
 
     def __call__(self, robots: RobotTensors, cmd: Command, tau: torch.Tensor) -> Reference:
@@ -79,21 +78,21 @@ class ReferenceGenerator:
         period, duty = gait.period, gait.duty
         g = cmd.gait_time0 + tau
         cycle = gait.cycle(g)  # (B, 4)
-        phase = gait.phase(g)
+        phase = gait.phase_of_cycle(cycle)
         swing_frac = 1.0 - duty
         cycle_start = g[:, None] - cycle * period
         tau_mid = cycle_start + (swing_frac + 0.5 * duty) * period - cmd.gait_time0[:, None]
-        land = self.footholds(robots, cmd, tau_mid)
         in_swing = cycle < swing_frac
         if swing_frac > 0:
-            lift = self.footholds(robots, cmd, tau_mid - period)
+            # The coming footfall and the previous one (where the swing lifted off), in one batched call.
+            lift, land = self.footholds(robots, cmd, torch.stack((tau_mid - period, tau_mid), dim=1)).unbind(1)
             s = torch.clamp(cycle / swing_frac, 0.0, 1.0)[..., None]
             swing = lift + (land - lift) * s
             bump = robots.swing_height[:, None] * 0.5 * (1.0 - torch.cos(2 * math.pi * s[..., 0]))
             swing = torch.cat((swing[..., :2], (robots.foot_radius[:, None] + bump)[..., None]), dim=-1)
             feet = torch.where(in_swing[..., None], swing, land)
         else:
-            feet = land
+            feet = self.footholds(robots, cmd, tau_mid)
         xy, yaw = base_pose(cmd, tau)
         base_pos = torch.cat((xy, robots.nominal_height[:, None]), dim=-1)
         base_vel = torch.stack((cmd.v * torch.cos(yaw), cmd.v * torch.sin(yaw), torch.zeros_like(yaw)), dim=-1)

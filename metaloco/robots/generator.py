@@ -6,11 +6,18 @@ applied to that type's nominal size and mass, for all four legs alike. The hip j
 
 Gains rule. Torque limits, joint damping and armature are the template's values times
 ``w = (m_total * l_leg) / (m_total_template * l_leg_template)``: the gravity torque a leg holds in stance
-grows with weight times leg length. PD gains (kp, kd) take ``w`` times the slenderness ratio (when above 1)
-``(l_leg / hip_x) / (l_leg_template / hip_x_template)``: with every knee pointing backward, a robot whose legs
-are long for the spacing of its hips sways backward onto its rear knees under PD alone unless its joints are
-stiffer. Measured on 100 generated robots holding the stance for 2 s: with ``w`` alone 15 fell onto a
-knee or tilted past 0.35 rad; with the slenderness ratio, none (tests/test_robots.py).
+grows with weight times leg length. PD gains (kp, kd) take ``w`` times two corrections, each applied when
+above 1:
+
+- slenderness ``(l_leg / hip_x) / (l_leg_template / hip_x_template)``: with every knee pointing backward, a
+  robot whose legs are long for the spacing of its hips sways backward onto its rear knees under PD alone
+  unless its joints are stiffer. Measured on 100 generated robots holding the stance for 2 s: with ``w``
+  alone 15 fell onto a knee or tilted past 0.35 rad; with the slenderness ratio, none (tests/test_robots.py).
+- knee lever ``(l_calf / l_calf_template) / (l_leg / l_leg_template)``: the knee holds the weight over the
+  calf's lever arm, so a robot whose calf grew more than its leg needs a stiffer knee than ``w`` gives.
+  Without it, robots with a long calf on a short thigh sagged on their rear knees walking backward
+  (a first GRU policy fell on them at -0.3 and -0.4 m/s; 1.4x stiffer joints kept the same policy up at
+  -0.3 m/s).
 """
 
 from __future__ import annotations
@@ -59,12 +66,14 @@ def generate_robot(template: RobotSpec | str, seed: int, index: int) -> RobotSpe
 def scale_gains(robot: RobotSpec, template: RobotSpec) -> RobotSpec:
     """Apply the gains rule (module docstring) to ``robot`` relative to ``template``."""
     factor = (robot.total_mass * robot.leg_length) / (template.total_mass * template.leg_length)
-    slenderness = max(1.0, (robot.leg_length / robot.hip_position[0])
-                      / (template.leg_length / template.hip_position[0]))
+    leg_ratio = robot.leg_length / template.leg_length
+    slenderness = max(1.0, leg_ratio * template.hip_position[0] / robot.hip_position[0])
+    knee_lever = max(1.0, (robot.calf_length / template.calf_length) / leg_ratio)
+    stiffness = factor * slenderness * knee_lever
     return dataclasses.replace(
         robot,
-        kp=template.kp * factor * slenderness,
-        kd=template.kd * factor * slenderness,
+        kp=template.kp * stiffness,
+        kd=template.kd * stiffness,
         torque_limit=tuple(t * factor for t in template.torque_limit),
         joint_damping=tuple(d * factor for d in template.joint_damping),
         joint_armature=template.joint_armature * factor,

@@ -23,6 +23,7 @@ import mujoco
 
 from metaloco import JOINTS, LEGS
 from metaloco.robots.spec import RobotSpec, leg_signs
+from metaloco.sim.terrain import hfield_xml
 
 SENSOR_LAYOUT = {"foot_pos": (0, 12), "foot_vel": (12, 24), "foot_contact": (24, 28), "robot_contact": (28, 29)}
 NSENSOR = 29
@@ -41,8 +42,11 @@ def cuboid_inertia(mass: float, lx: float, ly: float, lz: float) -> tuple[float,
     return (mass / 12 * (ly**2 + lz**2), mass / 12 * (lx**2 + lz**2), mass / 12 * (lx**2 + ly**2))
 
 
-def robot_xml(robot: RobotSpec, floor: bool = True) -> str:
-    """The MJCF text of ``robot`` with a floor, PD position actuators and a ``home`` keyframe."""
+def robot_xml(robot: RobotSpec, terrain_height: float = 0.0) -> str:
+    """The MJCF text of ``robot`` with a floor, PD position actuators and a ``home`` keyframe.
+
+    The floor is a plane, or with ``terrain_height`` > 0 a height field of that elevation (m) whose heights
+    the environment draws per slot (``metaloco.sim.terrain``)."""
     bx, by, bz = robot.base_size
     legs = []
     for leg, (sx, sy), hip in zip(LEGS, leg_signs(), robot.hip_positions()):
@@ -64,13 +68,14 @@ def robot_xml(robot: RobotSpec, floor: bool = True) -> str:
     sensors.append('    <contact name="robot_contact" subtree1="base" geom2="floor" data="found"/>')
     pose = robot.stance_pose
     qpos = _f(0, 0, robot.nominal_height, 1, 0, 0, 0, *pose)
-    floor_xml = (
-        '    <geom name="floor" type="plane" size="0 0 0.05" material="grid" contype="1" conaffinity="2" '
-        f'friction="{_f(robot.foot_friction, 0.02, 0.01)}"/>\n'
-        '    <light name="sun" pos="0 0 4" dir="0 0 -1" directional="true"/>\n'
-        if floor
-        else ""
-    )
+    friction = f'friction="{_f(robot.foot_friction, 0.02, 0.01)}"'
+    hfield_asset = ""
+    if terrain_height > 0:
+        hfield_asset, floor_geom = hfield_xml(terrain_height)
+    else:
+        floor_geom = '    <geom name="floor" type="plane" size="0 0 0.05" material="grid" contype="1" conaffinity="2"'
+    floor_xml = (f'{floor_geom} {friction}/>\n'
+                 '    <light name="sun" pos="0 0 4" dir="0 0 -1" directional="true"/>\n')
     base_inertia = cuboid_inertia(robot.base_mass, bx, by, bz)
     return f"""<mujoco model="{robot.name}">
   <compiler angle="radian" autolimits="true"/>
@@ -80,7 +85,7 @@ def robot_xml(robot: RobotSpec, floor: bool = True) -> str:
   <asset>
     <texture name="grid" type="2d" builtin="checker" rgb1=".25 .3 .35" rgb2=".35 .4 .45" width="256" height="256"/>
     <material name="grid" texture="grid" texrepeat="8 8" reflectance="0.1"/>
-  </asset>
+{hfield_asset}  </asset>
   <default>
     <geom contype="2" conaffinity="1" condim="3" friction="{_f(robot.foot_friction, 0.02, 0.01)}"/>
   </default>
@@ -143,6 +148,6 @@ def _leg_xml(robot: RobotSpec, leg: str, sx: int, sy: int, hip: tuple[float, flo
 """
 
 
-def build_model(robot: RobotSpec) -> mujoco.MjModel:
-    """The compiled MuJoCo model of ``robot`` (in memory, no files)."""
-    return mujoco.MjModel.from_xml_string(robot_xml(robot))
+def build_model(robot: RobotSpec, terrain_height: float = 0.0) -> mujoco.MjModel:
+    """The compiled MuJoCo model of ``robot`` (in memory, no files); see ``robot_xml`` for the floor."""
+    return mujoco.MjModel.from_xml_string(robot_xml(robot, terrain_height))
