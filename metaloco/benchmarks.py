@@ -23,9 +23,60 @@ def _machine() -> dict:
             "torch": torch.__version__}
 
 
+def primitive_quadruped_xml() -> str:
+    """A primitive Go1-sized quadruped (box trunk, capsule legs, sphere feet in the calf, no sensors): the kind
+    of model SPEC 14's feasibility run timed. Stepping it measures the machine, not our robot model."""
+    legs = []
+    for name, x, y in (("FR", 0.19, -0.05), ("FL", 0.19, 0.05), ("RR", -0.19, -0.05), ("RL", -0.19, 0.05)):
+        side = 1 if y > 0 else -1
+        legs.append(
+            f'<body pos="{x} {y} 0"><joint name="{name}_hip" axis="1 0 0" range="-0.8 0.8"/>'
+            f'<geom type="capsule" size="0.04" fromto="0 0 0 0 {side * 0.08} 0" contype="0" conaffinity="0"/>'
+            f'<body pos="0 {side * 0.08} 0"><joint name="{name}_thigh" axis="0 1 0" range="-1 3"/>'
+            '<geom type="capsule" size="0.02" fromto="0 0 0 0 0 -0.2" mass="1"/>'
+            f'<body pos="0 0 -0.2"><joint name="{name}_calf" axis="0 1 0" range="-2.7 -0.9"/>'
+            '<geom type="capsule" size="0.015" fromto="0 0 0 0 0 -0.2" mass="0.2"/>'
+            '<geom type="sphere" size="0.02" pos="0 0 -0.2" mass="0.05"/></body></body></body>')
+    actuators = "".join(f'<position joint="{leg}_{j}" kp="40" kv="1"/>' for leg in ("FR", "FL", "RR", "RL")
+                        for j in ("hip", "thigh", "calf"))
+    pose = " ".join(["0 0.8 -1.6"] * 4)
+    return (f'<mujoco><compiler angle="radian"/><option timestep="0.005"/><size memory="256K"/><worldbody>'
+            f'<geom type="plane" size="0 0 1"/><body pos="0 0 0.3"><freejoint/>'
+            f'<geom type="box" size="0.19 0.05 0.05" mass="6"/>{"".join(legs)}</body></worldbody>'
+            f'<actuator>{actuators}</actuator><keyframe><key qpos="0 0 0.3 1 0 0 0 {pose}" ctrl="{pose}"/>'
+            '</keyframe></mujoco>')
+
+
+def primitive_physics_rate(envs: int, steps: int, physics_steps: int, threads: int | None) -> float:
+    """Policy steps/s of ``envs`` primitive quadrupeds batched like the env (``physics_steps`` per policy
+    step, targets jittered around the stance, restarted every 50 steps)."""
+    import mujoco
+
+    from metaloco.sim.backend import MujocoCpuBackend
+
+    model = mujoco.MjModel.from_xml_string(primitive_quadruped_xml())
+    backend = MujocoCpuBackend([model] * envs, threads)
+    home = np.tile(model.key_qpos[0], (envs, 1))
+    rng = np.random.default_rng(0)
+    elapsed = 0.0
+    try:
+        for step in range(steps):
+            if step % 50 == 0:
+                backend.set_state(np.arange(envs), home, np.zeros((envs, model.nv)))
+            targets = model.key_ctrl[0] + 0.25 * rng.standard_normal((envs, model.nu))
+            control = np.repeat(targets[:, None, :], physics_steps, axis=1)
+            start = time.perf_counter()
+            backend.step(control)
+            elapsed += time.perf_counter() - start
+    finally:
+        backend.close()
+    return steps * envs / elapsed
+
+
 def bench_env(robots: int = 32, envs: int = 256, steps: int = 500, threads: int | None = None) -> dict:
     """Env steps/s with actions from a fixed random linear policy (robots walk, stumble and reset as in
-    early training), then the same batch's physics alone from the states the env visited."""
+    early training), then the same batch's physics alone from the states the env visited, then the physics
+    of a primitive quadruped (``primitive_quadruped_xml``) batched the same way, to calibrate the machine."""
     from metaloco.envs import EnvConfig, LocomotionEnv
     from metaloco.robots.generator import generate_robots
 
@@ -55,8 +106,10 @@ def bench_env(robots: int = 32, envs: int = 256, steps: int = 500, threads: int 
     env.close()
     env_rate = steps * envs / env_time
     physics_rate = steps * envs / physics_time
+    primitive_rate = primitive_physics_rate(envs, steps, nsub, threads)
     return {"envs": envs, "robots": robots, "steps": steps, "env_steps_per_s": round(env_rate),
             "physics_only_steps_per_s": round(physics_rate), "ratio": round(env_rate / physics_rate, 3),
+            "primitive_model_physics_steps_per_s": round(primitive_rate),
             "peak_memory_mb": round(_peak_rss_mb()), **_machine()}
 
 

@@ -1,0 +1,36 @@
+"""The benchmarks run end to end on tiny sizes and report consistent fields (speed is not asserted)."""
+
+import json
+
+import mujoco
+import numpy as np
+from typer.testing import CliRunner
+
+from metaloco.benchmarks import bench_env, primitive_quadruped_xml
+from metaloco.cli import app
+
+
+def test_primitive_quadruped_stands_under_its_pd():
+    model = mujoco.MjModel.from_xml_string(primitive_quadruped_xml())
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    mujoco.mj_step(model, data, nstep=400)  # 2 s
+    assert model.nu == 12 and model.nq == 19
+    assert data.qpos[2] > 0.15 and abs(data.qpos[3]) > 0.95  # trunk up, nearly level
+    assert np.isfinite(data.qpos).all()
+
+
+def test_bench_env_reports_consistent_rates():
+    result = bench_env(robots=2, envs=4, steps=5, threads=1)
+    assert result["envs"] == 4 and result["steps"] == 5
+    for key in ("env_steps_per_s", "physics_only_steps_per_s", "primitive_model_physics_steps_per_s"):
+        assert result[key] > 0
+    ratio = result["env_steps_per_s"] / result["physics_only_steps_per_s"]
+    assert abs(result["ratio"] - ratio) < 2e-3
+
+
+def test_cli_bench_env_json():
+    out = CliRunner().invoke(app, ["bench", "env", "--robots", "2", "--envs", "4", "--steps", "3", "--threads", "1",
+                                   "--json"])
+    assert out.exit_code == 0, out.output
+    assert json.loads(out.output)["envs"] == 4
