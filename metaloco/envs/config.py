@@ -44,8 +44,7 @@ class RandomizationConfig:
     magnitude, joint damping, armature and friction loss, motor strength (kp, kv and torque limit scale),
     link masses, the trunk's centre of mass and the terrain (a height field of ``terrain_height`` m peak to
     peak with bumps every 0.4 m, flat within 0.5 m of the start; ``metaloco.sim.terrain``). Per episode:
-    actuator delay in physics steps. Per step:
-    observation noise and random pushes.
+    actuator delay in physics steps. Per step: observation noise and random pushes.
     """
 
     enabled: bool = False
