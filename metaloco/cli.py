@@ -149,6 +149,8 @@ def train(
     out: Path | None = typer.Option(None, help="Run directory (default runs/<arch>_<preset>_s<seed>)."),
     resume: bool = typer.Option(False, help="Continue the run in --out from its last checkpoint."),
     checkpoint_minutes: float | None = typer.Option(None, help="Minutes between checkpoints (preset: 3)."),
+    snapshot_minutes: str | None = typer.Option(None, help="Training minutes at which a copy of the checkpoint "
+                                                "is kept in RUN/snapshots/, comma-separated (default 30)."),
     progress: bool = typer.Option(True, help="Show the progress bar."),
     as_json: bool = typer.Option(False, "--json"),
 ) -> None:
@@ -173,6 +175,13 @@ def train(
     cfg.seed = seed
     if checkpoint_minutes is not None:
         cfg.checkpoint_minutes = checkpoint_minutes
+    if snapshot_minutes is not None:
+        try:
+            cfg.snapshot_minutes = tuple(float(m) for m in _split(snapshot_minutes))
+        except ValueError:
+            fail(f"--snapshot-minutes must be comma-separated numbers, got '{snapshot_minutes}'")
+        if any(m <= 0 for m in cfg.snapshot_minutes):
+            fail("--snapshot-minutes must be positive")
     run_dir = out or Path("runs") / f"{arch}_{preset_name}_s{seed}"
     _check_out_dir(run_dir)
     trainer = Trainer(cfg, run_dir, resume=resume)

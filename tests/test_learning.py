@@ -174,3 +174,15 @@ def test_killed_run_resumes_from_its_checkpoint(tmp_path):
     assert iterations == list(range(1, 13))  # nothing lost, nothing twice
     again = subprocess.run(cmd, capture_output=True, text=True)
     assert again.returncode == 2 and "already holds a run" in again.stderr
+
+
+@pytest.mark.parametrize("value, message", [("ten", "comma-separated numbers"), ("30,-1", "must be positive")])
+def test_cli_train_rejects_bad_snapshot_minutes(tmp_path, value, message):
+    from typer.testing import CliRunner
+
+    from metaloco.cli import app
+
+    result = CliRunner().invoke(app, ["train", "--preset", "smoke", "--snapshot-minutes", value,
+                                      "--out", str(tmp_path / "run")])
+    assert result.exit_code == 2 and message in result.output
+    assert not (tmp_path / "run").exists()
