@@ -26,8 +26,8 @@ class TrainConfig:
     seed: int = 0  # policy initialization, sampling and environment randomness
     total_samples: int = 16_000_000
     checkpoint_minutes: float = 3.0
-    # Training minutes (collection + update, pauses excluded) at which a copy of the checkpoint is kept
-    # in ``snapshots/``, to evaluate what a fixed wall-clock budget buys.
+    # Training minutes (collection + update time summed over iterations, resumes included) at which a copy
+    # of the checkpoint is kept in ``snapshots/``, to evaluate what a fixed wall-clock budget buys.
     snapshot_minutes: tuple[float, ...] = (30.0,)
     env: EnvConfig = field(default_factory=EnvConfig)
     policy: PolicyConfig = field(default_factory=PolicyConfig)

@@ -135,6 +135,7 @@ class Trainer:
                 t2 = time.monotonic()
                 self.iteration += 1
                 self.samples += cfg.samples_per_iteration
+                wall_before = self.wall_time
                 self.wall_time += t2 - t0
                 record = self._log(losses, IterationTimes(t1 - t0, t2 - t1))
                 bar.update(record)
@@ -142,7 +143,7 @@ class Trainer:
                     self.save()
                     last_save = time.monotonic()
                 for minutes in cfg.snapshot_minutes:
-                    if self.wall_time - (t2 - t0) < minutes * 60 <= self.wall_time:
+                    if wall_before < minutes * 60 <= self.wall_time:
                         self.save(self.run_dir / "snapshots" / f"{minutes:g}min.pt")
         except KeyboardInterrupt:
             self.save()

@@ -68,13 +68,9 @@ def robot_xml(robot: RobotSpec, terrain_height: float = 0.0) -> str:
     sensors.append('    <contact name="robot_contact" subtree1="base" geom2="floor" data="found"/>')
     pose = robot.stance_pose
     qpos = _f(0, 0, robot.nominal_height, 1, 0, 0, 0, *pose)
-    friction = f'friction="{_f(robot.foot_friction, 0.02, 0.01)}"'
-    hfield_asset = ""
-    if terrain_height > 0:
-        hfield_asset, floor_geom = hfield_xml(terrain_height)
-    else:
-        floor_geom = '    <geom name="floor" type="plane" size="0 0 0.05" material="grid" contype="1" conaffinity="2"'
-    floor_xml = (f'{floor_geom} {friction}/>\n'
+    friction = _f(robot.foot_friction, 0.02, 0.01)
+    hfield_asset, floor_shape = hfield_xml(terrain_height) if terrain_height > 0 else ("", 'type="plane" size="0 0 0.05"')
+    floor_xml = (f'    <geom name="floor" {floor_shape} material="grid" contype="1" conaffinity="2" friction="{friction}"/>\n'
                  '    <light name="sun" pos="0 0 4" dir="0 0 -1" directional="true"/>\n')
     base_inertia = cuboid_inertia(robot.base_mass, bx, by, bz)
     return f"""<mujoco model="{robot.name}">
@@ -87,7 +83,7 @@ def robot_xml(robot: RobotSpec, terrain_height: float = 0.0) -> str:
     <material name="grid" texture="grid" texrepeat="8 8" reflectance="0.1"/>
 {hfield_asset}  </asset>
   <default>
-    <geom contype="2" conaffinity="1" condim="3" friction="{_f(robot.foot_friction, 0.02, 0.01)}"/>
+    <geom contype="2" conaffinity="1" condim="3" friction="{friction}"/>
   </default>
   <worldbody>
 {floor_xml}    <body name="base" pos="0 0 {robot.nominal_height:.6g}">

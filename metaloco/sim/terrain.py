@@ -22,12 +22,11 @@ BUMP_SPACING = 0.4  # m between the random control points that the field interpo
 
 
 def hfield_xml(height: float) -> tuple[str, str]:
-    """The ``<hfield>`` asset and the ``floor`` geom of a height field of elevation ``height`` (m)."""
+    """The ``<hfield>`` asset of elevation ``height`` (m) and the shape attributes of the floor geom on it."""
     asset = (f'    <hfield name="terrain" nrow="{CELLS}" ncol="{CELLS}" '
              f'size="{HALF_SIZE:g} {HALF_SIZE:g} {height:.6g} {BASE_DEPTH:g}"/>\n')
-    geom = (f'    <geom name="floor" type="hfield" hfield="terrain" pos="0 0 {-height / 2:.6g}" material="grid" '
-            'contype="1" conaffinity="2"')
-    return asset, geom
+    shape = f'type="hfield" hfield="terrain" pos="0 0 {-height / 2:.6g}"'
+    return asset, shape
 
 
 def grid_coordinates() -> np.ndarray:
