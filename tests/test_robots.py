@@ -107,19 +107,24 @@ def test_gains_rule_scales_with_weight_and_leg_length():
 
 def test_gains_rule_exact_on_constructed_legs():
     """Go1 with its calf 1.5x and thigh 0.5x as long (same leg length, same hips, same mass): w = 1 and the
-    slenderness is 1, so only the knee lever acts, 1.5x. Doubling the hip spacing as well leaves it 1.5x
-    (slenderness below 1 is ignored); doubling the trunk mass doubles w."""
+    slenderness is 1, so only the knee lever acts, squared: 2.25x. Doubling the hip spacing as well leaves it
+    (slenderness below 1 is ignored); doubling the trunk mass doubles w. Halving the trunk mass scales the
+    torque limits by w < 1 but leaves kp and kd at the template's floor."""
     tpl = load_template("go1")
     long_calf = dataclasses.replace(
         tpl, thigh_size=(*tpl.thigh_size[:2], 0.5 * tpl.thigh_length),
         calf_size=(*tpl.calf_size[:2], 1.5 * tpl.calf_length))
-    assert scale_gains(long_calf, tpl).kp == pytest.approx(1.5 * tpl.kp)
-    assert scale_gains(long_calf, tpl).kd == pytest.approx(1.5 * tpl.kd)
+    assert scale_gains(long_calf, tpl).kp == pytest.approx(2.25 * tpl.kp)
+    assert scale_gains(long_calf, tpl).kd == pytest.approx(2.25 * tpl.kd)
     wide = dataclasses.replace(long_calf, hip_position=(2 * tpl.hip_position[0], tpl.hip_position[1]))
-    assert scale_gains(wide, tpl).kp == pytest.approx(1.5 * tpl.kp)
+    assert scale_gains(wide, tpl).kp == pytest.approx(2.25 * tpl.kp)
     heavy = dataclasses.replace(tpl, base_mass=tpl.base_mass + tpl.total_mass)
     assert scale_gains(heavy, tpl).kp == pytest.approx(2 * tpl.kp)
     assert scale_gains(heavy, tpl).torque_limit[0] == pytest.approx(2 * tpl.torque_limit[0])
+    light = dataclasses.replace(tpl, base_mass=tpl.base_mass - 0.5 * tpl.total_mass)
+    assert scale_gains(light, tpl).kp == pytest.approx(tpl.kp)
+    assert scale_gains(light, tpl).kd == pytest.approx(tpl.kd)
+    assert scale_gains(light, tpl).torque_limit[0] == pytest.approx(0.5 * tpl.torque_limit[0])
 
 
 def _cli(*args, check=True):

@@ -7,17 +7,21 @@ applied to that type's nominal size and mass, for all four legs alike. The hip j
 Gains rule. Torque limits, joint damping and armature are the template's values times
 ``w = (m_total * l_leg) / (m_total_template * l_leg_template)``: the gravity torque a leg holds in stance
 grows with weight times leg length. PD gains (kp, kd) take ``w`` times two corrections, each applied when
-above 1:
+above 1, and never fall below the template's own gains:
 
 - slenderness ``(l_leg / hip_x) / (l_leg_template / hip_x_template)``: with every knee pointing backward, a
   robot whose legs are long for the spacing of its hips sways backward onto its rear knees under PD alone
   unless its joints are stiffer. Measured on 100 generated robots holding the stance for 2 s: with ``w``
   alone 15 fell onto a knee or tilted past 0.35 rad; with the slenderness ratio, none (tests/test_robots.py).
-- knee lever ``(l_calf / l_calf_template) / (l_leg / l_leg_template)``: the knee holds the weight over the
-  calf's lever arm, so a robot whose calf grew more than its leg needs a stiffer knee than ``w`` gives.
-  Without it, robots with a long calf on a short thigh sagged on their rear knees walking backward
-  (a first GRU policy fell on them at -0.3 and -0.4 m/s; 1.4x stiffer joints kept the same policy up at
-  -0.3 m/s).
+- knee lever squared, ``((l_calf / l_calf_template) / (l_leg / l_leg_template))^2``: the knee holds the
+  weight over the calf's lever arm, so a robot whose calf grew more than its leg needs a stiffer knee than
+  ``w`` gives; a long calf on a short thigh also bends the knee further for the same stride.
+- floor ``kp >= kp_template``: ``w`` makes light or short-legged robots softer than their template, and they
+  sag onto a rear calf walking backward (a 12 M-sample GRU policy fell on such robots at -0.3 and -0.4 m/s).
+
+The last two were measured with that policy unchanged, replayed on generated sets it was not tested on
+(seeds 2000, 3000, 4000; 480 episodes each at -0.4, -0.3 and +0.4 m/s): survival 0.950 / 0.969 / 0.944 with
+the lever once and no floor, 1.000 / 1.000 / 0.985 with the squared lever and the floor.
 """
 
 from __future__ import annotations
@@ -69,7 +73,7 @@ def scale_gains(robot: RobotSpec, template: RobotSpec) -> RobotSpec:
     leg_ratio = robot.leg_length / template.leg_length
     slenderness = max(1.0, leg_ratio * template.hip_position[0] / robot.hip_position[0])
     knee_lever = max(1.0, (robot.calf_length / template.calf_length) / leg_ratio)
-    stiffness = factor * slenderness * knee_lever
+    stiffness = max(1.0, factor * slenderness * knee_lever**2)
     return dataclasses.replace(
         robot,
         kp=template.kp * stiffness,
