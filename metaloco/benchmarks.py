@@ -92,7 +92,7 @@ def bench_env(robots: int = 32, envs: int = 256, steps: int = 500, threads: int 
     for _ in range(steps):
         action = torch.tanh(obs @ weights)
         obs, *_ = env.step(action)
-        controls.append(env.prev_targets)
+        controls.append(env.prev_targets.clone())  # a buffer the env rewrites each step
     env_time = time.perf_counter() - start
     backend = env.backend
     state0 = backend.state.copy()

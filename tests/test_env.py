@@ -25,6 +25,7 @@ def _reference_action(env):
 def test_observation_layout_and_frames(train_robots):
     env = _env(train_robots)
     env.reset()
+    env.step(torch.zeros(8, 12))  # the env steps in inference mode; its state stays editable afterwards
     roll, yaw = 0.3, math.pi / 2
     qw, qx = math.cos(roll / 2), math.sin(roll / 2)
     env.qpos[0, 3:7] = torch.tensor([qw, qx, 0.0, 0.0])  # rolled about x
@@ -39,7 +40,7 @@ def test_observation_layout_and_frames(train_robots):
     assert obs[1, 25:28] == pytest.approx([0.0, -1.0, 0.2], abs=1e-6)  # world +x seen from a base facing +y
     assert obs[1, 28:31] == pytest.approx([0.1, -0.2, 0.3], abs=1e-6)
     assert obs[:, 34] == pytest.approx(env.cmd.v.tolist()) and obs[:, 35] == pytest.approx(env.cmd.w.tolist())
-    phase = env.gait.phase(env.cmd.gait_time0)
+    phase = env.gait.phase(env.cmd.gait_time0 + env.step_count.float() * env.cfg.policy_dt)
     assert torch.allclose(obs[:, 36:40], torch.cos(phase)) and torch.allclose(obs[:, 40:44], torch.sin(phase))
     assert torch.equal(obs[:, :12], env.qpos[:, 7:19]) and torch.equal(obs[:, 44:], env.prev_action)
 

@@ -115,6 +115,10 @@ class LocomotionEnv:
             self.gravity_dir[ids] = g / g.norm(dim=-1, keepdim=True)
 
     # ---- reset --------------------------------------------------------------------------------------
+    # reset and step run in inference mode: no autograd bookkeeping on a few hundred small ops per step
+    # (about 1 ms of 7 per step of 256 envs). State tensors are written in place, so they stay ordinary
+    # tensors that callers may edit.
+    @torch.inference_mode()
     def reset(self) -> torch.Tensor:
         """Every slot starts a new meta-episode. Returns the first observation (B, 56)."""
         ids = torch.arange(self.num_envs)
@@ -171,6 +175,7 @@ class LocomotionEnv:
         self.prev_action[ids] = (q0 - self.action_offset) / self.cfg.action_scale
 
     # ---- step ---------------------------------------------------------------------------------------
+    @torch.inference_mode()
     def step(self, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, dict]:
         cfg = self.cfg
         action = torch.nan_to_num(action.detach().float(), 0.0).clamp(-cfg.action_clip, cfg.action_clip)
@@ -181,7 +186,7 @@ class LocomotionEnv:
             control = torch.where(substep < self.delay[:, None, None], self.prev_targets[:, None, :], control)
             self._push()
         out = self.backend.step(control.double().numpy())
-        self.prev_targets = targets
+        self.prev_targets.copy_(targets)
         qpos = torch.from_numpy(out.qpos).float()
         qvel = torch.from_numpy(out.qvel).float()
         sensors = torch.from_numpy(out.sensordata).float()
@@ -191,7 +196,8 @@ class LocomotionEnv:
             qpos = torch.where(diverged[:, None], self.qpos, qpos)
             qvel = torch.where(diverged[:, None], torch.zeros_like(qvel), qvel)
             sensors = torch.nan_to_num(sensors, 0.0, 0.0, 0.0)
-        self.qpos, self.qvel = qpos, qvel
+        self.qpos.copy_(qpos)
+        self.qvel.copy_(qvel)
         self.step_count += 1
 
         roll, pitch, yaw = roll_pitch_yaw(qpos[:, 3:7])
@@ -201,7 +207,7 @@ class LocomotionEnv:
         fell = nonfoot | diverged
         timeout = (self.step_count >= cfg.episode_length) & ~fell
         done = fell | timeout
-        self.prev_action = action
+        self.prev_action.copy_(action)
         self.episode_return += reward
         self._record(terms, fell, timeout, diverged, to_heading(qvel[:, :3], yaw)[:, 0])
 
@@ -210,7 +216,6 @@ class LocomotionEnv:
                 "meta_reset": torch.zeros_like(done), "terminal_obs": obs}
         if done.any():
             ids = done.nonzero().squeeze(-1)
-            terminal_obs = obs.clone()
             self.episode_in_meta[ids] += 1
             switch = ids[self.episode_in_meta[ids] >= cfg.meta_episode_length]
             if len(switch):
@@ -218,8 +223,7 @@ class LocomotionEnv:
                 self._assign_robots(switch)
                 info["meta_reset"][switch] = True
             self._start_episodes(ids)
-            obs = torch.where(done[:, None], self.observe(), obs)
-            info["terminal_obs"] = terminal_obs
+            obs = torch.where(done[:, None], self.observe(), obs)  # a new tensor: info keeps the terminal one
         return obs, reward, done, info
 
     def _reward_terms(self, qpos, qvel, sensors, action, roll, pitch, yaw) -> dict[str, torch.Tensor]:

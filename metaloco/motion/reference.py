@@ -61,16 +61,15 @@ class ReferenceGenerator:
     def __init__(self, gait: Gait):
         self.gait = gait
 
-    def footholds(self, robots: RobotTensors, cmd: Command, tau_mid: torch.Tensor) -> torch.Tensor:
-        """World position (B, ..., 4, 3) of each foot when its thigh joint is above it at ``tau_mid`` (B, ..., 4)."""
-        xy, yaw = base_pose(cmd, tau_mid)
+    @staticmethod
+    def footholds(robots: RobotTensors, xy: torch.Tensor, yaw: torch.Tensor) -> torch.Tensor:
+        """World position (B, 4, 3) of each foot when its thigh joint is above it, the base at ``xy`` (B, 4, 2)
+        with heading ``yaw`` (B, 4): the base pose at each leg's mid-stance time."""
         c, s = torch.cos(yaw), torch.sin(yaw)
-        extra = (1,) * (tau_mid.dim() - 2)
-        stance = robots.foot_stance.view(-1, *extra, 4, robots.foot_stance.shape[-1])
-        fx, fy = stance[..., 0], stance[..., 1]
+        fx, fy = robots.foot_stance[..., 0], robots.foot_stance[..., 1]
         wx = xy[..., 0] + c * fx - s * fy
         wy = xy[..., 1] + s * fx + c * fy
-        wz = robots.foot_radius.view(-1, *extra, 1).expand_as(wx)
+        wz = robots.foot_radius[:, None].expand_as(wx)
         return torch.stack((wx, wy, wz), dim=-1)
 
     def __call__(self, robots: RobotTensors, cmd: Command, tau: torch.Tensor) -> Reference:
@@ -81,20 +80,23 @@ class ReferenceGenerator:
         phase = gait.phase_of_cycle(cycle)
         swing_frac = 1.0 - duty
         cycle_start = g[:, None] - cycle * period
-        tau_mid = cycle_start + (swing_frac + 0.5 * duty) * period - cmd.gait_time0[:, None]
+        tau_land = cycle_start + (swing_frac + 0.5 * duty) * period - cmd.gait_time0[:, None]
         in_swing = cycle < swing_frac
+        # One base-pose evaluation for the base now (column 0) and every leg's previous and next
+        # mid-stance (columns 1-4 and 5-8): the reference runs on every step, so its op count matters.
+        xy, yaw = base_pose(cmd, torch.cat((tau[:, None], tau_land - period, tau_land), dim=-1))
+        land = self.footholds(robots, xy[:, 5:], yaw[:, 5:])
         if swing_frac > 0:
-            # The coming footfall and the previous one (where the swing lifted off), in one batched call.
-            lift, land = self.footholds(robots, cmd, torch.stack((tau_mid - period, tau_mid), dim=1)).unbind(1)
+            lift = self.footholds(robots, xy[:, 1:5], yaw[:, 1:5])
             s = torch.clamp(cycle / swing_frac, 0.0, 1.0)[..., None]
             swing = lift + (land - lift) * s
             bump = robots.swing_height[:, None] * 0.5 * (1.0 - torch.cos(2 * math.pi * s[..., 0]))
             swing = torch.cat((swing[..., :2], (robots.foot_radius[:, None] + bump)[..., None]), dim=-1)
             feet = torch.where(in_swing[..., None], swing, land)
         else:
-            feet = self.footholds(robots, cmd, tau_mid)
-        xy, yaw = base_pose(cmd, tau)
-        base_pos = torch.cat((xy, robots.nominal_height[:, None]), dim=-1)
+            feet = land
+        yaw = yaw[:, 0]
+        base_pos = torch.cat((xy[:, 0], robots.nominal_height[:, None]), dim=-1)
         base_vel = torch.stack((cmd.v * torch.cos(yaw), cmd.v * torch.sin(yaw), torch.zeros_like(yaw)), dim=-1)
         return Reference(base_pos, yaw, base_vel, cmd.w.clone(), feet, (~in_swing).float(), phase)
 
