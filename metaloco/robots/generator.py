@@ -21,7 +21,9 @@ above 1, and never fall below the template's own gains:
 
 The last two were measured with that policy unchanged, replayed on generated sets it was not tested on
 (seeds 2000, 3000, 4000; 480 episodes each at -0.4, -0.3 and +0.4 m/s): survival 0.950 / 0.969 / 0.944 with
-the lever once and no floor, 1.000 / 1.000 / 0.985 with the squared lever and the floor.
+the lever once and no floor, 1.000 / 1.000 / 0.985 with the squared lever and the floor. Retrained on robots
+with this rule, the GRU policy survived every walk and mass-curriculum episode on the 40 test robots
+(docs/results.md).
 """
 
 from __future__ import annotations
