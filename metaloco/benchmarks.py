@@ -73,10 +73,14 @@ def primitive_physics_rate(envs: int, steps: int, physics_steps: int, threads: i
     return steps * envs / elapsed
 
 
+_BLOCK_STEPS = 25
+
+
 def bench_env(robots: int = 32, envs: int = 256, steps: int = 500, threads: int | None = None) -> dict:
     """Env steps/s with actions from a fixed random linear policy (robots walk, stumble and reset as in
-    early training), then the same batch's physics alone from the states the env visited, then the physics
-    of a primitive quadruped (``primitive_quadruped_xml``) batched the same way, to calibrate the machine."""
+    early training), and the same batch's physics alone: every step's physics call again, from the state
+    that step started from, in alternating blocks; then the physics of a primitive quadruped
+    (``primitive_quadruped_xml``) batched the same way, to calibrate the machine."""
     from metaloco.envs import EnvConfig, LocomotionEnv
     from metaloco.robots.generator import generate_robots
 
@@ -87,22 +91,27 @@ def bench_env(robots: int = 32, envs: int = 256, steps: int = 500, threads: int 
     obs = env.reset()
     for _ in range(20):
         obs, *_ = env.step(torch.tanh(obs @ weights))
-    controls = []
-    start = time.perf_counter()
-    for _ in range(steps):
-        action = torch.tanh(obs @ weights)
-        obs, *_ = env.step(action)
-        controls.append(env.prev_targets.clone())  # a buffer the env rewrites each step
-    env_time = time.perf_counter() - start
-    backend = env.backend
-    state0 = backend.state.copy()
-    nsub = env.cfg.physics_steps
-    control = [np.repeat(c.double().numpy()[:, None, :], nsub, axis=1) for c in controls]
-    start = time.perf_counter()
-    for c in control:
-        backend.step(c)
-    physics_time = time.perf_counter() - start
-    backend.state[:] = state0
+    backend, nsub = env.backend, env.cfg.physics_steps
+    env_time = physics_time = 0.0
+    # Env steps and the physics alone alternate in short blocks, so the machine's drift in speed (large on
+    # shared machines) weighs on both alike.
+    for block in range(0, steps, _BLOCK_STEPS):
+        states, controls = [], []
+        start = time.perf_counter()
+        for _ in range(min(_BLOCK_STEPS, steps - block)):
+            states.append(backend.state.copy())  # what the physics starts from, resets included
+            obs, *_ = env.step(torch.tanh(obs @ weights))
+            controls.append(env.prev_targets.clone())  # a buffer the env rewrites each step
+        env_time += time.perf_counter() - start
+        end_state = backend.state.copy()
+        # The same physics calls again, each from the state the env's step started from.
+        for state, targets in zip(states, controls):
+            backend.state[:] = state
+            control = np.repeat(targets.double().numpy()[:, None, :], nsub, axis=1)
+            start = time.perf_counter()
+            backend.step(control)
+            physics_time += time.perf_counter() - start
+        backend.state[:] = end_state
     env.close()
     env_rate = steps * envs / env_time
     physics_rate = steps * envs / physics_time

@@ -152,6 +152,21 @@ def test_slot_keeps_its_robot_exactly_k_episodes(train_robots):
     assert (episodes < k).all()
 
 
+def test_restarted_slots_start_on_the_reference_of_their_new_robot_and_command(train_robots):
+    env = _env(train_robots, episode_length=3, meta_episode_length=1, seed=4)  # every episode draws a robot
+    env.reset()
+    for _ in range(3):
+        obs, _, done, info = env.step(_reference_action(env))
+    assert done.all() and info["meta_reset"].all() and (env.step_count == 0).all()
+    params = env.robot_params.take(env.env_robot)
+    ref = env.reference(params, env.cmd, torch.zeros(8))
+    q = torch.from_numpy(env.backend.qpos).float()
+    assert torch.allclose(q[:, 7:19], reference_joint_angles(params, ref), atol=1e-5)
+    assert torch.allclose(q[:, :3], ref.base_pos, atol=1e-6)
+    assert torch.allclose(obs[:, 36:40], torch.cos(ref.phase)) and torch.allclose(obs[:, 40:44], torch.sin(ref.phase))
+    assert not torch.allclose(info["terminal_obs"][:, 36:40], obs[:, 36:40])  # the terminal one: the old phase
+
+
 def test_same_seed_same_observations(train_robots):
     def run():
         env = _env(train_robots, seed=11, episode_length=6, meta_episode_length=2)

@@ -32,7 +32,7 @@ class LocomotionGymEnv(gym.Env):
             self._env = LocomotionEnv([self.robot], cfg, robot_assignment=[0])
             obs = self._env.reset()
         else:
-            self._env._start_episodes(torch.zeros(1, dtype=torch.long))
+            self._env.restart_episodes(torch.zeros(1, dtype=torch.long))
             obs = self._env.observe()
         return obs[0].numpy().astype(np.float32), {}
 

@@ -22,7 +22,7 @@ from metaloco.envs.math import quat_rotate_inverse, roll_pitch_yaw, to_heading, 
 from metaloco.envs.randomization import randomize_model
 from metaloco.envs.rewards import RewardInputs, reward_terms, total_reward
 from metaloco.motion.gait import get_gait
-from metaloco.motion.reference import Command, ReferenceGenerator, reference_joint_angles
+from metaloco.motion.reference import Command, Reference, ReferenceGenerator, reference_joint_angles
 from metaloco.robots.batch import RobotTensors
 from metaloco.robots.mjcf import SENSOR_LAYOUT, build_model
 from metaloco.robots.spec import RobotSpec
@@ -32,6 +32,7 @@ _FOOT_POS = slice(*SENSOR_LAYOUT["foot_pos"])
 _FOOT_VEL = slice(*SENSOR_LAYOUT["foot_vel"])
 _FOOT_CONTACT = slice(*SENSOR_LAYOUT["foot_contact"])
 _ROBOT_CONTACT = SENSOR_LAYOUT["robot_contact"][0]
+_RATE_STEP = 1e-3  # s: the reference's joint rates at an episode start, by finite difference over this
 
 
 @dataclass
@@ -84,6 +85,7 @@ class LocomotionEnv:
         self.prev_targets = self.action_offset.expand(n, ACTION_DIM).clone()
         self.cmd = Command(torch.zeros(n), torch.zeros(n), torch.zeros(n, 2), torch.zeros(n), torch.zeros(n))
         self.gravity_dir = torch.tensor([0.0, 0.0, -1.0]).expand(n, 3).clone()
+        self.phase = torch.zeros(n, 4)  # each leg's gait phase now (the reference's, kept for the observation)
         self.delay = torch.zeros(n, dtype=torch.long)
         self.episode_return = torch.zeros(n)
         self.qpos = torch.zeros(n, self.backend.nq)
@@ -103,12 +105,14 @@ class LocomotionEnv:
             return randomize_model(base, self.cfg.randomization, self.np_rng)
         return base
 
-    def _assign_robots(self, ids: torch.Tensor) -> None:
+    def _draw_robots(self, ids: torch.Tensor) -> None:
+        """The robots slots ``ids`` move to (pinned slots keep theirs); ``_load_robots`` puts them in."""
         if not self.pinned:
             self.env_robot[ids] = torch.randint(0, self.num_robots, (len(ids),), generator=self.torch_gen)
-        robots = self.env_robot[ids].tolist()
+
+    def _load_robots(self, ids: torch.Tensor) -> None:
         if not self.pinned:  # pinned slots keep the models the backend was built with
-            self.backend.set_models(ids.numpy(), [self._slot_model(r) for r in robots])
+            self.backend.set_models(ids.numpy(), [self._slot_model(r) for r in self.env_robot[ids].tolist()])
         self.params = self.robot_params.take(self.env_robot)
         if self.cfg.randomization.enabled:
             g = torch.tensor(np.stack([self.backend.model(int(i)).opt.gravity for i in ids]), dtype=torch.float32)
@@ -123,56 +127,65 @@ class LocomotionEnv:
         """Every slot starts a new meta-episode. Returns the first observation (B, 56)."""
         ids = torch.arange(self.num_envs)
         self.episode_in_meta.zero_()
-        self._assign_robots(ids)
-        self._start_episodes(ids)
+        self._draw_robots(ids)
+        self._load_robots(ids)
+        self.restart_episodes(ids)
         return self.observe()
+
+    @torch.inference_mode()
+    def restart_episodes(self, ids: torch.Tensor) -> None:
+        """New episodes in slots ``ids``, on the robots they hold."""
+        cmd = self._draw_commands(ids)
+        params = self.params.take(ids.repeat(2))
+        self._start_episodes(ids, cmd, params, self.reference(params, cmd.repeat(2), self._start_times(ids)))
 
     def _uniform(self, n: int, low: float, high: float) -> torch.Tensor:
         return low + (high - low) * torch.rand(n, generator=self.torch_gen)
 
-    def _start_episodes(self, ids: torch.Tensor) -> None:
-        """Reference state initialization: a fresh command and the reference state at a random phase."""
-        cfg, k = self.cfg, len(ids)
+    def _draw_commands(self, ids: torch.Tensor) -> Command:
+        """Commands and gait clocks for episodes about to start in slots ``ids``, from the base at the origin."""
+        k = len(ids)
         if self.fixed_commands is None:
-            self.cmd.v[ids] = self._uniform(k, *cfg.v_cmd_range)
-            self.cmd.w[ids] = self._uniform(k, *cfg.w_cmd_range)
+            v, w = self._uniform(k, *self.cfg.v_cmd_range), self._uniform(k, *self.cfg.w_cmd_range)
         else:
-            self.cmd.v[ids] = self.fixed_commands[0][ids]
-            self.cmd.w[ids] = self.fixed_commands[1][ids]
-        self.cmd.gait_time0[ids] = self._uniform(k, 0.0, self.gait.period)
-        self.cmd.start_xy[ids] = 0.0
-        self.cmd.start_yaw[ids] = 0.0
-        self.set_initial_state(ids)
-        self.step_count[ids] = 0
-        self.episode_return[ids] = 0.0
-        if cfg.randomization.enabled:
-            lo, hi = cfg.randomization.actuator_delay_steps
-            self.delay[ids] = torch.randint(lo, hi + 1, (k,), generator=self.torch_gen)
+            v, w = self.fixed_commands[0][ids], self.fixed_commands[1][ids]
+        return Command(v, w, torch.zeros(k, 2), torch.zeros(k), self._uniform(k, 0.0, self.gait.period))
 
-    def set_initial_state(self, ids: torch.Tensor) -> None:
-        """Put slots ``ids`` on their reference at ``tau = 0`` (base pose and velocity, joints and rates).
+    @staticmethod
+    def _start_times(ids: torch.Tensor) -> torch.Tensor:
+        """Reference times of a starting episode: 0 and a small step after it (joint rates by finite
+        difference), for each slot of ``ids``."""
+        k = len(ids)
+        return torch.cat((torch.zeros(k), torch.full((k,), _RATE_STEP)))
+
+    def _start_episodes(self, ids: torch.Tensor, cmd: Command, params: RobotTensors, start: Reference) -> None:
+        """Reference state initialization: slots ``ids`` take command ``cmd`` and are put on their reference
+        at ``tau = 0`` (base pose and velocity, joints and their rates). ``start`` is the reference of those
+        slots at the ``_start_times`` (at 0, then at ``_RATE_STEP``), ``params`` their robots, repeated alike.
 
         The previous action is the one whose targets are the reference joint angles, so the observation
         and the action-rate term see a robot that was following its reference.
         """
-        # The reference at tau = 0 and at tau = eps in one batched call: joint rates by finite difference.
-        k, eps = len(ids), 1e-3
-        both = torch.cat((ids, ids))
-        params = self.params.take(both)
-        cmd = Command(self.cmd.v[both], self.cmd.w[both], self.cmd.start_xy[both], self.cmd.start_yaw[both],
-                      self.cmd.gait_time0[both])
-        tau = torch.cat((torch.zeros(k), torch.full((k,), eps)))
-        ref = self.reference(params, cmd, tau)
-        q0, q1 = reference_joint_angles(params, ref).split(k)
+        for name in ("v", "w", "start_xy", "start_yaw", "gait_time0"):
+            getattr(self.cmd, name)[ids] = getattr(cmd, name)
+        k = len(ids)
+        q0, q1 = reference_joint_angles(params, start).split(k)
+        ref0 = start.split((k, k))[0]
         zero = torch.zeros(k)
-        qpos = torch.cat((ref.base_pos[:k], yaw_quat(ref.base_yaw[:k]), q0), dim=-1)
-        ang = torch.stack((zero, zero, cmd.w[:k]), dim=-1)
-        qvel = torch.cat((ref.base_vel[:k], ang, (q1 - q0) / eps), dim=-1)
+        qpos = torch.cat((ref0.base_pos, yaw_quat(ref0.base_yaw), q0), dim=-1)
+        ang = torch.stack((zero, zero, cmd.w), dim=-1)
+        qvel = torch.cat((ref0.base_vel, ang, (q1 - q0) / _RATE_STEP), dim=-1)
         self.backend.set_state(ids.numpy(), qpos.double().numpy(), qvel.double().numpy())
         self.qpos[ids] = qpos
         self.qvel[ids] = qvel
+        self.phase[ids] = ref0.phase
         self.prev_targets[ids] = q0
         self.prev_action[ids] = (q0 - self.action_offset) / self.cfg.action_scale
+        self.step_count[ids] = 0
+        self.episode_return[ids] = 0.0
+        if self.cfg.randomization.enabled:
+            lo, hi = self.cfg.randomization.actuator_delay_steps
+            self.delay[ids] = torch.randint(lo, hi + 1, (len(ids),), generator=self.torch_gen)
 
     # ---- step ---------------------------------------------------------------------------------------
     @torch.inference_mode()
@@ -200,49 +213,63 @@ class LocomotionEnv:
         self.qvel.copy_(qvel)
         self.step_count += 1
 
-        roll, pitch, yaw = roll_pitch_yaw(qpos[:, 3:7])
-        terms = self._reward_terms(qpos, qvel, sensors[:, -1], action, roll, pitch, yaw)
-        reward = torch.where(diverged, torch.zeros(()), total_reward(terms))
         nonfoot = (sensors[:, :, _ROBOT_CONTACT] - sensors[:, :, _FOOT_CONTACT].sum(-1)).amax(-1) > 0.5
         fell = nonfoot | diverged
         timeout = (self.step_count >= cfg.episode_length) & ~fell
         done = fell | timeout
+        # Episodes that end here restart at once: their robots and commands are drawn now, so that one
+        # reference evaluation serves this step's rewards and the restarts' initial states (the reference
+        # is the largest part of the env math).
+        restart = done.nonzero().squeeze(-1)
+        self.episode_in_meta[restart] += 1
+        switch = restart[self.episode_in_meta[restart] >= cfg.meta_episode_length]
+        self.episode_in_meta[switch] = 0
+        self._draw_robots(switch)
+        meta_reset = torch.zeros_like(done)
+        meta_reset[switch] = True
+        new_cmd = self._draw_commands(restart)
+        k = len(restart)
+        start_params = self.robot_params.take(self.env_robot[restart].repeat(2))
+        cmd = self.cmd.cat(new_cmd.repeat(2))
+        tau = torch.cat((self.step_count.float() * cfg.policy_dt, self._start_times(restart)))
+        ref, start = self.reference(self.params.cat(start_params), cmd, tau).split((self.num_envs, 2 * k))
+
+        inputs = self._reward_inputs(qpos, qvel, sensors[:, -1], action, ref)
+        terms = reward_terms(inputs, cfg.sigmas)
+        reward = torch.where(diverged, torch.zeros(()), total_reward(terms))
         self.prev_action.copy_(action)
+        self.phase.copy_(ref.phase)
         self.episode_return += reward
-        self._record(terms, fell, timeout, diverged, to_heading(qvel[:, :3], yaw)[:, 0])
+        self._record(terms, fell, timeout, diverged, inputs.base_vel_heading[:, 0])
 
         obs = self.observe()
         info = {"fell": fell, "timeout": timeout, "diverged": diverged, "terms": terms,
-                "meta_reset": torch.zeros_like(done), "terminal_obs": obs}
-        if done.any():
-            ids = done.nonzero().squeeze(-1)
-            self.episode_in_meta[ids] += 1
-            switch = ids[self.episode_in_meta[ids] >= cfg.meta_episode_length]
+                "meta_reset": meta_reset, "terminal_obs": obs}
+        if k:
             if len(switch):
-                self.episode_in_meta[switch] = 0
-                self._assign_robots(switch)
-                info["meta_reset"][switch] = True
-            self._start_episodes(ids)
+                self._load_robots(switch)
+            self._start_episodes(restart, new_cmd, start_params, start)
             obs = torch.where(done[:, None], self.observe(), obs)  # a new tensor: info keeps the terminal one
         return obs, reward, done, info
 
-    def _reward_terms(self, qpos, qvel, sensors, action, roll, pitch, yaw) -> dict[str, torch.Tensor]:
-        tau = self.step_count.float() * self.cfg.policy_dt
-        ref = self.reference(self.params, self.cmd, tau)
-        quat = qpos[:, 3:7]
+    def _reward_inputs(self, qpos, qvel, sensors, action, ref: Reference) -> RewardInputs:
+        roll, pitch, yaw = roll_pitch_yaw(qpos[:, 3:7])
         base = qpos[:, :3]
         feet = sensors[:, _FOOT_POS].reshape(-1, 4, 3)
         feet_vel = sensors[:, _FOOT_VEL].reshape(-1, 4, 3)
-        inputs = RewardInputs(
+        zero = torch.zeros_like(self.cmd.v)
+        # the base velocity and the feet (relative to the base) into the heading frame in one rotation
+        vel_and_feet = to_heading(torch.cat((qvel[:, None, :3], feet - base[:, None, :]), 1), yaw)
+        return RewardInputs(
             base_height=base[:, 2], ref_height=ref.base_pos[:, 2],
-            base_vel_heading=to_heading(qvel[:, :3], yaw), ref_vel_heading=to_heading(ref.base_vel, ref.base_yaw),
-            yaw_rate=self._world_yaw_rate(quat, qvel), ref_yaw_rate=ref.yaw_rate,
-            feet_heading=to_heading(feet - base[:, None, :], yaw),
+            # the reference base moves at v along its own heading: (v, 0, 0) in its heading frame
+            base_vel_heading=vel_and_feet[:, 0], ref_vel_heading=torch.stack((self.cmd.v, zero, zero), -1),
+            yaw_rate=self._world_yaw_rate(qpos[:, 3:7], qvel), ref_yaw_rate=ref.yaw_rate,
+            feet_heading=vel_and_feet[:, 1:],
             ref_feet_heading=to_heading(ref.feet_pos - ref.base_pos[:, None, :], ref.base_yaw),
             action=action, prev_action=self.prev_action, feet_vel=feet_vel[..., :2], ref_contact=ref.contact,
             roll=roll, pitch=pitch,
         )
-        return reward_terms(inputs, self.cfg.sigmas)
 
     @staticmethod
     def _world_yaw_rate(quat: torch.Tensor, qvel: torch.Tensor) -> torch.Tensor:
@@ -255,13 +282,11 @@ class LocomotionEnv:
     def observe(self) -> torch.Tensor:
         """The observation (B, 56) of the current state."""
         qpos, qvel = self.qpos, self.qvel
-        quat = qpos[:, 3:7]
-        tau = self.step_count.float() * self.cfg.policy_dt
-        phase = self.gait.phase(self.cmd.gait_time0 + tau)
+        # base velocity and gravity into the base frame in one rotation
+        lin_vel, gravity = quat_rotate_inverse(qpos[:, 3:7], torch.stack((qvel[:, :3], self.gravity_dir), 1)).unbind(1)
         obs = torch.cat((
-            qpos[:, 7:19], qvel[:, 6:18], qpos[:, 2:3], quat_rotate_inverse(quat, qvel[:, :3]), qvel[:, 3:6],
-            quat_rotate_inverse(quat, self.gravity_dir), self.cmd.v[:, None], self.cmd.w[:, None],
-            torch.cos(phase), torch.sin(phase), self.prev_action,
+            qpos[:, 7:19], qvel[:, 6:18], qpos[:, 2:3], lin_vel, qvel[:, 3:6], gravity, self.cmd.v[:, None],
+            self.cmd.w[:, None], torch.cos(self.phase), torch.sin(self.phase), self.prev_action,
         ), dim=-1)
         if self.cfg.randomization.enabled:
             obs = obs + self._obs_noise * torch.randn(obs.shape, generator=self.torch_gen)

@@ -12,7 +12,7 @@ bump ``h (1 - cos 2 pi s) / 2`` whose apex ``h`` is proportional to leg length. 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import torch
 
@@ -31,6 +31,11 @@ class Reference:
     contact: torch.Tensor  # (B, 4) 1 in stance
     phase: torch.Tensor  # (B, 4) in [-pi, pi)
 
+    def split(self, sizes: tuple[int, ...]) -> list[Reference]:
+        """Consecutive row blocks of ``sizes`` rows (one evaluation serving several callers)."""
+        parts = [getattr(self, f.name).split(list(sizes)) for f in fields(self)]
+        return [Reference(*block) for block in zip(*parts)]
+
 
 @dataclass
 class Command:
@@ -41,6 +46,14 @@ class Command:
     start_xy: torch.Tensor  # (B, 2)
     start_yaw: torch.Tensor  # (B,)
     gait_time0: torch.Tensor  # (B,) gait clock at tau = 0
+
+    def cat(self, other: Command) -> Command:
+        """These rows followed by ``other``'s."""
+        return Command(*(torch.cat((getattr(self, f.name), getattr(other, f.name))) for f in fields(self)))
+
+    def repeat(self, times: int) -> Command:
+        """The rows ``times`` over, one block after another."""
+        return Command(*(torch.cat([getattr(self, f.name)] * times) for f in fields(self)))
 
 
 def base_pose(cmd: Command, tau: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:

@@ -43,3 +43,8 @@ class RobotTensors:
     def take(self, index: torch.Tensor) -> RobotTensors:
         """The parameters of robots ``index`` (e.g. one row per environment)."""
         return RobotTensors(**{f.name: getattr(self, f.name)[index] for f in fields(self)})
+
+    def cat(self, other: RobotTensors) -> RobotTensors:
+        """These rows followed by ``other``'s."""
+        return RobotTensors(**{f.name: torch.cat((getattr(self, f.name), getattr(other, f.name)))
+                               for f in fields(self)})
