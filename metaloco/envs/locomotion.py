@@ -185,7 +185,7 @@ class LocomotionEnv:
         self.episode_return[ids] = 0.0
         if self.cfg.randomization.enabled:
             lo, hi = self.cfg.randomization.actuator_delay_steps
-            self.delay[ids] = torch.randint(lo, hi + 1, (len(ids),), generator=self.torch_gen)
+            self.delay[ids] = torch.randint(lo, hi + 1, (k,), generator=self.torch_gen)
 
     # ---- step ---------------------------------------------------------------------------------------
     @torch.inference_mode()

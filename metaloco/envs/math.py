@@ -8,7 +8,7 @@ import torch
 def quat_rotate_inverse(q: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
     """``R(q)^T v``: world vectors in the body frame. q (B, 4), v (B, 3) or (B, N, 3)."""
     q = q.view(q.shape[0], *([1] * (v.dim() - 2)), 4)
-    w, xyz = q[..., :1], q[..., 1:].expand_as(v)
+    w, xyz = q[..., :1], q[..., 1:]
     t = 2.0 * torch.linalg.cross(xyz, v)
     return v - w * t + torch.linalg.cross(xyz, t)
 
