@@ -138,7 +138,7 @@ def reference(
 # ---- train ------------------------------------------------------------------------------------------
 @app.command("train")
 def train(
-    preset_name: str = typer.Option("laptop", "--preset", help="smoke | laptop | paper | sim2real"),
+    preset_name: str = typer.Option("laptop", "--preset", help="smoke | laptop | laptop_sim2real | paper | sim2real"),
     arch: str = typer.Option("gru", help="gru | mlp | mlp_hist"),
     robots: int | None = typer.Option(None, help="Number of training robots (preset: 32; smoke: 4)."),
     templates: str | None = typer.Option(None, help="Comma-separated templates (default go1,aliengo)."),
@@ -316,7 +316,7 @@ def report_cmd(
 def study_cmd(
     study: str = typer.Argument(..., help="arch (gru, mlp, mlp_hist) | robots (GRU-32, GRU-8, MLP-8) | k (1, 2, 5)"),
     seeds: int = typer.Option(3, help="Seeds per variant."),
-    preset_name: str = typer.Option("laptop", "--preset", help="smoke | laptop | paper | sim2real"),
+    preset_name: str = typer.Option("laptop", "--preset", help="smoke | laptop | laptop_sim2real | paper | sim2real"),
     samples: int | None = typer.Option(None, help="Total samples per run (overrides the preset)."),
     out: Path | None = typer.Option(None, help="Study folder (default studies/<study>)."),
     resume: bool = typer.Option(False, help="Continue unfinished runs from their checkpoints."),
@@ -424,8 +424,9 @@ def play_cmd(
 
     _check_command(vx, wz, duration)
     info = play(robot, policy or default_policy_path(), vx, wz, duration, video)
-    state = "survived" if info["survived"] else f"fell at {info['fell_at']:.2f} s"
-    emit(info, as_json, f"{info['robot']}: {state}; mean forward speed {info['mean_forward_speed']:.3f} m/s "
+    state = "survived" if info["survived"] else f"fell at {info['fell_at']:.2f} s ({info['fall_cause']})"
+    emit(info, as_json, f"{info['robot']}: {state}; tracking error {info['tracking_error']:.3f} m/s, "
+                        f"mean forward speed {info['mean_forward_speed']:.3f} m/s "
                         f"(command {vx}), mean yaw rate {info['mean_yaw_rate']:.3f} rad/s (command {wz})"
                         + (f"; wrote {video} ({info['frames']} frames)" if video else ""))
 

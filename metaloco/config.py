@@ -88,10 +88,13 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
             preset=name, num_robots=4, total_samples=64 * 32 * 30, checkpoint_minutes=0.5,
             env=EnvConfig(num_envs=64), policy=PolicyConfig(arch=arch), ppo=PPOConfig(),
         )
-    if name == "laptop":
+    if name in ("laptop", "laptop_sim2real"):
         # 256 environments x 32 steps per iteration, lr 3e-4, 5 epochs x 4 minibatches of 128 sequences
         # (2048 transitions): the settings SPEC 14 measured a universal policy with in 30 minutes.
-        return TrainConfig(preset=name, policy=PolicyConfig(arch=arch))
+        # laptop_sim2real: the same with every domain randomization family on, at the sim2real ranges.
+        env = EnvConfig(randomization=RandomizationConfig(enabled=name == "laptop_sim2real"))
+        return TrainConfig(preset=name, total_samples=12_000_000 if name == "laptop_sim2real" else 16_000_000,
+                           env=env, policy=PolicyConfig(arch=arch))
     if name in ("paper", "sim2real"):
         # The paper's budget and hyperparameters; minibatches are 512 sequences of 16 steps (SPEC 8 leaves
         # sequences or transitions open; 512 sequences keeps whole sequences together). Meant for a GPU.
@@ -99,7 +102,7 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
         ppo = PPOConfig(learning_rate=5e-5, epochs=10, minibatches=4096 * 32 // 16 // 512, rollout_steps=32)
         return TrainConfig(preset=name, total_samples=163_840_000, env=env, policy=PolicyConfig(arch=arch),
                            ppo=ppo, checkpoint_minutes=10.0)
-    raise MetalocoError(f"unknown preset '{name}'; known: smoke, laptop, paper, sim2real")
+    raise MetalocoError(f"unknown preset '{name}'; known: {', '.join(PRESETS)}")
 
 
-PRESETS = ("smoke", "laptop", "paper", "sim2real")
+PRESETS = ("smoke", "laptop", "laptop_sim2real", "paper", "sim2real")

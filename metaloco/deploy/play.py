@@ -17,7 +17,7 @@ import numpy as np
 
 from metaloco import MetalocoError
 from metaloco.deploy.controller import Controller, state_from_qpos_qvel
-from metaloco.robots.mjcf import SENSOR_LAYOUT
+from metaloco.envs.falls import cause_name, contacts_above_feet, fall_code
 
 VIDEO_SIZE = (640, 480)
 VIDEO_FPS = 50
@@ -53,32 +53,38 @@ def play(robot_path: Path | str, policy_path: Path | str, vx: float, wz: float, 
         camera.type = mujoco.mjtCamera.mjCAMERA_TRACKING
         camera.trackbodyid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "base")
         camera.distance, camera.elevation, camera.azimuth = 4.0 * robot.leg_length + 0.5, -20.0, 120.0
-    foot = slice(*SENSOR_LAYOUT["foot_contact"])
-    robot_contact = SENSOR_LAYOUT["robot_contact"][0]
     steps = max(1, round(duration / controller.dt))
-    fell_at, speeds, yaw_rates = None, [], []
+    fell_at, fall_cause, speeds, yaw_rates = None, None, [], []
     for step in range(steps):
         data.ctrl[:] = controller(state_from_qpos_qvel(data.qpos, data.qvel))
-        for _ in range(substeps):
+        touched = np.zeros((substeps, model.nsensordata))
+        for k in range(substeps):
             mujoco.mj_step(model, data)
+            touched[k] = data.sensordata
         if not np.isfinite(data.qpos).all():
             raise MetalocoError("the simulation diverged (non-finite state)")
         w, x, y, z = data.qpos[3:7]
         yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
         speeds.append(math.cos(yaw) * data.qvel[0] + math.sin(yaw) * data.qvel[1])
         yaw_rates.append(float(data.qvel[5]))
-        nonfoot = data.sensordata[robot_contact] - data.sensordata[foot].sum()
-        if fell_at is None and nonfoot > 0.5:
-            fell_at = (step + 1) * controller.dt
+        base_touch, legs_touch = contacts_above_feet(touched)
+        code = int(fall_code(base_touch.any(0), legs_touch.any(0), data.qpos[3:7], np.float64(data.qpos[2]),
+                             robot.nominal_height))
+        if fell_at is None and code:
+            fell_at, fall_cause = (step + 1) * controller.dt, cause_name(code)
         if renderer is not None:
             renderer.update_scene(data, camera)
             frames.append(renderer.render())
     if renderer is not None:
         renderer.close()
         _write_video(frames, Path(video))
+    alive = steps if fell_at is None else max(1, round(fell_at / controller.dt))
     return {
         "robot": robot.name, "steps": steps, "duration": steps * controller.dt, "vx_cmd": vx, "wz_cmd": wz,
-        "survived": fell_at is None, "fell_at": fell_at, "mean_forward_speed": float(np.mean(speeds)),
+        "survived": fell_at is None, "fell_at": fell_at, "fall_cause": fall_cause,
+        # over the steps before a fall: what the robot did while it walked
+        "tracking_error": float(np.mean(np.abs(np.array(speeds[:alive]) - vx))),
+        "mean_forward_speed": float(np.mean(speeds)),
         "mean_yaw_rate": float(np.mean(yaw_rates)), "video": str(video) if video else None, "frames": len(frames),
     }
 

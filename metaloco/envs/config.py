@@ -36,18 +36,29 @@ class RewardSigmas:
     roll_pitch: float = 0.5
 
 
+RANDOMIZATION_FAMILIES = ("friction", "gravity", "joint_dynamics", "masses", "delay", "noise", "terrain", "pushes")
+"""What domain randomization can vary, in groups that can be switched on alone (the robustness protocol's rows)."""
+
+
 @dataclass
 class RandomizationConfig:
-    """Domain randomization (off by default; the ``sim2real`` preset turns it on). Ranges are uniform.
+    """Domain randomization (off by default; the ``sim2real`` presets turn it on). Ranges are uniform.
 
-    Per robot slot, drawn when the slot takes a new robot: floor friction, gravity direction and
-    magnitude, joint damping, armature and friction loss, motor strength (kp, kv and torque limit scale),
-    link masses, the trunk's centre of mass and the terrain (a height field of ``terrain_height`` m peak to
-    peak with bumps every 0.4 m, flat within 0.5 m of the start; ``metaloco.sim.terrain``). Per episode:
-    actuator delay in physics steps. Per step: observation noise and random pushes.
+    By family (``RANDOMIZATION_FAMILIES``; ``families`` names those that act):
+
+    - per robot slot, drawn when the slot takes a new robot: ``friction`` (floor and robot geoms),
+      ``gravity`` (direction and magnitude), ``joint_dynamics`` (joint damping, armature and friction loss,
+      motor strength: kp, kv and torque limit scaled alike), ``masses`` (every link's mass and inertia, the
+      trunk's centre of mass), ``terrain`` (a height field of ``terrain_height`` m peak to peak with bumps
+      every 0.4 m, flat within 0.5 m of the start; ``metaloco.sim.terrain``);
+    - per episode: ``delay``, the physics steps for which the previous targets still act;
+    - per step: ``noise`` on the observation; ``pushes``: each slot's base gets a horizontal velocity change
+      of ``push_velocity`` m/s in a random direction every ``push_interval_s`` s, the interval drawn anew after
+      each push and the clock running across episode boundaries, so 2.56 s episodes see pushes.
     """
 
     enabled: bool = False
+    families: tuple[str, ...] = RANDOMIZATION_FAMILIES
     friction: tuple[float, float] = (0.4, 1.25)
     gravity_tilt: float = 0.05  # rad, direction off vertical
     gravity_scale: tuple[float, float] = (0.95, 1.05)
@@ -57,14 +68,29 @@ class RandomizationConfig:
     motor_strength: tuple[float, float] = (0.85, 1.15)
     link_mass_scale: tuple[float, float] = (0.85, 1.15)
     base_com_shift: float = 0.02  # m, each axis
-    terrain_height: float = 0.04  # m peak to peak; 0 keeps the flat plane
+    terrain_height: float = 0.04  # m peak to peak
     actuator_delay_steps: tuple[int, int] = (0, 2)  # physics steps (5 ms each)
     obs_noise: dict[str, float] = field(default_factory=lambda: {
         "joint_pos": 0.01, "joint_vel": 0.5, "base_height": 0.01, "base_lin_vel": 0.05,
         "base_ang_vel": 0.1, "gravity": 0.03,
     })
-    push_interval_s: float = 3.0
-    push_velocity: float = 0.4  # m/s, horizontal impulse on the base
+    push_interval_s: tuple[float, float] = (1.0, 2.5)
+    push_velocity: tuple[float, float] = (0.0, 0.6)  # m/s, horizontal velocity change of the base
+
+    def __post_init__(self) -> None:
+        unknown = set(self.families) - set(RANDOMIZATION_FAMILIES)
+        if unknown:
+            raise ValueError(f"unknown randomization families: {', '.join(sorted(unknown))}; "
+                             f"known: {', '.join(RANDOMIZATION_FAMILIES)}")
+
+    def acts(self, family: str) -> bool:
+        """Whether ``family`` is randomized."""
+        return self.enabled and family in self.families
+
+    @property
+    def terrain(self) -> float:
+        """Elevation of the height-field floor the models need (m); 0 for the flat plane."""
+        return self.terrain_height if self.acts("terrain") else 0.0
 
 
 @dataclass

@@ -18,11 +18,18 @@ import numpy as np
 import torch
 
 from metaloco.envs.config import ACTION_DIM, OBS_DIM, OBS_LAYOUT, EnvConfig
+from metaloco.envs.falls import contacts_above_feet, fall_code
 from metaloco.envs.math import quat_rotate_inverse, roll_pitch_yaw, to_heading, yaw_quat
 from metaloco.envs.randomization import randomize_model
 from metaloco.envs.rewards import RewardInputs, reward_terms, total_reward
 from metaloco.motion.gait import get_gait
-from metaloco.motion.reference import Command, Reference, ReferenceGenerator, reference_joint_angles
+from metaloco.motion.reference import (
+    Command,
+    Reference,
+    ReferenceGenerator,
+    reachable_speed,
+    reference_joint_angles,
+)
 from metaloco.robots.batch import RobotTensors
 from metaloco.robots.mjcf import SENSOR_LAYOUT, build_model
 from metaloco.robots.spec import RobotSpec
@@ -30,8 +37,6 @@ from metaloco.sim.backend import MujocoCpuBackend, PhysicsBackend
 
 _FOOT_POS = slice(*SENSOR_LAYOUT["foot_pos"])
 _FOOT_VEL = slice(*SENSOR_LAYOUT["foot_vel"])
-_FOOT_CONTACT = slice(*SENSOR_LAYOUT["foot_contact"])
-_ROBOT_CONTACT = SENSOR_LAYOUT["robot_contact"][0]
 _RATE_STEP = 1e-3  # s: the reference's joint rates at an episode start, by finite difference over this
 
 
@@ -63,7 +68,7 @@ class LocomotionEnv:
         self.robots = robots
         self.num_envs = n = cfg.num_envs
         self.num_robots = len(robots)
-        terrain = cfg.randomization.terrain_height if cfg.randomization.enabled else 0.0
+        terrain = cfg.randomization.terrain
         self.base_models = models or [build_model(r, terrain) for r in robots]
         if terrain > 0 and not all(m.nhfield for m in self.base_models):
             raise ValueError("terrain randomization needs models built with a height-field floor "
@@ -71,6 +76,7 @@ class LocomotionEnv:
         self.robot_params = RobotTensors.from_specs(robots)
         self.gait = get_gait(cfg.gait)
         self.reference = ReferenceGenerator(self.gait)
+        self.reachable = reachable_speed(self.robot_params, self.gait)  # per robot, m/s
         self.torch_gen = torch.Generator().manual_seed(cfg.seed)
         self.np_rng = np.random.default_rng(cfg.seed)
         self.pinned = robot_assignment is not None
@@ -87,6 +93,7 @@ class LocomotionEnv:
         self.gravity_dir = torch.tensor([0.0, 0.0, -1.0]).expand(n, 3).clone()
         self.phase = torch.zeros(n, 4)  # each leg's gait phase now (the reference's, kept for the observation)
         self.delay = torch.zeros(n, dtype=torch.long)
+        self.push_timer = torch.zeros(n, dtype=torch.long)  # policy steps to each slot's next push
         self.episode_return = torch.zeros(n)
         self.qpos = torch.zeros(n, self.backend.nq)
         self.qvel = torch.zeros(n, self.backend.nv)
@@ -114,7 +121,7 @@ class LocomotionEnv:
         if not self.pinned:  # pinned slots keep the models the backend was built with
             self.backend.set_models(ids.numpy(), [self._slot_model(r) for r in self.env_robot[ids].tolist()])
         self.params = self.robot_params.take(self.env_robot)
-        if self.cfg.randomization.enabled:
+        if self.cfg.randomization.acts("gravity"):
             g = torch.tensor(np.stack([self.backend.model(int(i)).opt.gravity for i in ids]), dtype=torch.float32)
             self.gravity_dir[ids] = g / g.norm(dim=-1, keepdim=True)
 
@@ -127,6 +134,7 @@ class LocomotionEnv:
         """Every slot starts a new meta-episode. Returns the first observation (B, 56)."""
         ids = torch.arange(self.num_envs)
         self.episode_in_meta.zero_()
+        self.push_timer[:] = self._push_intervals(self.num_envs)
         self._draw_robots(ids)
         self._load_robots(ids)
         self.restart_episodes(ids)
@@ -149,6 +157,9 @@ class LocomotionEnv:
             v, w = self._uniform(k, *self.cfg.v_cmd_range), self._uniform(k, *self.cfg.w_cmd_range)
         else:
             v, w = self.fixed_commands[0][ids], self.fixed_commands[1][ids]
+        # a speed the robot's legs cannot reach at this gait is limited to the one they can (reachable_speed)
+        v_max = self.reachable[self.env_robot[ids]]
+        v = torch.maximum(torch.minimum(v, v_max), -v_max)
         return Command(v, w, torch.zeros(k, 2), torch.zeros(k), self._uniform(k, 0.0, self.gait.period))
 
     @staticmethod
@@ -183,7 +194,7 @@ class LocomotionEnv:
         self.prev_action[ids] = (q0 - self.action_offset) / self.cfg.action_scale
         self.step_count[ids] = 0
         self.episode_return[ids] = 0.0
-        if self.cfg.randomization.enabled:
+        if self.cfg.randomization.acts("delay"):
             lo, hi = self.cfg.randomization.actuator_delay_steps
             self.delay[ids] = torch.randint(lo, hi + 1, (k,), generator=self.torch_gen)
 
@@ -194,9 +205,10 @@ class LocomotionEnv:
         action = torch.nan_to_num(action.detach().float(), 0.0).clamp(-cfg.action_clip, cfg.action_clip)
         targets = self.action_offset + cfg.action_scale * action
         control = targets[:, None, :].expand(-1, cfg.physics_steps, -1)
-        if cfg.randomization.enabled:
+        if cfg.randomization.acts("delay"):
             substep = torch.arange(cfg.physics_steps)[None, :, None]
             control = torch.where(substep < self.delay[:, None, None], self.prev_targets[:, None, :], control)
+        if cfg.randomization.acts("pushes"):
             self._push()
         out = self.backend.step(control.double().numpy())
         self.prev_targets.copy_(targets)
@@ -213,8 +225,9 @@ class LocomotionEnv:
         self.qvel.copy_(qvel)
         self.step_count += 1
 
-        nonfoot = (sensors[:, :, _ROBOT_CONTACT] - sensors[:, :, _FOOT_CONTACT].sum(-1)).amax(-1) > 0.5
-        fell = nonfoot | diverged
+        base_touch, legs_touch = contacts_above_feet(sensors)  # at any of the physics steps
+        cause = fall_code(base_touch.any(1), legs_touch.any(1), qpos[:, 3:7], qpos[:, 2], self.params.nominal_height)
+        fell = (cause > 0) | diverged
         timeout = (self.step_count >= cfg.episode_length) & ~fell
         done = fell | timeout
         # Episodes that end here restart at once: their robots and commands are drawn now, so that one
@@ -243,7 +256,7 @@ class LocomotionEnv:
         self._record(terms, fell, timeout, diverged, inputs.base_vel_heading[:, 0])
 
         obs = self.observe()
-        info = {"fell": fell, "timeout": timeout, "diverged": diverged, "terms": terms,
+        info = {"fell": fell, "fall_cause": cause, "timeout": timeout, "diverged": diverged, "terms": terms,
                 "meta_reset": meta_reset, "terminal_obs": obs}
         if k:
             if len(switch):
@@ -288,7 +301,7 @@ class LocomotionEnv:
             qpos[:, 7:19], qvel[:, 6:18], qpos[:, 2:3], lin_vel, qvel[:, 3:6], gravity, self.cmd.v[:, None],
             self.cmd.w[:, None], torch.cos(self.phase), torch.sin(self.phase), self.prev_action,
         ), dim=-1)
-        if self.cfg.randomization.enabled:
+        if self.cfg.randomization.acts("noise"):
             obs = obs + self._obs_noise * torch.randn(obs.shape, generator=self.torch_gen)
         return obs
 
@@ -298,16 +311,24 @@ class LocomotionEnv:
             scales += [self.cfg.randomization.obs_noise.get(name, 0.0)] * size
         return torch.tensor(scales)
 
+    def _push_intervals(self, k: int) -> torch.Tensor:
+        """Policy steps until the next push of ``k`` slots, drawn from ``push_interval_s``."""
+        lo, hi = self.cfg.randomization.push_interval_s
+        return (self._uniform(k, lo, hi) / self.cfg.policy_dt).round().long().clamp(min=1)
+
     def _push(self) -> None:
+        """Slots whose push clock runs out get a horizontal base velocity change before this step's physics."""
         r = self.cfg.randomization
-        every = max(1, round(r.push_interval_s / self.cfg.policy_dt))
-        pushed = ((self.step_count + 1) % every == 0).nonzero().squeeze(-1)
+        self.push_timer -= 1
+        pushed = (self.push_timer <= 0).nonzero().squeeze(-1)
         if len(pushed) == 0:
             return
+        self.push_timer[pushed] = self._push_intervals(len(pushed))
         angle = self._uniform(len(pushed), 0.0, 2 * math.pi)
+        speed = self._uniform(len(pushed), *r.push_velocity)
         qvel = self.qvel[pushed].clone()
-        qvel[:, 0] += r.push_velocity * torch.cos(angle)
-        qvel[:, 1] += r.push_velocity * torch.sin(angle)
+        qvel[:, 0] += speed * torch.cos(angle)
+        qvel[:, 1] += speed * torch.sin(angle)
         self.backend.set_state(pushed.numpy(), self.qpos[pushed].double().numpy(), qvel.double().numpy())
 
     def _record(self, terms, fell, timeout, diverged, forward_vel) -> None:

@@ -56,6 +56,26 @@ class Command:
         return Command(*(torch.cat([getattr(self, f.name)] * times) for f in fields(self)))
 
 
+REACH_FRACTION = 0.9
+"""A stance foot may be as far from its thigh joint as this fraction of the leg's full length."""
+
+
+def reachable_speed(params: RobotTensors, gait: Gait) -> torch.Tensor:
+    """The fastest forward speed (B,) each robot's legs can follow at ``gait``: the stride against leg reach.
+
+    In stance the foot stays put while the base covers ``|v| * duty * period``; the foot, under the thigh joint
+    at mid-stance, is then half that stride ahead of it and behind it. With the thigh joint at its nominal
+    height ``h`` above the foot centre and the foot allowed ``REACH_FRACTION`` of the leg length ``l`` from it,
+    the half stride is at most ``sqrt((REACH_FRACTION l)^2 - h^2)``. A still gait (duty 1) has no limit."""
+    leg = REACH_FRACTION * (params.thigh_length + params.calf_length)
+    height = params.nominal_height - params.foot_radius
+    half_stride = (leg.square() - height.square()).clamp(min=0).sqrt()
+    stance = gait.duty * gait.period
+    if gait.duty >= 1.0:
+        return torch.full_like(leg, math.inf)
+    return 2 * half_stride / stance
+
+
 def base_pose(cmd: Command, tau: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     """Base position (B.., 2) and heading (B..) at ``tau`` (B..), broadcast against ``cmd``'s (B,) fields."""
     extra = (1,) * (tau.dim() - 1)  # per-leg (and per-footfall) times carry trailing dimensions

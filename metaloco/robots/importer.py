@@ -25,6 +25,7 @@ import mujoco
 import numpy as np
 
 from metaloco import JOINTS, LEGS, MetalocoError
+from metaloco.robots.mjcf import contract_sensors, foot_region_site
 from metaloco.robots.spec import RobotSpec, load_robot, load_template
 
 AXIS_TOLERANCE = 0.98  # |cos| between a joint axis and its canonical axis (about 11 degrees)
@@ -480,16 +481,16 @@ def _canonical_xml(spec: mujoco.MjSpec, model: mujoco.MjModel, base: int, add_fr
             t = robot.torque_limit[k]
             ET.SubElement(actuators, "position", name=f"{leg_name}_{role}", joint=f"{leg_name}_{role}_joint",
                           kp=f"{robot.kp:.6g}", kv=f"{robot.kd:.6g}", forcerange=f"{-t:.6g} {t:.6g}")
+    for body in root.iter("body"):  # the foot region sits on the foot site, the foot sphere's centre
+        for site in list(body.findall("site")):
+            leg_name = site.get("name", "").removesuffix("_foot_site")
+            if leg_name in LEGS and site.get("name") == f"{leg_name}_foot_site":
+                region = ET.SubElement(body, "site", foot_region_site(leg_name, robot.foot_radius))
+                if site.get("pos"):
+                    region.set("pos", site.get("pos"))
     sensors = ET.SubElement(root, "sensor")
-    for leg_name in LEGS:
-        ET.SubElement(sensors, "framepos", name=f"{leg_name}_foot_pos", objtype="site", objname=f"{leg_name}_foot_site")
-    for leg_name in LEGS:
-        ET.SubElement(sensors, "framelinvel", name=f"{leg_name}_foot_vel", objtype="site",
-                      objname=f"{leg_name}_foot_site")
-    for leg_name in LEGS:
-        ET.SubElement(sensors, "contact", name=f"{leg_name}_foot_contact", body1=f"{leg_name}_foot", geom2="floor",
-                      data="found")
-    ET.SubElement(sensors, "contact", name="robot_contact", subtree1="base", geom2="floor", data="found")
+    for tag, attrs in contract_sensors():
+        ET.SubElement(sensors, tag, attrs)
     ET.indent(root)
     return ET.tostring(root, encoding="unicode") + "\n"
 

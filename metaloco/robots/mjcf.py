@@ -3,8 +3,10 @@
 Names the environment relies on: free joint ``root``; bodies ``base``, ``{LEG}_hip``, ``{LEG}_thigh``,
 ``{LEG}_calf``, ``{LEG}_foot``; joints ``{LEG}_{hip,thigh,calf}_joint``; geoms ``floor`` and ``{LEG}_foot``;
 sites ``{LEG}_foot_site`` and ``imu``; keyframe ``home``. Sensors, in this order: foot positions (4 x 3, world),
-foot linear velocities (4 x 3, world), foot-floor contact counts (4), contact count of the whole robot with
-the floor (1). Non-foot ground contact = last sensor minus the foot counts.
+foot linear velocities (4 x 3, world), floor contacts inside each foot region (4; the site
+``{LEG}_foot_region``, a sphere of the foot radius plus ``FOOT_REGION_MARGIN`` around the foot centre), floor
+contacts of the whole robot (1), floor contacts of each leg's subtree from its hip body down (4). The fall
+rule built on them is ``metaloco.envs.falls``. The importer adds the same sensors (``contract_sensors``).
 
 MuJoCo's automatic reset on a diverging state is disabled: the environment detects the divergence itself
 (non-finite or huge state), resets that environment alone and counts it.
@@ -25,8 +27,34 @@ from metaloco import JOINTS, LEGS
 from metaloco.robots.spec import RobotSpec, leg_signs
 from metaloco.sim.terrain import hfield_xml
 
-SENSOR_LAYOUT = {"foot_pos": (0, 12), "foot_vel": (12, 24), "foot_contact": (24, 28), "robot_contact": (28, 29)}
-NSENSOR = 29
+SENSOR_LAYOUT = {"foot_pos": (0, 12), "foot_vel": (12, 24), "foot_contact": (24, 28), "robot_contact": (28, 29),
+                 "leg_contact": (29, 33)}
+NSENSOR = 33
+FOOT_REGION_MARGIN = 0.03  # m beyond the foot radius: the foot region of the fall rule (metaloco.envs.falls)
+
+
+def contract_sensors() -> list[tuple[str, dict[str, str]]]:
+    """The sensors of the model contract, in ``SENSOR_LAYOUT`` order, as (MJCF tag, attributes)."""
+    sensors = [("framepos", {"name": f"{leg}_foot_pos", "objtype": "site", "objname": f"{leg}_foot_site"})
+               for leg in LEGS]
+    sensors += [("framelinvel", {"name": f"{leg}_foot_vel", "objtype": "site", "objname": f"{leg}_foot_site"})
+                for leg in LEGS]
+    sensors += [("contact", {"name": f"{leg}_foot_contact", "site": f"{leg}_foot_region", "geom2": "floor",
+                             "data": "found"}) for leg in LEGS]
+    sensors.append(("contact", {"name": "robot_contact", "subtree1": "base", "geom2": "floor", "data": "found"}))
+    sensors += [("contact", {"name": f"{leg}_leg_contact", "subtree1": f"{leg}_hip", "geom2": "floor",
+                             "data": "found"}) for leg in LEGS]
+    return sensors
+
+
+def foot_region_site(leg: str, foot_radius: float) -> dict[str, str]:
+    """Attributes of the foot-region site, a child of the body ``{leg}_foot`` centred on the foot."""
+    return {"name": f"{leg}_foot_region", "type": "sphere", "size": f"{foot_radius + FOOT_REGION_MARGIN:.6g}",
+            "group": "5"}
+
+
+def _attrs(attrs: dict[str, str]) -> str:
+    return " ".join(f'{k}="{v}"' for k, v in attrs.items())
 
 
 def _f(*values: float) -> str:
@@ -58,14 +86,7 @@ def robot_xml(robot: RobotSpec, terrain_height: float = 0.0) -> str:
                 f'    <position name="{leg}_{joint}" joint="{leg}_{joint}_joint" kp="{robot.kp:.6g}" '
                 f'kv="{robot.kd:.6g}" forcerange="{_f(-robot.torque_limit[j], robot.torque_limit[j])}"/>'
             )
-    sensors = []
-    for leg in LEGS:
-        sensors.append(f'    <framepos name="{leg}_foot_pos" objtype="site" objname="{leg}_foot_site"/>')
-    for leg in LEGS:
-        sensors.append(f'    <framelinvel name="{leg}_foot_vel" objtype="site" objname="{leg}_foot_site"/>')
-    for leg in LEGS:
-        sensors.append(f'    <contact name="{leg}_foot_contact" body1="{leg}_foot" geom2="floor" data="found"/>')
-    sensors.append('    <contact name="robot_contact" subtree1="base" geom2="floor" data="found"/>')
+    sensors = [f"    <{tag} {_attrs(attrs)}/>" for tag, attrs in contract_sensors()]
     pose = robot.stance_pose
     qpos = _f(0, 0, robot.nominal_height, 1, 0, 0, 0, *pose)
     friction = _f(robot.foot_friction, 0.02, 0.01)
@@ -137,6 +158,7 @@ def _leg_xml(robot: RobotSpec, leg: str, sx: int, sy: int, hip: tuple[float, flo
               <inertial pos="0 0 0" mass="{robot.foot_mass:.6g}" diaginertia="{_f(foot_inertia, foot_inertia, foot_inertia)}"/>
               <geom name="{leg}_foot" type="sphere" size="{r:.6g}" rgba=".1 .1 .1 1"/>
               <site name="{leg}_foot_site" pos="0 0 0"/>
+              <site {_attrs(foot_region_site(leg, r))}/>
             </body>
           </body>
         </body>
