@@ -151,6 +151,8 @@ def train(
     checkpoint_minutes: float | None = typer.Option(None, help="Minutes between checkpoints (preset: 3)."),
     snapshot_minutes: str | None = typer.Option(None, help="Training minutes at which a copy of the checkpoint "
                                                 "is kept in RUN/snapshots/, comma-separated (default 30)."),
+    threads: int | None = typer.Option(None, help="CPU threads for physics and for torch each (default: all cores "
+                                       "and 2; 1 leaves a core free for other work)."),
     progress: bool = typer.Option(True, help="Show the progress bar."),
     as_json: bool = typer.Option(False, "--json"),
 ) -> None:
@@ -173,6 +175,10 @@ def train(
     if samples is not None:
         cfg.total_samples = samples
     cfg.seed = seed
+    if threads is not None:
+        if threads <= 0:
+            fail("--threads must be positive")
+        cfg.torch_threads = cfg.env.threads = threads
     if checkpoint_minutes is not None:
         cfg.checkpoint_minutes = checkpoint_minutes
     if snapshot_minutes is not None:

@@ -93,7 +93,7 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
         # (2048 transitions): the settings SPEC 14 measured a universal policy with in 30 minutes.
         # laptop_sim2real: the same with every domain randomization family on, at the sim2real ranges.
         env = EnvConfig(randomization=RandomizationConfig(enabled=name == "laptop_sim2real"))
-        return TrainConfig(preset=name, total_samples=12_000_000 if name == "laptop_sim2real" else 16_000_000,
+        return TrainConfig(preset=name, total_samples=10_000_000 if name == "laptop_sim2real" else 16_000_000,
                            env=env, policy=PolicyConfig(arch=arch))
     if name in ("paper", "sim2real"):
         # The paper's budget and hyperparameters; minibatches are 512 sequences of 16 steps (SPEC 8 leaves
