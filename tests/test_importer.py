@@ -14,7 +14,7 @@ from metaloco import LEGS, MetalocoError
 from metaloco.envs.config import EnvConfig
 from metaloco.envs.locomotion import LocomotionEnv
 from metaloco.robots.importer import import_robot, load_robot_model, write_imported
-from metaloco.robots.mjcf import build_model, robot_xml
+from metaloco.robots.mjcf import NSENSOR, build_model, robot_xml
 from metaloco.robots.spec import load_template
 
 ASSETS = "tests/assets"
@@ -108,7 +108,7 @@ def test_renamed_reordered_flipped_shifted_model_maps_back(tmp_path):
     model = result.model
     assert [model.joint(j).name for j in range(1, 13)] == [
         f"{leg}_{role}_joint" for leg in LEGS for role in ("hip", "thigh", "calf")]
-    assert model.nu == 12 and model.nsensordata == 29 and model.opt.timestep == 0.005
+    assert model.nu == 12 and model.nsensordata == NSENSOR and model.opt.timestep == 0.005
     np.testing.assert_allclose(_feet_at_stance(model, result.spec.stance_pose),
                                _feet_at_stance(build_model(go1), go1.stance_pose), atol=1e-6)
     np.testing.assert_allclose(model.jnt_range[1:4], [go1.joint_range[r] for r in ("hip", "thigh", "calf")], atol=1e-6)
@@ -158,7 +158,7 @@ def test_anymal_style_model(tmp_path):
     assert feet[:, 1] == pytest.approx([-0.2, 0.2, -0.2, 0.2], abs=1e-6)
     written = write_imported(result, tmp_path)
     spec, model = load_robot_model(written["xml"])
-    assert spec == s and model.nq == 19 and model.nsensordata == 29
+    assert spec == s and model.nq == 19 and model.nsensordata == NSENSOR
 
 
 def test_urdf(tmp_path):
@@ -241,4 +241,4 @@ def test_missing_meshes_name_the_files_and_primitives_only_imports(tmp_path):
     with pytest.raises(MetalocoError, match="trunk_shell.stl.*--primitives-only"):
         import_robot(path)
     result = import_robot(path, primitives_only=True)
-    assert result.model.nmesh == 0 and result.model.nsensordata == 29
+    assert result.model.nmesh == 0 and result.model.nsensordata == NSENSOR

@@ -34,6 +34,10 @@ _FOOT_NAME = re.compile(r"foot|toe", re.IGNORECASE)
 # Enum values as ints: compiled-model arrays hold numpy integers, which do not compare equal to the enums.
 _FREE, _HINGE = int(mujoco.mjtJoint.mjJNT_FREE), int(mujoco.mjtJoint.mjJNT_HINGE)
 _SPHERE = int(mujoco.mjtGeom.mjGEOM_SPHERE)
+_ACTUATOR_TAGS = {"general", "motor", "position", "velocity", "intvelocity", "damper", "cylinder", "muscle", "adhesion"}
+# What a foot geom keeps when it moves onto its own body: contact softness, friction, looks, mass.
+_FOOT_ATTRIBUTES = ("size", "friction", "condim", "solref", "solimp", "solmix", "priority", "margin", "gap", "rgba",
+                    "material", "mass", "density", "contype", "conaffinity", "group", "fluid_ellipsoid", "fluid_coefs")
 
 
 @dataclass
@@ -424,7 +428,9 @@ def _canonical_xml(spec: mujoco.MjSpec, model: mujoco.MjModel, base: int, add_fr
     handles = {key: getattr(spec, key[0])(getattr(model, key[0])(key[1]).name) for key in roles}
     feet = [_foot_handles(spec, model, leg["foot"]) for leg in legs]
     links = {b: spec.body(model.body(b).name) for b in _subtree(model, base)}
-    taken = set(roles.values()) | {"floor", "imu"} | {f"{n}_foot{s}" for n in LEGS for s in ("", "_site")}
+    # Lights and cameras aimed at a body hold its name: keep the body, to re-aim them once names change.
+    aimed = [(item, spec.body(item.targetbody)) for item in (*spec.lights, *spec.cameras) if item.targetbody]
+    taken = set(roles.values()) | {"floor", "imu"} | {f"{n}_foot{s}" for n in LEGS for s in ("", "_site", "_region")}
     for items in (spec.bodies, spec.joints, spec.geoms, spec.sites):
         for element in items:
             if element.name in taken:
@@ -461,7 +467,14 @@ def _canonical_xml(spec: mujoco.MjSpec, model: mujoco.MjModel, base: int, add_fr
     for items in (spec.actuators, spec.sensors, spec.keys, spec.tendons, spec.equalities, spec.pairs, spec.excludes):
         for element in list(items):
             spec.delete(element)
+    for item, body in aimed:
+        item.targetbody = body.name
     root = ET.fromstring(spec.to_xml())
+    # MuJoCo keeps one actuator default per class whatever the element, so the source's (its actuators are
+    # gone) would reach the PD actuators added below: a default ctrlrange, gear or bias changes them.
+    for default in root.iter("default"):
+        for element in [e for e in default if e.tag in _ACTUATOR_TAGS]:
+            default.remove(element)
     world = root.find("worldbody")
     if floor is None:
         asset = root.find("asset")
@@ -526,9 +539,10 @@ def _place_foot(spec: mujoco.MjSpec, leg: str, foot: dict, radius: float) -> Non
         old = foot["geom"]
         body = foot["geom_body"].add_body(name=f"{leg}_foot", pos=foot["geom_pos"])
         geom = body.add_geom(name=f"{leg}_foot", type=sphere)
-        for attr in ("size", "friction", "condim", "solref", "solimp", "solmix", "priority", "margin", "gap", "rgba",
-                     "material", "mass", "density", "contype", "conaffinity", "group"):
-            setattr(geom, attr, getattr(old, attr))
+        # MuJoCo releases add and drop geom attributes (4.x has no solmix): copy those this one has.
+        for attr in _FOOT_ATTRIBUTES:
+            if hasattr(old, attr):
+                setattr(geom, attr, getattr(old, attr))
         spec.delete(old)
     else:
         body = foot["site_body"].add_body(name=f"{leg}_foot", pos=foot["site_pos"])
