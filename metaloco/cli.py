@@ -239,11 +239,22 @@ def _protocols(protocol: str) -> tuple[str, ...]:
     return tuple(PROTOCOLS) if protocol == "all" else tuple(_split(protocol))
 
 
+def _summary_cell(row: dict) -> str:
+    """MER, survival, tracking error and fall causes of one table row, for the terminal."""
+    if not row["episodes"]:
+        return "no episodes"
+    falls = ", ".join(f"{n} {c}" for c, n in row["falls"].items())
+    return (f"MER {row['mer']:.1f} surv {row['survival']:.2f} err {row['tracking_error']:.3f}"
+            + (f" (falls: {falls})" if falls else ""))
+
+
 @app.command("eval")
 def eval_cmd(
     policy: Path | None = typer.Option(None, help="Checkpoint (default: the shipped GRU policy)."),
-    protocol: str | None = typer.Option(None, help="walk | mass | roll | all, or a comma list "
-                                                   "(default: all; walk with --robot)."),
+    protocol: str | None = typer.Option(None, help="walk | mass | roll | speed | robust | all, or a comma list "
+                                                   "(default: walk,mass,roll, the paper's; walk with --robot)."),
+    speeds: str | None = typer.Option(None, help="Walk-test speeds |v_cmd|, comma-separated (default "
+                                                 "0.1,0.2,0.3,0.4)."),
     test_robots: int = typer.Option(40, help="Robots in the generated test set."),
     episodes: int = typer.Option(2000, help="Episodes per protocol, spread over the robots (roll: one per robot "
                                             "and speed)."),
@@ -262,24 +273,35 @@ def eval_cmd(
 ) -> None:
     """Evaluate a policy with the paper's protocols: walk test, mass curriculum, roll quality (SPEC 10)."""
     from metaloco.evaluation.evaluate import evaluate_checkpoint, write_eval
+    from metaloco.evaluation.protocols import DEFAULT_PROTOCOLS, WALK_SPEEDS
     from metaloco.learning.checkpoint import default_policy_path
 
     path = policy or default_policy_path()
     out = out or (path.parent / "eval" if policy is not None else Path("eval"))
     _check_out_dir(out)
+    walk_speeds = WALK_SPEEDS
+    if speeds is not None:
+        try:
+            walk_speeds = tuple(float(x) for x in _split(speeds))
+        except ValueError:
+            fail(f"--speeds must be comma-separated numbers, got '{speeds}'")
     results = evaluate_checkpoint(
-        path, _protocols(protocol or ("walk" if robot is not None else "all")), arch=arch, episodes=episodes,
-        test_robots=test_robots, test_templates=tuple(_split(test_templates)) if test_templates else None,
-        test_seed=test_seed, robots_dir=robots_dir, robot_path=robot, seed=seed, progress=progress and not as_json)
+        path, _protocols(protocol or ("walk" if robot is not None else ",".join(DEFAULT_PROTOCOLS))), arch=arch,
+        episodes=episodes, test_robots=test_robots,
+        test_templates=tuple(_split(test_templates)) if test_templates else None, test_seed=test_seed,
+        robots_dir=robots_dir, robot_path=robot, seed=seed, progress=progress and not as_json,
+        walk_speeds=walk_speeds)
     json_path, md_path = write_eval(results, out)
     lines = []
     for name, table in results["protocols"].items():
-        key = "s_m" if name == "mass" else "speed"
-        cells = [f"{r[key]:g}: MER {r['mer']:.1f} surv {r['survival']:.2f} err {r['tracking_error']:.3f}"
-                 for r in table["rows"]]
-        lines.append(f"{name:>5}  " + " | ".join(cells))
+        key = {"mass": "s_m", "robust": "name"}.get(name, "speed")
+        cells = [f"{r[key]:g}: " if isinstance(r[key], float) else f"{r[key]}: " for r in table["rows"]]
+        cells = [c + _summary_cell(r) for c, r in zip(cells, table["rows"])]
+        lines.append(f"{name:>6}  " + " | ".join(cells))
         if name == "roll":
-            lines.append(f"{'':>5}  mean roll RMSE {table['mean_roll_rmse_deg']:.2f} deg")
+            lines.append(f"{'':>6}  mean roll RMSE {table['mean_roll_rmse_deg']:.2f} deg")
+        if robot is not None and "commands" in table:
+            lines += [f"{'':>6}  v {c['v']:+.2f} m/s: {_summary_cell(c)}" for c in table["commands"]]
     emit({"eval_json": str(json_path), "eval_md": str(md_path), **results}, as_json,
          "\n".join(lines + [f"wrote {json_path} and {md_path}"]))
 

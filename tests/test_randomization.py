@@ -86,3 +86,152 @@ def test_terrain_needs_models_with_a_height_field(train_robots):
     flat = [build_model(r) for r in train_robots]
     with pytest.raises(ValueError, match="height-field"):
         LocomotionEnv(train_robots, EnvConfig(num_envs=4, threads=1, randomization=DR), models=flat)
+
+
+# ---- every family acts where it should and nowhere else ---------------------------------------------------------
+FAMILY_FIELDS = {
+    "friction": {"geom_friction"},
+    "gravity": {"opt.gravity"},
+    "joint_dynamics": {"dof_damping", "dof_armature", "dof_frictionloss", "actuator_gainprm", "actuator_biasprm",
+                       "actuator_forcerange"},
+    "masses": {"body_mass", "body_inertia", "body_ipos"},
+    "terrain": {"hfield_data"},
+}
+WATCHED = ("geom_friction", "opt.gravity", "dof_damping", "dof_armature", "dof_frictionloss", "actuator_gainprm",
+           "actuator_biasprm", "actuator_forcerange", "body_mass", "body_inertia", "body_ipos", "hfield_data",
+           "geom_size", "body_pos", "jnt_range")
+
+
+def _field(model, name):
+    obj, _, attr = name.rpartition(".")
+    return getattr(getattr(model, obj) if obj else model, attr)
+
+
+@pytest.mark.parametrize("family", sorted(FAMILY_FIELDS))
+def test_each_model_family_changes_its_own_fields_in_every_slot_and_nothing_else(train_robots, family):
+    cfg = RandomizationConfig(enabled=True, families=(family,))
+    env = LocomotionEnv(train_robots, EnvConfig(num_envs=4, threads=1, randomization=cfg, seed=2))
+    env.reset()
+    for slot in range(4):
+        base = env.base_models[int(env.env_robot[slot])]
+        model = env.backend.model(slot)
+        changed = {name for name in WATCHED if not np.array_equal(_field(base, name), _field(model, name))}
+        assert changed == FAMILY_FIELDS[family], (slot, changed)
+    env.close()
+
+
+def test_mass_randomization_keeps_derived_constants_consistent(train_robots):
+    base = build_model(train_robots[0])
+    m = randomize_model(base, RandomizationConfig(enabled=True, families=("masses",)), np.random.default_rng(1))
+    assert m.body_subtreemass[0] == pytest.approx(m.body_mass.sum())
+    assert m.body_subtreemass[0] != pytest.approx(base.body_subtreemass[0])
+
+
+class RecordingBackend:
+    """Wraps a backend and records what the env sends it."""
+
+    def __init__(self, backend):
+        self.inner, self.controls, self.states = backend, [], []
+
+    def __getattr__(self, name):
+        return getattr(self.inner, name)
+
+    def step(self, control):
+        self.controls.append(control.copy())
+        return self.inner.step(control)
+
+    def set_state(self, ids, qpos, qvel):
+        self.states.append((ids.copy(), qvel.copy()))
+        self.inner.set_state(ids, qpos, qvel)
+
+
+def _recording_env(robots, families, n=8, seed=4, **ranges):
+    cfg = EnvConfig(num_envs=n, threads=1, seed=seed,
+                    randomization=RandomizationConfig(enabled=True, families=families, **ranges))
+    env = LocomotionEnv(robots, cfg)
+    env.backend = RecordingBackend(env.backend)
+    return env
+
+
+def _reference_action(env):
+    tau = (env.step_count.float() + 1) * env.cfg.policy_dt
+    q = reference_joint_angles(env.params, env.reference(env.params, env.cmd, tau))
+    return (q - env.action_offset) / env.cfg.action_scale
+
+
+def test_pushes_change_the_base_velocity_at_the_drawn_times_inside_every_long_episode(train_robots):
+    env = _recording_env(train_robots, ("pushes",), push_interval_s=(1.0, 2.5), push_velocity=(0.4, 0.4))
+    env.reset()
+    env.backend.states.clear()  # the resets' initial states
+    pushes_in_episode = torch.zeros(env.num_envs, dtype=torch.long)
+    full_episodes, pushed_inside = 0, 0
+    for _ in range(3 * env.cfg.episode_length):
+        before = env.qvel.clone()
+        timer = env.push_timer.clone()
+        step_count = env.step_count.clone()
+        n_states = len(env.backend.states)
+        _, _, done, info = env.step(_reference_action(env))
+        due = (timer == 1).nonzero().squeeze(-1)  # the clock runs out on this step
+        push_calls = env.backend.states[n_states:n_states + (1 if len(due) else 0)]
+        if len(due):
+            ids, qvel = push_calls[0]
+            np.testing.assert_array_equal(ids, due.numpy())
+            delta = qvel - before[due].double().numpy()
+            np.testing.assert_allclose(np.hypot(delta[:, 0], delta[:, 1]), 0.4, atol=1e-6)
+            np.testing.assert_allclose(delta[:, 2:], 0.0, atol=1e-6)  # horizontal only
+            pushed_inside += int((step_count[due] > 0).sum())
+            pushes_in_episode[due] += 1
+        ended = done.nonzero().squeeze(-1)
+        full = ended[info["timeout"][ended]]
+        full_episodes += len(full)
+        assert (pushes_in_episode[full] >= 1).all(), "every 2.56 s episode sees a push"
+        pushes_in_episode[ended] = 0
+    assert full_episodes >= env.num_envs and pushed_inside > 0
+    env.close()
+
+
+def test_noise_reaches_the_observation_only(train_robots):
+    clean = _recording_env(train_robots, ("pushes",), push_interval_s=(99.0, 99.0), push_velocity=(0.0, 0.0))
+    noisy = _recording_env(train_robots, ("noise",))
+    obs_c, obs_n = clean.reset(), noisy.reset()
+    for _ in range(20):
+        action = _reference_action(clean)
+        obs_c, rew_c, _, _ = clean.step(action)
+        obs_n, rew_n, _, _ = noisy.step(action)
+        assert torch.equal(clean.qpos, noisy.qpos) and torch.equal(rew_c, rew_n)
+        differs = (obs_c != obs_n).any(0)
+        noisy_terms = noisy._obs_noise > 0
+        assert torch.equal(differs, noisy_terms)  # every noisy term, and only those
+    clean.close()
+    noisy.close()
+
+
+def test_delay_holds_the_previous_targets_for_the_drawn_physics_steps(train_robots):
+    env = _recording_env(train_robots, ("delay",), actuator_delay_steps=(0, 3))
+    env.reset()
+    assert set(env.delay.tolist()) > {0}  # some slots are delayed
+    for _ in range(5):
+        previous = env.prev_targets.double().numpy().copy()
+        action = _reference_action(env)
+        targets = (env.action_offset + env.cfg.action_scale * action).double().numpy()
+        delay = env.delay.numpy().copy()
+        env.step(action)
+        control = env.backend.controls[-1]
+        for slot, d in enumerate(delay):
+            np.testing.assert_allclose(control[slot, :d], np.broadcast_to(previous[slot], (d, 12)), atol=1e-6)
+            np.testing.assert_allclose(control[slot, d:], np.broadcast_to(targets[slot], (4 - d, 12)), atol=1e-6)
+    env.close()
+
+
+def test_terrain_lies_under_the_feet(train_robots):
+    env = LocomotionEnv(train_robots, EnvConfig(num_envs=4, threads=1, seed=1,
+                                                randomization=RandomizationConfig(enabled=True, families=("terrain",))))
+    env.reset()
+    floor = env.backend.model(0).geom("floor")
+    assert floor.type[0] == mujoco.mjtGeom.mjGEOM_HFIELD
+    env.close()
+
+
+def test_unknown_family_is_refused():
+    with pytest.raises(ValueError, match="unknown randomization families: wind"):
+        RandomizationConfig(enabled=True, families=("wind",))

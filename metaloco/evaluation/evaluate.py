@@ -8,7 +8,14 @@ from pathlib import Path
 import mujoco
 
 from metaloco import MetalocoError, __version__
-from metaloco.evaluation.protocols import BATCH_SIZE, DEFAULT_EPISODES, PROTOCOLS, run_protocols
+from metaloco.evaluation.protocols import (
+    BATCH_SIZE,
+    DEFAULT_EPISODES,
+    DEFAULT_PROTOCOLS,
+    PROTOCOLS,
+    WALK_SPEEDS,
+    run_protocols,
+)
 from metaloco.evaluation.report import eval_markdown
 from metaloco.evaluation.results import EVAL_FORMAT, write_text_atomic
 from metaloco.evaluation.robots import TEST_COUNT, TEST_SEED, TEST_TEMPLATES, seen_in_training, unseen_robot_set
@@ -47,11 +54,12 @@ def select_robots(training: list[dict], test_robots: int = TEST_COUNT, test_temp
     return robots, [build_model(r) for r in robots], info
 
 
-def evaluate_checkpoint(policy_path: Path, protocols: tuple[str, ...] = tuple(PROTOCOLS), arch: str | None = None,
+def evaluate_checkpoint(policy_path: Path, protocols: tuple[str, ...] = DEFAULT_PROTOCOLS, arch: str | None = None,
                         episodes: int = DEFAULT_EPISODES, test_robots: int = TEST_COUNT,
                         test_templates: tuple[str, ...] | None = None, test_seed: int | None = None,
                         robots_dir: Path | None = None, robot_path: Path | None = None, seed: int = 0,
-                        batch_size: int = BATCH_SIZE, progress: bool = False) -> dict:
+                        batch_size: int = BATCH_SIZE, progress: bool = False,
+                        walk_speeds: tuple[float, ...] = WALK_SPEEDS) -> dict:
     """The evaluation results of one checkpoint (JSON-able)."""
     unknown = [p for p in protocols if p not in PROTOCOLS]
     if unknown or not protocols:
@@ -66,7 +74,8 @@ def evaluate_checkpoint(policy_path: Path, protocols: tuple[str, ...] = tuple(PR
     policy, cfg = policy_from_checkpoint(data, expect_arch=arch)
     robots, models, test_set = select_robots(data["robots"], test_robots, test_templates, test_seed, robots_dir,
                                              robot_path)
-    tables = run_protocols(policy, cfg.env, robots, models, list(protocols), episodes, seed, batch_size, progress)
+    tables = run_protocols(policy, cfg.env, robots, models, list(protocols), episodes, seed, batch_size, progress,
+                           walk_speeds)
     return {
         "format": EVAL_FORMAT,
         "code_version": __version__,
@@ -75,7 +84,7 @@ def evaluate_checkpoint(policy_path: Path, protocols: tuple[str, ...] = tuple(PR
         "training": {"preset": cfg.preset, "seed": cfg.seed, "num_robots": len(data["robots"]),
                      "meta_episode_length": cfg.env.meta_episode_length, **data["progress"]},
         "test_set": test_set,
-        "settings": {"episodes": episodes, "seed": seed, "batch_size": batch_size},
+        "settings": {"episodes": episodes, "seed": seed, "batch_size": batch_size, "walk_speeds": list(walk_speeds)},
         "protocols": tables,
     }
 

@@ -10,6 +10,13 @@ Metrics per episode: the return (sum of per-step rewards up to and including a f
 it fell, and over the states at the start of each control step while the robot is alive: ``|vx - v_cmd|``
 (heading-frame forward velocity) and the base roll for its RMS.
 
+Beyond the paper: ``speed`` runs the whole training command range (-0.5 to 1.0 m/s) and counts apart the
+episodes whose command the robot's legs cannot reach at the gait (``reachable_speed``: the env limits such a
+command, and the row reports them separately from the falls); ``robust`` runs walk episodes under domain
+randomization at the ``sim2real`` ranges, all families together and each alone, and a push-recovery set (two
+pushes of a fixed speed, at 1.5 s and 3 s). Falls follow ``metaloco.envs.falls`` and each one's cause is
+counted per row.
+
 Mass curriculum, as read from the paper ("the trunk mass is abruptly scaled by a factor of s_m every 2 s"):
 the factor compounds, so at 2, 4 and 6 s the trunk's mass and inertia are ``s_m``, ``s_m^2`` and ``s_m^3`` times
 their nominal values (an 8 s episode sees three changes). Set absolutely from the nominal values each time.
@@ -19,20 +26,33 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
+from functools import partial
 
 import mujoco
 import numpy as np
 import torch
 
-from metaloco.envs.config import EnvConfig, RandomizationConfig
+from metaloco import MetalocoError
+from metaloco.envs.config import RANDOMIZATION_FAMILIES, EnvConfig, RandomizationConfig
+from metaloco.envs.falls import CAUSES
 from metaloco.envs.locomotion import LocomotionEnv
 from metaloco.envs.math import roll_pitch_yaw, to_heading
+from metaloco.envs.randomization import randomize_model
 from metaloco.learning.policies import ActorCritic
+from metaloco.motion.gait import get_gait
+from metaloco.motion.reference import reachable_speed
+from metaloco.robots.batch import RobotTensors
+from metaloco.robots.mjcf import build_model
 from metaloco.robots.spec import RobotSpec
 from metaloco.sim.backend import MujocoCpuBackend
 
+FALL_NAMES = (*CAUSES, "diverged")
+"""Fall causes by code - 1: the fall rule's, then a physics divergence."""
 WALK_SPEEDS = (0.1, 0.2, 0.3, 0.4)
+SPEED_COMMANDS = (-0.5, -0.3, -0.1, 0.1, 0.3, 0.5, 0.6, 0.8, 1.0)
+PUSH_SPEEDS = (0.25, 0.5, 0.75, 1.0)
+PUSH_INTERVAL_S = 1.5  # push-recovery rows: pushes at 1.5 s and 3 s of a 4 s walk episode
 WALK_STEPS = 200  # 4 s at 50 Hz
 MASS_SCALES = (0.8, 0.9, 1.1, 1.2)
 MASS_SPEED = 0.3
@@ -48,22 +68,30 @@ Advance = Callable[[int], None]
 
 @dataclass(frozen=True)
 class Job:
-    """One episode: a robot (index into the robot list), a forward speed command and a trunk mass factor."""
+    """One episode: a robot (index into the robot list), a forward speed command, a trunk mass factor and the
+    name of its randomization setting (the protocol's ``settings``)."""
 
     robot: int
     v: float
     mass_scale: float = 1.0
+    setting: str = "nominal"
 
 
 @dataclass
 class EpisodeResults:
-    """Per-episode arrays, in job order."""
+    """Per-episode arrays, in job order. ``fall_code``: 0 none, else 1 + index into ``FALL_NAMES``."""
 
     returns: np.ndarray
     fell: np.ndarray
     alive_steps: np.ndarray
     vx_error_sum: np.ndarray
     roll_sq_sum: np.ndarray
+    fall_code: np.ndarray
+
+    @classmethod
+    def empty(cls, n: int) -> EpisodeResults:
+        return cls(np.zeros(n), np.zeros(n, dtype=bool), np.zeros(n), np.zeros(n), np.zeros(n),
+                   np.zeros(n, dtype=np.int64))
 
     def subset(self, mask: np.ndarray) -> EpisodeResults:
         return EpisodeResults(*(getattr(self, f)[mask] for f in self.__dataclass_fields__))
@@ -94,18 +122,23 @@ def scale_trunk(model: mujoco.MjModel, nominal: mujoco.MjModel, factor: float) -
 @torch.no_grad()
 def run_episodes(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec], models: list[mujoco.MjModel],
                  jobs: list[Job], steps: int, seed: int = 0, batch_size: int = BATCH_SIZE,
-                 advance: Advance | None = None) -> EpisodeResults:
-    """Run every job for ``steps`` control steps, ``batch_size`` environments at a time (batch b seeded seed+b)."""
+                 advance: Advance | None = None, randomization: RandomizationConfig | None = None) -> EpisodeResults:
+    """Run every job for ``steps`` control steps, ``batch_size`` environments at a time (batch b seeded seed+b),
+    under ``randomization`` (default: none)."""
     n_jobs = len(jobs)
-    out = EpisodeResults(np.zeros(n_jobs), np.zeros(n_jobs, dtype=bool), np.zeros(n_jobs), np.zeros(n_jobs),
-                         np.zeros(n_jobs))
+    out = EpisodeResults.empty(n_jobs)
+    randomization = randomization or RandomizationConfig()
+    if randomization.terrain > 0:
+        if any(r.template == "imported" for r in robots):
+            raise MetalocoError("terrain randomization needs generated robots (an imported model keeps its own floor)")
+        models = [build_model(r, randomization.terrain) for r in robots]
     threads = torch.get_num_threads()
     # One torch thread: idle torch workers spinning beside the physics threads slow the physics down.
     torch.set_num_threads(1)
     try:
         for b, start in enumerate(range(0, n_jobs, batch_size)):
             chunk = jobs[start:start + batch_size]
-            result = _run_batch(policy, env_cfg, robots, models, chunk, steps, seed + b, advance)
+            result = _run_batch(policy, env_cfg, robots, models, chunk, steps, seed + b, advance, randomization)
             for name in out.__dataclass_fields__:
                 getattr(out, name)[start:start + len(chunk)] = getattr(result, name)
     finally:
@@ -114,28 +147,36 @@ def run_episodes(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec
 
 
 def _run_batch(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec], models: list[mujoco.MjModel],
-               jobs: list[Job], steps: int, seed: int, advance: Advance | None) -> EpisodeResults:
+               jobs: list[Job], steps: int, seed: int, advance: Advance | None,
+               randomization: RandomizationConfig) -> EpisodeResults:
     n = len(jobs)
     assignment = [j.robot for j in jobs]
     scales = [j.mass_scale for j in jobs]
     curriculum = any(s != 1.0 for s in scales)
-    # Slots whose trunk changes need models of their own; the others share their robot's model.
-    slot_models = [copy.copy(models[r]) if curriculum else models[r] for r in assignment]
-    cfg = replace(env_cfg, num_envs=n, episode_length=steps, seed=seed, randomization=RandomizationConfig())
+    # Slots whose model changes (trunk mass, randomization) need models of their own; others share their robot's.
+    if randomization.enabled:
+        rng = np.random.default_rng(seed)
+        slot_models = [randomize_model(models[r], randomization, rng) for r in assignment]
+    else:
+        slot_models = [copy.copy(models[r]) if curriculum else models[r] for r in assignment]
+    nominal = slot_models if randomization.enabled else [models[r] for r in assignment]
+    nominal = [copy.copy(m) for m in nominal] if curriculum else nominal
+    cfg = replace(env_cfg, num_envs=n, episode_length=steps, seed=seed, randomization=randomization)
     env = LocomotionEnv(robots, cfg, models=models, backend=MujocoCpuBackend(slot_models, cfg.threads),
                         robot_assignment=assignment)
-    v_cmd = torch.tensor([j.v for j in jobs], dtype=torch.float32)
     try:
-        env.set_commands(v_cmd, torch.zeros(n))
+        env.set_commands(torch.tensor([j.v for j in jobs], dtype=torch.float32), torch.zeros(n))
         obs = env.reset()
+        v_cmd = env.cmd.v.clone()  # the commands as the env limits them to the robots' reach
         state = torch.zeros(n, policy.actor_state_size)
         alive = torch.ones(n, dtype=torch.bool)
         fell = torch.zeros(n, dtype=torch.bool)
+        code = torch.zeros(n, dtype=torch.long)
         returns, alive_steps, vx_err, roll_sq = (torch.zeros(n, dtype=torch.float64) for _ in range(4))
         for t in range(steps):
             if curriculum and t > 0 and t % MASS_INTERVAL_STEPS == 0:
-                for i, (r, s) in enumerate(zip(assignment, scales)):
-                    scale_trunk(env.backend.model(i), models[r], trunk_factor(s, t))
+                for i, s in enumerate(scales):
+                    scale_trunk(env.backend.model(i), nominal[i], trunk_factor(s, t))
             roll, _, yaw = roll_pitch_yaw(env.qpos[:, 3:7])
             vx = to_heading(env.qvel[:, :3], yaw)[:, 0]
             live = alive.double()
@@ -145,24 +186,31 @@ def _run_batch(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec],
             action, state = policy.actor_step(obs, state)
             obs, reward, done, info = env.step(action)
             returns += live * reward.double()
-            fell |= alive & info["fell"]
+            new_fall = alive & info["fell"]
+            code = torch.where(new_fall, torch.where(info["diverged"], len(FALL_NAMES), info["fall_cause"]), code)
+            fell |= new_fall
             alive &= ~done
             if advance is not None:
                 advance(n)
     finally:
         env.close()
-    return EpisodeResults(returns.numpy(), fell.numpy(), alive_steps.numpy(), vx_err.numpy(), roll_sq.numpy())
+    return EpisodeResults(returns.numpy(), fell.numpy(), alive_steps.numpy(), vx_err.numpy(), roll_sq.numpy(),
+                          code.numpy())
 
 
 # ---- metrics ----------------------------------------------------------------------------------------------
 def summarize(res: EpisodeResults) -> dict:
-    """MER (and its std over episodes), survival and mean tracking error of a group of episodes."""
+    """MER (and its std over episodes), survival, mean tracking error and fall causes of a group of episodes."""
+    if len(res.returns) == 0:
+        return {"episodes": 0, "mer": None, "mer_std": None, "survival": None, "tracking_error": None, "falls": {}}
     return {
         "episodes": int(len(res.returns)),
         "mer": float(res.returns.mean()),
         "mer_std": float(res.returns.std()),
         "survival": float(1.0 - res.fell.mean()),
         "tracking_error": float(res.vx_error_sum.sum() / max(res.alive_steps.sum(), 1.0)),
+        "falls": {name: int((res.fall_code == i + 1).sum()) for i, name in enumerate(FALL_NAMES)
+                  if (res.fall_code == i + 1).any()},
     }
 
 
@@ -172,27 +220,82 @@ def roll_rms_deg(res: EpisodeResults) -> np.ndarray:
 
 
 # ---- protocols ----------------------------------------------------------------------------------------------
+def _nominal() -> dict[str, RandomizationConfig]:
+    return {"nominal": RandomizationConfig()}
+
+
 @dataclass(frozen=True)
 class Protocol:
     steps: int
     jobs: Callable[[int, int], list[Job]]  # (number of robots, episodes) -> the episodes to run
-    tables: Callable[[list[Job], EpisodeResults, list[str]], dict]  # (jobs, results, robot names) -> tables
+    tables: Callable[[list[Job], EpisodeResults, list[RobotSpec]], dict]  # (jobs, results, robots) -> tables
+    settings: Callable[[], dict[str, RandomizationConfig]] = field(default=_nominal)  # Job.setting -> randomization
 
 
-def _paired(num_robots: int, per_row: int, speed: float, mass_scale: float = 1.0) -> list[Job]:
+def _paired(num_robots: int, per_row: int, speed: float, mass_scale: float = 1.0,
+            setting: str = "nominal") -> list[Job]:
     """``per_row`` episodes spread over the robots in turn, each robot getting +speed and -speed in pairs."""
-    return [Job((j // 2) % num_robots, speed if j % 2 == 0 else -speed, mass_scale) for j in range(per_row)]
+    return [Job((j // 2) % num_robots, speed if j % 2 == 0 else -speed, mass_scale, setting) for j in range(per_row)]
 
 
-def walk_jobs(num_robots: int, episodes: int) -> list[Job]:
-    per_row = max(2, episodes // len(WALK_SPEEDS))
-    return [job for x in WALK_SPEEDS for job in _paired(num_robots, per_row, x)]
+def _by_command(jobs: list[Job], res: EpisodeResults) -> list[dict]:
+    """Per signed command: the summary, for ``eval --robot``'s per-command account."""
+    v = np.array([j.v for j in jobs])
+    return [{"v": float(x), **summarize(res.subset(np.isclose(v, x)))} for x in sorted(set(v.tolist()))]
 
 
-def walk_tables(jobs: list[Job], res: EpisodeResults, names: list[str]) -> dict:
+def walk_jobs(num_robots: int, episodes: int, speeds: tuple[float, ...] = WALK_SPEEDS) -> list[Job]:
+    per_row = max(2, episodes // len(speeds))
+    return [job for x in speeds for job in _paired(num_robots, per_row, x)]
+
+
+def walk_tables(jobs: list[Job], res: EpisodeResults, robots: list[RobotSpec],
+                speeds: tuple[float, ...] = WALK_SPEEDS) -> dict:
     speed = np.array([abs(j.v) for j in jobs])
-    rows = [{"speed": x, **summarize(res.subset(np.isclose(speed, x)))} for x in WALK_SPEEDS]
-    return {"steps": WALK_STEPS, "rows": rows}
+    rows = [{"speed": x, **summarize(res.subset(np.isclose(speed, x)))} for x in speeds]
+    return {"steps": WALK_STEPS, "rows": rows, "commands": _by_command(jobs, res)}
+
+
+def speed_jobs(num_robots: int, episodes: int) -> list[Job]:
+    per_row = max(1, episodes // 8)
+    return [Job(j % num_robots, v) for v in SPEED_COMMANDS for j in range(per_row)]
+
+
+def speed_tables(jobs: list[Job], res: EpisodeResults, robots: list[RobotSpec]) -> dict:
+    """One row per command; episodes whose command lies beyond the robot's reach are counted and summarized
+    apart (``beyond_reach``), the row's own figures are those of the reachable ones."""
+    reach = reachable_speed(RobotTensors.from_specs(robots), get_gait("trot")).numpy()
+    v = np.array([j.v for j in jobs])
+    beyond = np.abs(v) > np.array([reach[j.robot] for j in jobs]) + 1e-6
+    rows = []
+    for x in SPEED_COMMANDS:
+        row = np.isclose(v, x)
+        rows.append({"speed": x, **summarize(res.subset(row & ~beyond)),
+                     "beyond_reach": summarize(res.subset(row & beyond))})
+    return {"steps": WALK_STEPS, "rows": rows, "reachable_speed": {r.name: float(s) for r, s in zip(robots, reach)}}
+
+
+def robust_settings() -> dict[str, RandomizationConfig]:
+    """Every randomization family at the ``sim2real`` ranges together, each alone, and push recovery."""
+    settings = {"all": RandomizationConfig(enabled=True)}
+    settings.update({f: RandomizationConfig(enabled=True, families=(f,)) for f in RANDOMIZATION_FAMILIES})
+    settings.update({f"push {v:g} m/s": RandomizationConfig(enabled=True, families=("pushes",), push_velocity=(v, v),
+                                                            push_interval_s=(PUSH_INTERVAL_S, PUSH_INTERVAL_S))
+                     for v in PUSH_SPEEDS})
+    return settings
+
+
+def robust_jobs(num_robots: int, episodes: int) -> list[Job]:
+    per_row = max(2, episodes // 4)
+    per_speed = max(2, per_row // len(WALK_SPEEDS))
+    return [job for name in robust_settings() for x in WALK_SPEEDS for job in _paired(num_robots, per_speed, x,
+                                                                                       setting=name)]
+
+
+def robust_tables(jobs: list[Job], res: EpisodeResults, robots: list[RobotSpec]) -> dict:
+    setting = np.array([j.setting for j in jobs])
+    rows = [{"name": name, **summarize(res.subset(setting == name))} for name in robust_settings()]
+    return {"steps": WALK_STEPS, "speeds": list(WALK_SPEEDS), "push_interval_s": PUSH_INTERVAL_S, "rows": rows}
 
 
 def mass_jobs(num_robots: int, episodes: int) -> list[Job]:
@@ -200,11 +303,11 @@ def mass_jobs(num_robots: int, episodes: int) -> list[Job]:
     return [job for s in MASS_SCALES for job in _paired(num_robots, per_row, MASS_SPEED, s)]
 
 
-def mass_tables(jobs: list[Job], res: EpisodeResults, names: list[str]) -> dict:
+def mass_tables(jobs: list[Job], res: EpisodeResults, robots: list[RobotSpec]) -> dict:
     scale = np.array([j.mass_scale for j in jobs])
     rows = [{"s_m": s, **summarize(res.subset(np.isclose(scale, s)))} for s in MASS_SCALES]
     return {"steps": MASS_STEPS, "speed": MASS_SPEED, "interval_steps": MASS_INTERVAL_STEPS,
-            "factors": "s_m, s_m^2, s_m^3 at 2, 4, 6 s", "rows": rows}
+            "factors": "s_m, s_m^2, s_m^3 at 2, 4, 6 s", "rows": rows, "commands": _by_command(jobs, res)}
 
 
 def roll_jobs(num_robots: int, episodes: int) -> list[Job]:
@@ -212,7 +315,7 @@ def roll_jobs(num_robots: int, episodes: int) -> list[Job]:
     return [Job(r, v) for v in ROLL_SPEEDS for r in range(num_robots)]
 
 
-def roll_tables(jobs: list[Job], res: EpisodeResults, names: list[str]) -> dict:
+def roll_tables(jobs: list[Job], res: EpisodeResults, robots: list[RobotSpec]) -> dict:
     rms = roll_rms_deg(res)
     speed = np.array([j.v for j in jobs])
     robot = np.array([j.robot for j in jobs])
@@ -220,32 +323,51 @@ def roll_tables(jobs: list[Job], res: EpisodeResults, names: list[str]) -> dict:
     for v in ROLL_SPEEDS:
         mask = np.isclose(speed, v)
         rows.append({"speed": v, "roll_rmse_deg": float(rms[mask].mean()), **summarize(res.subset(mask))})
-    per_robot = [{"robot": name, "roll_rmse_deg": float(rms[robot == i].mean())} for i, name in enumerate(names)]
+    per_robot = [{"robot": r.name, "roll_rmse_deg": float(rms[robot == i].mean())} for i, r in enumerate(robots)]
     return {"steps": ROLL_STEPS, "rows": rows, "per_robot": per_robot,
             "mean_roll_rmse_deg": float(np.mean([r["roll_rmse_deg"] for r in rows]))}
 
 
-PROTOCOLS = {
-    "walk": Protocol(WALK_STEPS, walk_jobs, walk_tables),
-    "mass": Protocol(MASS_STEPS, mass_jobs, mass_tables),
-    "roll": Protocol(ROLL_STEPS, roll_jobs, roll_tables),
-}
+def protocol_table(walk_speeds: tuple[float, ...] = WALK_SPEEDS) -> dict[str, Protocol]:
+    """The protocols by name; ``walk_speeds`` sets the walk test's rows (default the paper's)."""
+    if not walk_speeds or any(not 0 < x <= 1.5 for x in walk_speeds):
+        raise MetalocoError(f"walk speeds must be in (0, 1.5] m/s, got {', '.join(map(str, walk_speeds))}")
+    return {
+        "walk": Protocol(WALK_STEPS, partial(walk_jobs, speeds=walk_speeds), partial(walk_tables, speeds=walk_speeds)),
+        "mass": Protocol(MASS_STEPS, mass_jobs, mass_tables),
+        "roll": Protocol(ROLL_STEPS, roll_jobs, roll_tables),
+        "speed": Protocol(WALK_STEPS, speed_jobs, speed_tables),
+        "robust": Protocol(WALK_STEPS, robust_jobs, robust_tables, robust_settings),
+    }
+
+
+PROTOCOLS = protocol_table()
+DEFAULT_PROTOCOLS = ("walk", "mass", "roll")
+"""What ``eval`` runs by default: the paper's tests. ``speed`` and ``robust`` are asked for by name or ``all``."""
 
 
 def run_protocols(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec], models: list[mujoco.MjModel],
                   names: list[str], episodes: int = DEFAULT_EPISODES, seed: int = 0, batch_size: int = BATCH_SIZE,
-                  progress: bool = False) -> dict:
+                  progress: bool = False, walk_speeds: tuple[float, ...] = WALK_SPEEDS) -> dict:
     """Run the named protocols on ``robots``; returns ``{protocol: tables}``."""
-    plans = {name: PROTOCOLS[name].jobs(len(robots), episodes) for name in names}
-    total = sum(len(jobs) * PROTOCOLS[name].steps for name, jobs in plans.items())
+    table = protocol_table(walk_speeds)
+    plans = {name: table[name].jobs(len(robots), episodes) for name in names}
+    total = sum(len(jobs) * table[name].steps for name, jobs in plans.items())
     results = {}
     with _Bar(total, progress) as bar:
         for i, (name, jobs) in enumerate(plans.items()):
-            protocol = PROTOCOLS[name]
-            bar.describe(f"{name} ({len(jobs)} episodes)")
-            res = run_episodes(policy, env_cfg, robots, models, jobs, protocol.steps, seed + 1000 * i, batch_size,
-                               bar.advance)
-            results[name] = protocol.tables(jobs, res, [r.name for r in robots])
+            protocol = table[name]
+            res = EpisodeResults.empty(len(jobs))
+            for k, (setting, randomization) in enumerate(protocol.settings().items()):
+                index = np.array([j for j, job in enumerate(jobs) if job.setting == setting], dtype=np.int64)
+                if len(index) == 0:
+                    continue
+                bar.describe(f"{name} ({len(jobs)} episodes)" + (f": {setting}" if setting != "nominal" else ""))
+                part = run_episodes(policy, env_cfg, robots, models, [jobs[j] for j in index], protocol.steps,
+                                    seed + 1000 * i + 100 * k, batch_size, bar.advance, randomization)
+                for f in res.__dataclass_fields__:
+                    getattr(res, f)[index] = getattr(part, f)
+            results[name] = protocol.tables(jobs, res, robots)
     return results
 
 
