@@ -413,13 +413,15 @@ def robots_import(
     kp: float | None = typer.Option(None, help="PD stiffness, N m/rad (default: scaled by the robot's mass)."),
     kd: float | None = typer.Option(None, help="PD damping, N m s/rad (give with --kp)."),
     primitives_only: bool = typer.Option(False, "--primitives-only", help="Drop mesh geoms (missing meshes)."),
+    balance_inertia: bool = typer.Option(False, "--balance-inertia", help="Let MuJoCo repair inertias that break "
+                                                                          "its triangle rule (A + B >= C)."),
     as_json: bool = typer.Option(False, "--json"),
 ) -> None:
     """Map a robot onto the canonical convention: writes DIR/<name>.xml (MJCF) and DIR/<name>.json (parameters)."""
     from metaloco.robots.importer import import_robot, write_imported
 
     _check_out_dir(out.resolve())
-    result = import_robot(path, kp, kd, primitives_only)
+    result = import_robot(path, kp, kd, primitives_only, balance_inertia)
     files = write_imported(result, out)
     info = {**files, "mapping": result.mapping, "robot": robot_summary(result.spec)}
     if as_json:

@@ -18,6 +18,7 @@ import numpy as np
 from metaloco import MetalocoError
 from metaloco.deploy.controller import Controller, state_from_qpos_qvel
 from metaloco.envs.falls import cause_name, contacts_above_feet, fall_code
+from metaloco.sim.view import scene_option
 
 VIDEO_SIZE = (640, 480)
 VIDEO_FPS = 50
@@ -46,7 +47,7 @@ def play(robot_path: Path | str, policy_path: Path | str, vx: float, wz: float, 
     mujoco.mj_forward(model, data)
     controller.reset()
     controller.set_command(vx, wz)
-    renderer, camera, frames = None, None, []
+    renderer, camera, frames, option = None, None, [], scene_option(model)
     if video is not None:
         renderer = mujoco.Renderer(model, VIDEO_SIZE[1], VIDEO_SIZE[0])
         camera = mujoco.MjvCamera()
@@ -73,7 +74,7 @@ def play(robot_path: Path | str, policy_path: Path | str, vx: float, wz: float, 
         if fell_at is None and code:
             fell_at, fall_cause = (step + 1) * controller.dt, cause_name(code)
         if renderer is not None:
-            renderer.update_scene(data, camera)
+            renderer.update_scene(data, camera, scene_option=option)
             frames.append(renderer.render())
     if renderer is not None:
         renderer.close()

@@ -23,6 +23,7 @@ from metaloco.evaluation.protocols import trunk_body
 from metaloco.learning.policies import ActorCritic
 from metaloco.robots.spec import RobotSpec
 from metaloco.sim.backend import MujocoCpuBackend
+from metaloco.sim.view import scene_option
 
 TILE_W, TILE_H = 320, 240
 COLUMNS = 4
@@ -62,6 +63,7 @@ def render_video(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec
                         robot_assignment=list(range(n)))
     renderers = [mujoco.Renderer(m, TILE_H, TILE_W) for m in models]
     datas = [mujoco.MjData(m) for m in models]
+    options = [scene_option(m) for m in models]
     cameras = []
     for robot, model in zip(robots, models):
         cam = mujoco.MjvCamera()
@@ -87,10 +89,10 @@ def render_video(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec
             if t % STEPS_PER_FRAME:
                 continue
             canvas = np.zeros((rows * TILE_H, cols * TILE_W, 3), dtype=np.uint8)
-            for i, (renderer, data, cam) in enumerate(zip(renderers, datas, cameras)):
+            for i, (renderer, data, cam, option) in enumerate(zip(renderers, datas, cameras, options)):
                 data.qpos[:] = env.qpos[i].double().numpy()
                 mujoco.mj_forward(models[i], data)
-                renderer.update_scene(data, cam)
+                renderer.update_scene(data, cam, scene_option=option)
                 tile = _label(renderer.render(), f"{robots[i].name}  v_cmd {vx:+.2f} m/s")
                 r, c = divmod(i, cols)
                 canvas[r * TILE_H:(r + 1) * TILE_H, c * TILE_W:(c + 1) * TILE_W] = tile

@@ -28,6 +28,9 @@ from metaloco import JOINTS, LEGS, MetalocoError
 from metaloco.robots.mjcf import contract_sensors, foot_region_site
 from metaloco.robots.spec import RobotSpec, load_robot, load_template
 
+MASS_RANGE = (0.1, 2000.0)  # kg, total: what the importer accepts as a robot
+LINK_RANGE = (0.02, 5.0)  # m, thigh and calf lengths
+_MIN_MASS = 1e-6  # kg: a link lighter than this is a frame, not a part
 AXIS_TOLERANCE = 0.98  # |cos| between a joint axis and its canonical axis (about 11 degrees)
 KNEE_ANGLE = -1.5
 _FOOT_NAME = re.compile(r"foot|toe", re.IGNORECASE)
@@ -49,11 +52,12 @@ class ImportResult:
 
 
 def _fail(path: Path, reason: str) -> MetalocoError:
-    return MetalocoError(f"cannot import {path.name}: {reason}")
+    # One line: MuJoCo's messages span several ("...\nElement name 'x', id 3"), the CLI prints one error line.
+    return MetalocoError(" ".join(f"cannot import {path.name}: {reason}".split()))
 
 
 # ---- loading ------------------------------------------------------------------------------------------
-def _load_spec(path: Path, primitives_only: bool) -> mujoco.MjSpec:
+def _load_spec(path: Path, primitives_only: bool, balance_inertia: bool) -> mujoco.MjSpec:
     if not path.is_file():
         raise MetalocoError(f"robot file not found: {path}")
     if path.suffix.lower() not in (".xml", ".mjcf", ".urdf"):
@@ -64,6 +68,8 @@ def _load_spec(path: Path, primitives_only: bool) -> mujoco.MjSpec:
         raise _fail(path, f"MuJoCo cannot parse it: {err}") from err
     # Keep fixed-joint links (URDF feet) as bodies: their names help find the feet.
     spec.compiler.fusestatic = False
+    if balance_inertia:  # CAD exports often break the triangle rule (A + B >= C) that MuJoCo enforces
+        spec.compiler.balanceinertia = True
     mesh_dir = Path(spec.meshdir) if Path(spec.meshdir).is_absolute() else path.parent / spec.meshdir
     spec.meshdir = str(mesh_dir.resolve())
     missing = []
@@ -77,8 +83,8 @@ def _load_spec(path: Path, primitives_only: bool) -> mujoco.MjSpec:
         for mesh in list(spec.meshes):
             spec.delete(mesh)
     elif missing:
-        raise _fail(path, f"mesh files not found in {mesh_dir}: {', '.join(sorted(set(missing)))}; pass "
-                          "--primitives-only to import with primitive collision shapes instead")
+        raise _fail(path, f"mesh files not found in {mesh_dir}: {', '.join(sorted(set(missing)))}; import it with "
+                          f"`metaloco robots import {path} --primitives-only` to use primitive collision shapes")
     return spec
 
 
@@ -86,8 +92,30 @@ def _compile(spec: mujoco.MjSpec, path: Path) -> mujoco.MjModel:
     try:
         return spec.compile()
     except ValueError as err:
-        hint = "; pass --primitives-only to drop the meshes" if "mesh" in str(err).lower() else ""
+        text = str(err).lower()
+        hint = ""
+        if "mesh" in text:
+            hint = f"; import it with `metaloco robots import {path} --primitives-only` to drop the meshes"
+        elif "balanceinertia" in text or "a + b >= c" in text:
+            hint = (f"; import it with `metaloco robots import {path} --balance-inertia` to let MuJoCo make such "
+                    "inertias valid")
         raise _fail(path, f"MuJoCo cannot compile it: {err}{hint}") from err
+
+
+# Compiled arrays a NaN or inf in the file reaches (MuJoCo compiles some of them without complaint).
+_FINITE = {"body": ("pos", "quat", "ipos", "iquat", "mass", "inertia"), "jnt": ("pos", "axis", "range"),
+           "geom": ("pos", "quat", "size"), "site": ("pos", "quat")}
+
+
+def _check_finite(model: mujoco.MjModel, path: Path) -> None:
+    names = {"body": model.body, "jnt": model.joint, "geom": model.geom, "site": model.site}
+    for kind, fields in _FINITE.items():
+        for field in fields:
+            values = getattr(model, f"{kind}_{field}")
+            bad = np.flatnonzero(~np.isfinite(values).all(axis=tuple(range(1, values.ndim))))
+            if bad.size:
+                what = "joint" if kind == "jnt" else kind
+                raise _fail(path, f"{what} '{names[kind](int(bad[0])).name}' has a non-finite {field} (NaN or inf)")
 
 
 def _name_everything(spec: mujoco.MjSpec) -> None:
@@ -126,6 +154,8 @@ def _is_ancestor(model: mujoco.MjModel, a: int, b: int) -> bool:
 
 def _find_base(model: mujoco.MjModel, path: Path) -> tuple[int, bool]:
     """(base body, whether it needs a free joint added)."""
+    if model.nbody == 1:
+        raise _fail(path, "it describes no bodies (an empty model)")
     free = [j for j in range(model.njnt) if model.jnt_type[j] == _FREE]
     if len(free) > 1:
         names = ", ".join(model.body(int(model.jnt_bodyid[j])).name for j in free)
@@ -140,6 +170,29 @@ def _find_base(model: mujoco.MjModel, path: Path) -> tuple[int, bool]:
         raise _fail(path, f"no floating base: no free joint, and the root body '{model.body(roots[0]).name}' is "
                           f"attached to the world by joint '{joint}'")
     raise _fail(path, f"no floating base: no free joint and {len(roots)} root bodies (one expected)")
+
+
+def _lift_trunk(spec: mujoco.MjSpec, model: mujoco.MjModel, base: int) -> bool:
+    """A massless root link holding the trunk by a fixed joint (vendor URDFs' ``base`` -> ``trunk``) takes over
+    the trunk's mass and inertia: the body of the free joint must be the one that weighs, since the mass
+    curriculum and the randomization scale that body. Returns whether the spec changed."""
+    children = [b for b in range(base + 1, model.nbody) if model.body_parentid[b] == base]
+    if model.body_mass[base] > _MIN_MASS or len(children) != 1:
+        return False
+    trunk = children[0]
+    if model.body_jntnum[trunk] or model.body_mass[trunk] <= _MIN_MASS:
+        return False
+    rot, iquat = np.zeros(9), np.zeros(4)
+    mujoco.mju_quat2Mat(rot, model.body_quat[trunk])
+    mujoco.mju_mulQuat(iquat, model.body_quat[trunk], model.body_iquat[trunk])
+    root, link = spec.body(model.body(base).name), spec.body(model.body(trunk).name)
+    root.mass, root.inertia, root.iquat = float(model.body_mass[trunk]), model.body_inertia[trunk], iquat
+    root.ipos = model.body_pos[trunk] + rot.reshape(3, 3) @ model.body_ipos[trunk]
+    link.mass, link.inertia = 0.0, [0.0, 0.0, 0.0]
+    for body in (root, link):
+        body.fullinertia = [math.nan] * 6  # the principal inertia above is the one that counts
+        body.explicitinertial = True
+    return True
 
 
 def _find_legs(model: mujoco.MjModel, base: int, path: Path) -> list[list[int]]:
@@ -252,17 +305,32 @@ def _canonical_range(model, j: int, sign: float, zero: float) -> tuple[float, fl
 
 # ---- import ------------------------------------------------------------------------------------------------
 def import_robot(path: Path | str, kp: float | None = None, kd: float | None = None,
-                 primitives_only: bool = False) -> ImportResult:
-    """Map a 12-DoF quadruped MJCF/URDF onto the canonical convention and the MJCF builder's contract."""
+                 primitives_only: bool = False, balance_inertia: bool = False) -> ImportResult:
+    """Map a 12-DoF quadruped MJCF/URDF onto the canonical convention and the MJCF builder's contract.
+
+    Every refusal is a MetalocoError that names the problem; ``balance_inertia`` lets MuJoCo repair inertias
+    that break its triangle rule (``compiler balanceinertia``)."""
     path = Path(path)
     if (kp is None) != (kd is None):
         raise MetalocoError("give both --kp and --kd, or neither (then they are scaled by the robot's mass)")
     if kp is not None and not (kp > 0 and kd >= 0):
         raise MetalocoError(f"gains must be kp > 0 and kd >= 0, got kp={kp}, kd={kd}")
-    spec = _load_spec(path, primitives_only)
+    try:
+        return _import(path, kp, kd, primitives_only, balance_inertia)
+    except (ValueError, ArithmeticError, IndexError, KeyError) as err:
+        # The checks in _import raise MetalocoErrors; this is content none of them foresaw. Still one line.
+        raise _fail(path, f"unexpected content ({type(err).__name__}: {err}); please report this file") from err
+
+
+def _import(path: Path, kp: float | None, kd: float | None, primitives_only: bool,
+            balance_inertia: bool) -> ImportResult:
+    spec = _load_spec(path, primitives_only, balance_inertia)
     _name_everything(spec)
     model = _compile(spec, path)
+    _check_finite(model, path)
     base, add_free = _find_base(model, path)
+    if _lift_trunk(spec, model, base):
+        model = _compile(spec, path)
     legs = _find_legs(model, base, path)
 
     data = mujoco.MjData(model)
@@ -337,6 +405,16 @@ def _robot_spec(model, path: Path, name: str, base: int, legs: list[dict], kp, k
     go1 = load_template("go1")
     l1 = float(np.mean([leg["l1"] for leg in legs]))
     l2 = float(np.mean([leg["l2"] for leg in legs]))
+    total = float(model.body_subtreemass[0])
+    # Bounds far beyond real quadrupeds (0.5-150 kg, links of 0.05-0.6 m): they catch unit mistakes and
+    # broken files, which would otherwise import as robots the physics cannot run.
+    if not MASS_RANGE[0] <= total <= MASS_RANGE[1]:
+        raise _fail(path, f"implausible total mass {total:.4g} kg (a quadruped of {MASS_RANGE[0]:g}-{MASS_RANGE[1]:g} "
+                          "kg expected; are the masses in kg?)")
+    for role, length in (("thigh", l1), ("calf", l2)):
+        if not LINK_RANGE[0] <= length <= LINK_RANGE[1]:
+            raise _fail(path, f"implausible {role} length {length:.4g} m (knee and foot {LINK_RANGE[0]:g}-"
+                              f"{LINK_RANGE[1]:g} m from the joint above them expected; are the lengths in m?)")
     scale = (l1 + l2) / go1.leg_length
 
     def part(leg: dict, k: int) -> float:
@@ -350,7 +428,8 @@ def _robot_spec(model, path: Path, name: str, base: int, legs: list[dict], kp, k
     feet = [leg["foot"] for leg in legs]
     foot_mass = float(np.mean([model.body_subtreemass[f["body"]] if f["body"] is not None else 0.0 for f in feet]))
     radius = float(np.mean([f["radius"] or go1.foot_radius * scale for f in feet]))
-    total = float(model.body_subtreemass[0])
+    if not 0 < radius <= 0.5 * l2:
+        raise _fail(path, f"implausible foot radius {radius:.4g} m for a calf of {l2:.4g} m (at most half of it)")
     base_mass = total - 4 * (sum(masses) + foot_mass)
     friction = [float(model.geom_friction[f["geom"], 0]) for f in feet if f["geom"] is not None]
     ranges = {}
@@ -384,8 +463,12 @@ def _robot_spec(model, path: Path, name: str, base: int, legs: list[dict], kp, k
     from metaloco.robots.generator import scale_gains
 
     scaled = scale_gains(robot, go1)
+    # The policy learned on joints damped by the gains rule (without it, a model's nominal 0.01 N m s/rad left
+    # the shipped policy tracking speed 3-4x worse); joints damped less get the rule's damping and armature.
     robot = replace(robot, kp=kp if kp is not None else scaled.kp, kd=kd if kd is not None else scaled.kd,
-                    torque_limit=tuple(t if t else s for t, s in zip(robot.torque_limit, scaled.torque_limit)))
+                    torque_limit=tuple(t if t else s for t, s in zip(robot.torque_limit, scaled.torque_limit)),
+                    joint_damping=tuple(max(d, s) for d, s in zip(robot.joint_damping, scaled.joint_damping)),
+                    joint_armature=max(robot.joint_armature, scaled.joint_armature))
     robot.validate()
     return robot
 
@@ -448,6 +531,8 @@ def _canonical_xml(spec: mujoco.MjSpec, model: mujoco.MjModel, base: int, add_fr
             joint.ref = ref * angle
             if rng is not None:
                 joint.range = [rng[0] * angle, rng[1] * angle]
+        for joint, damping in zip((handles[("joint", j)] for j in leg["joints"]), robot.joint_damping):
+            _floor_damping(joint, damping, robot.joint_armature)
         _place_foot(spec, leg_name, foot, robot.foot_radius)
     if primitives_only:
         _add_inertia_boxes(model, links)
@@ -493,7 +578,8 @@ def _canonical_xml(spec: mujoco.MjSpec, model: mujoco.MjModel, base: int, add_fr
         for k, role in enumerate(JOINTS):
             t = robot.torque_limit[k]
             ET.SubElement(actuators, "position", name=f"{leg_name}_{role}", joint=f"{leg_name}_{role}_joint",
-                          kp=f"{robot.kp:.6g}", kv=f"{robot.kd:.6g}", forcerange=f"{-t:.6g} {t:.6g}")
+                          kp=f"{robot.kp:.6g}", kv=f"{robot.kd:.6g}", forcerange=f"{-t:.6g} {t:.6g}",
+                          forcelimited="true")  # explicit: the source may compile with autolimits off
     for body in root.iter("body"):  # the foot region sits on the foot site, the foot sphere's centre
         for site in list(body.findall("site")):
             leg_name = site.get("name", "").removesuffix("_foot_site")
@@ -506,6 +592,15 @@ def _canonical_xml(spec: mujoco.MjSpec, model: mujoco.MjModel, base: int, add_fr
         ET.SubElement(sensors, tag, attrs)
     ET.indent(root)
     return ET.tostring(root, encoding="unicode") + "\n"
+
+
+def _floor_damping(joint: mujoco.MjsJoint, damping: float, armature: float) -> None:
+    """Raise the joint's damping and armature to at least these (``_robot_spec``: what the policy learned on)."""
+    if np.ndim(joint.damping):  # MuJoCo 4: coefficients of a polynomial in velocity, the first is linear
+        joint.damping = [max(joint.damping[0], damping), *joint.damping[1:]]
+    else:
+        joint.damping = max(joint.damping, damping)
+    joint.armature = max(joint.armature, armature)
 
 
 def _foot_handles(spec: mujoco.MjSpec, model: mujoco.MjModel, foot: dict) -> dict:
