@@ -128,7 +128,7 @@ def test_mass_randomization_keeps_derived_constants_consistent(train_robots):
 
 
 class RecordingBackend:
-    """Wraps a backend and records what the env sends it."""
+    """Wraps a backend and records what the env sends it (torch tensors), as float64 numpy arrays."""
 
     def __init__(self, backend):
         self.inner, self.controls, self.states = backend, [], []
@@ -137,11 +137,11 @@ class RecordingBackend:
         return getattr(self.inner, name)
 
     def step(self, control):
-        self.controls.append(control.copy())
+        self.controls.append(control.double().numpy())
         return self.inner.step(control)
 
     def set_state(self, ids, qpos, qvel):
-        self.states.append((ids.copy(), qvel.copy()))
+        self.states.append((ids.clone().numpy(), qvel.double().numpy()))
         self.inner.set_state(ids, qpos, qvel)
 
 

@@ -33,7 +33,7 @@ from metaloco.motion.reference import (
 from metaloco.robots.batch import RobotTensors
 from metaloco.robots.mjcf import SENSOR_LAYOUT, build_model
 from metaloco.robots.spec import RobotSpec
-from metaloco.sim.backend import MujocoCpuBackend, PhysicsBackend
+from metaloco.sim.backend import PhysicsBackend, make_backend
 
 _FOOT_POS = slice(*SENSOR_LAYOUT["foot_pos"])
 _FOOT_VEL = slice(*SENSOR_LAYOUT["foot_vel"])
@@ -59,10 +59,13 @@ class LocomotionEnv:
     action_dim = ACTION_DIM
 
     def __init__(self, robots: list[RobotSpec], cfg: EnvConfig | None = None,
-                 models: list[mujoco.MjModel] | None = None, backend: PhysicsBackend | None = None,
-                 robot_assignment: list[int] | None = None):
-        """``robot_assignment`` pins slot i to robot ``robot_assignment[i]`` for good (evaluation)."""
+                 models: list[mujoco.MjModel] | None = None, backend: PhysicsBackend | str | None = None,
+                 robot_assignment: list[int] | None = None, device: str | torch.device = "cpu"):
+        """``robot_assignment`` pins slot i to robot ``robot_assignment[i]`` for good (evaluation). ``backend`` is
+        a physics backend or the name of one (``sim.backend.BACKENDS``; default ``cpu``); ``device`` is where the
+        environment's tensors live, and a named warp backend's physics."""
         self.cfg = cfg = cfg or EnvConfig()
+        self.device = dev = torch.device(device)
         if not robots:
             raise ValueError("the environment needs at least one robot")
         self.robots = robots
@@ -73,37 +76,39 @@ class LocomotionEnv:
         if terrain > 0 and not all(m.nhfield for m in self.base_models):
             raise ValueError("terrain randomization needs models built with a height-field floor "
                              "(build_model(robot, terrain_height))")
-        self.robot_params = RobotTensors.from_specs(robots)
+        self.robot_params = RobotTensors.from_specs(robots, dev)
         self.gait = get_gait(cfg.gait)
         self.reference = ReferenceGenerator(self.gait)
         self.reachable = reachable_speed(self.robot_params, self.gait)  # per robot, m/s
-        self.torch_gen = torch.Generator().manual_seed(cfg.seed)
+        self.torch_gen = torch.Generator(dev).manual_seed(cfg.seed)
         self.np_rng = np.random.default_rng(cfg.seed)
         self.pinned = robot_assignment is not None
         assignment = robot_assignment if self.pinned else [i % self.num_robots for i in range(n)]
-        self.env_robot = torch.tensor(assignment, dtype=torch.long)
-        self.backend = backend or MujocoCpuBackend([self._slot_model(int(r)) for r in assignment], cfg.threads)
+        self.env_robot = torch.tensor(assignment, dtype=torch.long, device=dev)
+        if backend is None or isinstance(backend, str):
+            backend = make_backend(backend or "cpu", [self._slot_model(int(r)) for r in assignment], cfg.threads, dev)
+        self.backend = backend
         self.params = self.robot_params.take(self.env_robot)
-        self.action_offset = torch.tensor(cfg.action_offset * 4, dtype=torch.float32)
-        self.step_count = torch.zeros(n, dtype=torch.long)
-        self.episode_in_meta = torch.zeros(n, dtype=torch.long)
-        self.prev_action = torch.zeros(n, ACTION_DIM)
+        self.action_offset = torch.tensor(cfg.action_offset * 4, dtype=torch.float32, device=dev)
+        self.step_count = torch.zeros(n, dtype=torch.long, device=dev)
+        self.episode_in_meta = torch.zeros(n, dtype=torch.long, device=dev)
+        self.prev_action = torch.zeros(n, ACTION_DIM, device=dev)
         self.prev_targets = self.action_offset.expand(n, ACTION_DIM).clone()
-        self.cmd = Command(torch.zeros(n), torch.zeros(n), torch.zeros(n, 2), torch.zeros(n), torch.zeros(n))
-        self.gravity_dir = torch.tensor([0.0, 0.0, -1.0]).expand(n, 3).clone()
-        self.phase = torch.zeros(n, 4)  # each leg's gait phase now (the reference's, kept for the observation)
-        self.delay = torch.zeros(n, dtype=torch.long)
-        self.push_timer = torch.zeros(n, dtype=torch.long)  # policy steps to each slot's next push
-        self.episode_return = torch.zeros(n)
-        self.qpos = torch.zeros(n, self.backend.nq)
-        self.qvel = torch.zeros(n, self.backend.nv)
+        self.cmd = Command(*(torch.zeros(n, *shape, device=dev) for shape in ((), (), (2,), (), ())))
+        self.gravity_dir = torch.tensor([0.0, 0.0, -1.0], device=dev).expand(n, 3).clone()
+        self.phase = torch.zeros(n, 4, device=dev)  # each leg's gait phase now (the reference's, for the observation)
+        self.delay = torch.zeros(n, dtype=torch.long, device=dev)
+        self.push_timer = torch.zeros(n, dtype=torch.long, device=dev)  # policy steps to each slot's next push
+        self.episode_return = torch.zeros(n, device=dev)
+        self.qpos = torch.zeros(n, self.backend.nq, device=dev)
+        self.qvel = torch.zeros(n, self.backend.nv, device=dev)
         self.stats = EpisodeStats()
         self._obs_noise = self._noise_vector()
         self.fixed_commands: tuple[torch.Tensor, torch.Tensor] | None = None
 
     def set_commands(self, v: torch.Tensor, w: torch.Tensor) -> None:
         """Fix each slot's command (B,) for the episodes that start from now on (evaluation)."""
-        self.fixed_commands = (v.float().clone(), w.float().clone())
+        self.fixed_commands = (v.to(self.device, torch.float32, copy=True), w.to(self.device, torch.float32, copy=True))
 
     # ---- robots in slots ----------------------------------------------------------------------------
     def _slot_model(self, robot: int) -> mujoco.MjModel:
@@ -115,14 +120,16 @@ class LocomotionEnv:
     def _draw_robots(self, ids: torch.Tensor) -> None:
         """The robots slots ``ids`` move to (pinned slots keep theirs); ``_load_robots`` puts them in."""
         if not self.pinned:
-            self.env_robot[ids] = torch.randint(0, self.num_robots, (len(ids),), generator=self.torch_gen)
+            self.env_robot[ids] = torch.randint(0, self.num_robots, (len(ids),), generator=self.torch_gen,
+                                                device=self.device)
 
     def _load_robots(self, ids: torch.Tensor) -> None:
         if not self.pinned:  # pinned slots keep the models the backend was built with
-            self.backend.set_models(ids.numpy(), [self._slot_model(r) for r in self.env_robot[ids].tolist()])
+            self.backend.set_models(ids, [self._slot_model(r) for r in self.env_robot[ids].tolist()])
         self.params = self.robot_params.take(self.env_robot)
         if self.cfg.randomization.acts("gravity"):
-            g = torch.tensor(np.stack([self.backend.model(int(i)).opt.gravity for i in ids]), dtype=torch.float32)
+            g = torch.tensor(np.stack([self.backend.model(i).opt.gravity for i in ids.tolist()]), dtype=torch.float32,
+                             device=self.device)
             self.gravity_dir[ids] = g / g.norm(dim=-1, keepdim=True)
 
     # ---- reset --------------------------------------------------------------------------------------
@@ -132,7 +139,7 @@ class LocomotionEnv:
     @torch.inference_mode()
     def reset(self) -> torch.Tensor:
         """Every slot starts a new meta-episode. Returns the first observation (B, 56)."""
-        ids = torch.arange(self.num_envs)
+        ids = torch.arange(self.num_envs, device=self.device)
         self.episode_in_meta.zero_()
         self.push_timer[:] = self._push_intervals(self.num_envs)
         self._draw_robots(ids)
@@ -148,7 +155,7 @@ class LocomotionEnv:
         self._start_episodes(ids, cmd, params, self.reference(params, cmd.repeat(2), self._start_times(ids)))
 
     def _uniform(self, n: int, low: float, high: float) -> torch.Tensor:
-        return low + (high - low) * torch.rand(n, generator=self.torch_gen)
+        return low + (high - low) * torch.rand(n, generator=self.torch_gen, device=self.device)
 
     def _draw_commands(self, ids: torch.Tensor) -> Command:
         """Commands and gait clocks for episodes about to start in slots ``ids``, from the base at the origin."""
@@ -160,14 +167,15 @@ class LocomotionEnv:
         # a speed the robot's legs cannot reach at this gait is limited to the one they can (reachable_speed)
         v_max = self.reachable[self.env_robot[ids]]
         v = torch.maximum(torch.minimum(v, v_max), -v_max)
-        return Command(v, w, torch.zeros(k, 2), torch.zeros(k), self._uniform(k, 0.0, self.gait.period))
+        return Command(v, w, torch.zeros(k, 2, device=self.device), torch.zeros(k, device=self.device),
+                       self._uniform(k, 0.0, self.gait.period))
 
     @staticmethod
     def _start_times(ids: torch.Tensor) -> torch.Tensor:
         """Reference times of a starting episode: 0 and a small step after it (joint rates by finite
         difference), for each slot of ``ids``."""
         k = len(ids)
-        return torch.cat((torch.zeros(k), torch.full((k,), _RATE_STEP)))
+        return torch.cat((torch.zeros(k, device=ids.device), torch.full((k,), _RATE_STEP, device=ids.device)))
 
     def _start_episodes(self, ids: torch.Tensor, cmd: Command, params: RobotTensors, start: Reference) -> None:
         """Reference state initialization: slots ``ids`` take command ``cmd`` and are put on their reference
@@ -182,11 +190,11 @@ class LocomotionEnv:
         k = len(ids)
         q0, q1 = reference_joint_angles(params, start).split(k)
         ref0 = start.split((k, k))[0]
-        zero = torch.zeros(k)
+        zero = torch.zeros(k, device=self.device)
         qpos = torch.cat((ref0.base_pos, yaw_quat(ref0.base_yaw), q0), dim=-1)
         ang = torch.stack((zero, zero, cmd.w), dim=-1)
         qvel = torch.cat((ref0.base_vel, ang, (q1 - q0) / _RATE_STEP), dim=-1)
-        self.backend.set_state(ids.numpy(), qpos.double().numpy(), qvel.double().numpy())
+        self.backend.set_state(ids, qpos, qvel)
         self.qpos[ids] = qpos
         self.qvel[ids] = qvel
         self.phase[ids] = ref0.phase
@@ -196,7 +204,7 @@ class LocomotionEnv:
         self.episode_return[ids] = 0.0
         if self.cfg.randomization.acts("delay"):
             lo, hi = self.cfg.randomization.actuator_delay_steps
-            self.delay[ids] = torch.randint(lo, hi + 1, (k,), generator=self.torch_gen)
+            self.delay[ids] = torch.randint(lo, hi + 1, (k,), generator=self.torch_gen, device=self.device)
 
     # ---- step ---------------------------------------------------------------------------------------
     @torch.inference_mode()
@@ -206,15 +214,15 @@ class LocomotionEnv:
         targets = self.action_offset + cfg.action_scale * action
         control = targets[:, None, :].expand(-1, cfg.physics_steps, -1)
         if cfg.randomization.acts("delay"):
-            substep = torch.arange(cfg.physics_steps)[None, :, None]
+            substep = torch.arange(cfg.physics_steps, device=self.device)[None, :, None]
             control = torch.where(substep < self.delay[:, None, None], self.prev_targets[:, None, :], control)
         if cfg.randomization.acts("pushes"):
             self._push()
-        out = self.backend.step(control.double().numpy())
+        out = self.backend.step(control)
         self.prev_targets.copy_(targets)
-        qpos = torch.from_numpy(out.qpos).float()
-        qvel = torch.from_numpy(out.qvel).float()
-        sensors = torch.from_numpy(out.sensordata).float()
+        qpos = torch.as_tensor(out.qpos, device=self.device).float()
+        qvel = torch.as_tensor(out.qvel, device=self.device).float()
+        sensors = torch.as_tensor(out.sensordata, device=self.device).float()
         diverged = ~(torch.isfinite(qpos).all(-1) & torch.isfinite(qvel).all(-1)
                      & (qvel.abs().amax(-1) < cfg.divergence_velocity))
         if diverged.any():
@@ -249,7 +257,7 @@ class LocomotionEnv:
 
         inputs = self._reward_inputs(qpos, qvel, sensors[:, -1], action, ref)
         terms = reward_terms(inputs, cfg.sigmas)
-        reward = torch.where(diverged, torch.zeros(()), total_reward(terms))
+        reward = torch.where(diverged, 0.0, total_reward(terms))
         self.prev_action.copy_(action)
         self.phase.copy_(ref.phase)
         self.episode_return += reward
@@ -302,14 +310,14 @@ class LocomotionEnv:
             self.cmd.w[:, None], torch.cos(self.phase), torch.sin(self.phase), self.prev_action,
         ), dim=-1)
         if self.cfg.randomization.acts("noise"):
-            obs = obs + self._obs_noise * torch.randn(obs.shape, generator=self.torch_gen)
+            obs = obs + self._obs_noise * torch.randn(obs.shape, generator=self.torch_gen, device=self.device)
         return obs
 
     def _noise_vector(self) -> torch.Tensor:
         scales = []
         for name, size in OBS_LAYOUT:
             scales += [self.cfg.randomization.obs_noise.get(name, 0.0)] * size
-        return torch.tensor(scales)
+        return torch.tensor(scales, device=self.device)
 
     def _push_intervals(self, k: int) -> torch.Tensor:
         """Policy steps until the next push of ``k`` slots, drawn from ``push_interval_s``."""
@@ -329,7 +337,7 @@ class LocomotionEnv:
         qvel = self.qvel[pushed].clone()
         qvel[:, 0] += speed * torch.cos(angle)
         qvel[:, 1] += speed * torch.sin(angle)
-        self.backend.set_state(pushed.numpy(), self.qpos[pushed].double().numpy(), qvel.double().numpy())
+        self.backend.set_state(pushed, self.qpos[pushed], qvel)
 
     def _record(self, terms, fell, timeout, diverged, forward_vel) -> None:
         s = self.stats

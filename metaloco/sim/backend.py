@@ -1,7 +1,11 @@
 """Batched physics behind a small interface, so a GPU backend (MuJoCo Warp) can replace the CPU one.
 
 The CPU backend steps every environment, each with its own MjModel, in compiled code on a persistent
-thread pool (``mujoco.rollout``): one call per policy step, no Python loop over environments.
+thread pool (``mujoco.rollout``): one call per policy step, no Python loop over environments. The MuJoCo Warp
+backend (``metaloco.sim.warp_backend``, an optional extra) steps them as the worlds of one model.
+
+Backends take numpy arrays or torch tensors (the environment hands over its tensors as they are) and return
+arrays ``torch.as_tensor`` takes: numpy from the CPU backend, torch tensors on its device from Warp's.
 """
 
 from __future__ import annotations
@@ -12,14 +16,21 @@ from typing import Protocol
 
 import mujoco
 import numpy as np
+import torch
 from mujoco import rollout
+
+from metaloco import MetalocoError
+
+BACKENDS = ("cpu", "warp")
+
+Array = np.ndarray | torch.Tensor
 
 
 @dataclass
 class StepOutput:
-    qpos: np.ndarray  # (B, nq) after the last physics step
-    qvel: np.ndarray  # (B, nv)
-    sensordata: np.ndarray  # (B, nsub, nsensordata), every physics step
+    qpos: Array  # (B, nq) after the last physics step
+    qvel: Array  # (B, nv)
+    sensordata: Array  # (B, nsub, nsensordata), every physics step
 
 
 class PhysicsBackend(Protocol):
@@ -27,13 +38,31 @@ class PhysicsBackend(Protocol):
     nq: int
     nv: int
 
-    def set_models(self, env_ids: np.ndarray, models: list[mujoco.MjModel]) -> None: ...
+    def set_models(self, env_ids: Array, models: list[mujoco.MjModel]) -> None: ...
 
     def model(self, env_id: int) -> mujoco.MjModel: ...
 
-    def set_state(self, env_ids: np.ndarray, qpos: np.ndarray, qvel: np.ndarray) -> None: ...
+    def set_state(self, env_ids: Array, qpos: Array, qvel: Array) -> None: ...
 
-    def step(self, control: np.ndarray) -> StepOutput: ...
+    def step(self, control: Array) -> StepOutput: ...
+
+
+def make_backend(kind: str, models: list[mujoco.MjModel], threads: int | None = None,
+                 device: str | torch.device = "cpu") -> PhysicsBackend:
+    """The backend ``kind`` over ``models``: ``cpu`` (``mujoco.rollout`` on ``threads`` threads) or ``warp``
+    (MuJoCo Warp on ``device``)."""
+    if kind == "cpu":
+        return MujocoCpuBackend(models, threads)
+    if kind == "warp":
+        from metaloco.sim.warp_backend import MujocoWarpBackend  # MuJoCo Warp is an optional extra
+
+        return MujocoWarpBackend(models, device)
+    raise MetalocoError(f"unknown physics backend '{kind}'; known: {', '.join(BACKENDS)}")
+
+
+def _host(x: Array) -> np.ndarray:
+    """``x`` (numpy or a torch tensor on any device) as a numpy array."""
+    return x.detach().cpu().numpy() if isinstance(x, torch.Tensor) else np.asarray(x)
 
 
 class MujocoCpuBackend:
@@ -65,14 +94,15 @@ class MujocoCpuBackend:
     def model(self, env_id: int) -> mujoco.MjModel:
         return self.models[env_id]
 
-    def set_models(self, env_ids: np.ndarray, models: list[mujoco.MjModel]) -> None:
+    def set_models(self, env_ids: Array, models: list[mujoco.MjModel]) -> None:
         for i, m in zip(env_ids, models):
             self.models[int(i)] = m
 
-    def set_state(self, env_ids: np.ndarray, qpos: np.ndarray, qvel: np.ndarray) -> None:
+    def set_state(self, env_ids: Array, qpos: Array, qvel: Array) -> None:
+        env_ids = _host(env_ids)
         self.state[env_ids, 0] = 0.0
-        self.state[env_ids, self._qpos] = qpos
-        self.state[env_ids, self._qvel] = qvel
+        self.state[env_ids, self._qpos] = _host(qpos)
+        self.state[env_ids, self._qvel] = _host(qvel)
         self.state[env_ids, self._qvel.stop:] = 0.0
 
     @property
@@ -83,14 +113,14 @@ class MujocoCpuBackend:
     def qvel(self) -> np.ndarray:
         return self.state[:, self._qvel]
 
-    def step(self, control: np.ndarray) -> StepOutput:
+    def step(self, control: Array) -> StepOutput:
         nsub = control.shape[1]
         nsensor = self.models[0].nsensordata
         if self._out_state is None or self._out_state.shape[1] != nsub:
             self._out_state = np.empty((self.num_envs, nsub, self.nstate))
             self._out_sensor = np.empty((self.num_envs, nsub, nsensor))
         self._pool.rollout(
-            self.models, self._datas, self.state, np.ascontiguousarray(control, dtype=np.float64),
+            self.models, self._datas, self.state, np.ascontiguousarray(_host(control), dtype=np.float64),
             nstep=nsub, control_spec=mujoco.mjtState.mjSTATE_CTRL.value,
             state=self._out_state, sensordata=self._out_sensor, skip_checks=True,
         )
