@@ -314,3 +314,53 @@ def test_bad_settings(gru_ckpt, kwargs, message):
 def test_render_bad_output(gru_ckpt, tmp_path):
     result = invoke("render", "--policy", gru_ckpt, "--robots", 1, "--out", tmp_path / "walk.avi")
     assert isinstance(result.exception, MetalocoError) and "must end in .mp4 or .gif" in str(result.exception)
+
+
+# ---- beyond the paper: the whole command range and robustness ----------------------------------------------------
+def test_speed_rows_count_commands_beyond_reach_apart():
+    from dataclasses import replace
+
+    from metaloco.robots.spec import load_template
+
+    go1 = load_template("go1")
+    short = replace(go1, name="short_legs", thigh_size=(*go1.thigh_size[:2], 0.1), calf_size=(*go1.calf_size[:2], 0.1))
+    robots = [go1, short]
+    reach = protocols.reachable_speed(protocols.RobotTensors.from_specs(robots), protocols.get_gait("trot"))
+    assert reach[0] > 1.0 > reach[1] > 0.5  # Go1 reaches every command, the short-legged one not the fastest
+    jobs = protocols.speed_jobs(2, 16)
+    res = protocols.EpisodeResults.empty(len(jobs))
+    res.alive_steps[:] = 200
+    res.fell[[i for i, j in enumerate(jobs) if j.robot == 1 and j.v == 1.0]] = True  # it fell where it can't reach
+    rows = {r["speed"]: r for r in protocols.speed_tables(jobs, res, robots)["rows"]}
+    assert rows[1.0]["beyond_reach"]["episodes"] == 1 and rows[1.0]["episodes"] == 1
+    assert rows[1.0]["survival"] == 1.0  # the fall beyond reach is not counted as the row's
+    assert rows[1.0]["beyond_reach"]["survival"] == 0.0
+    assert rows[0.1]["beyond_reach"]["episodes"] == 0 and rows[0.1]["episodes"] == 2
+
+
+def test_env_limits_a_command_beyond_reach():
+    from dataclasses import replace
+
+    from metaloco.envs import EnvConfig, LocomotionEnv
+    from metaloco.robots.spec import load_template
+
+    go1 = load_template("go1")
+    short = replace(go1, name="short_legs", thigh_size=(*go1.thigh_size[:2], 0.1), calf_size=(*go1.calf_size[:2], 0.1))
+    env = LocomotionEnv([short], EnvConfig(num_envs=2, threads=1))
+    env.set_commands(torch.tensor([1.0, -1.0]), torch.zeros(2))
+    env.reset()
+    limit = float(env.reachable[0])
+    assert env.cmd.v.tolist() == pytest.approx([limit, -limit])
+    env.close()
+
+
+def test_robust_protocol_runs_every_setting(test_robots):
+    robots, models = test_robots
+    robust = run_protocols(make_policy(), ENV_CFG, robots, models, ["robust"], episodes=8)["robust"]
+    names = [r["name"] for r in robust["rows"]]
+    assert names == list(protocols.robust_settings())
+    assert names[:2] == ["all", "friction"] and names[-1] == "push 1 m/s"
+    for row in robust["rows"]:
+        assert row["episodes"] == 8 and 0.0 <= row["survival"] <= 1.0
+        assert 0.0 <= row["mer"] <= robust["steps"]
+        assert sum(row["falls"].values()) == round((1 - row["survival"]) * row["episodes"])

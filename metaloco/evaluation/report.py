@@ -93,6 +93,40 @@ def protocol_table(protocol: str, groups: dict[str, list[dict]]) -> str:
     return f"### {spec.title}\n\n" + "\n".join(lines) + "\n"
 
 
+EXTRA_TABLES = {
+    "speed": ("Whole command range (4 s, one signed command per row); episodes beyond the robot's reach apart",
+              "speed", "v_cmd [m/s]"),
+    "robust": ("Robustness (4 s walk at ±0.1..0.4 m/s): domain randomization at the sim2real ranges, all families "
+               "and each alone; push recovery: pushes at 1.5 s and 3 s", "name", "randomization"),
+}
+"""Tables beyond the paper's: protocol -> (title, row key, key header)."""
+
+
+def extra_table(protocol: str, groups: dict[str, list[dict]]) -> str:
+    """A markdown table of the ``speed`` or ``robust`` protocol: per group survival, tracking error and MER
+    (mean ± std over seeds); ``speed`` adds the episodes beyond reach."""
+    title, key, key_header = EXTRA_TABLES[protocol]
+    header = [key_header]
+    for label in groups:
+        header += [f"{label} survival", f"{label} track err [m/s]", f"{label} MER"]
+        if protocol == "speed":
+            header.append(f"{label} beyond reach")
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    tables = [e["protocols"][protocol] for evs in groups.values() for e in evs if protocol in e["protocols"]]
+    for name in [r[key] for r in tables[0]["rows"]]:
+        cells = [f"{name:+.1f}" if protocol == "speed" else name]
+        for evaluations in groups.values():
+            rows = [r for e in evaluations if protocol in e["protocols"]
+                    for r in e["protocols"][protocol]["rows"] if r[key] == name]
+            cells += [_cell([r["survival"] for r in rows if r["episodes"]], 3),
+                      _cell([r["tracking_error"] for r in rows if r["episodes"]], 3),
+                      _cell([r["mer"] for r in rows if r["episodes"]], 1)]
+            if protocol == "speed":
+                cells.append(_cell([r["beyond_reach"]["episodes"] for r in rows], 0))
+        lines.append("| " + " | ".join(cells) + " |")
+    return f"### {title}\n\n" + "\n".join(lines) + "\n"
+
+
 def eval_markdown(evaluation: dict) -> str:
     """The summary of one evaluation (``eval.md``)."""
     label = ARCH_LABELS.get(evaluation["arch"], evaluation["arch"])
@@ -109,6 +143,9 @@ def eval_markdown(evaluation: dict) -> str:
     for protocol in TABLES:
         if protocol in evaluation["protocols"]:
             lines.append(protocol_table(protocol, {label: [evaluation]}))
+    for protocol in EXTRA_TABLES:
+        if protocol in evaluation["protocols"]:
+            lines.append(extra_table(protocol, {label: [evaluation]}))
     roll = evaluation["protocols"].get("roll")
     if roll is not None:
         lines += ["### Roll RMSE per test robot [deg]", "", "| robot | roll RMSE |", "|---|---|"]
@@ -130,7 +167,8 @@ class Run:
         arch = ARCH_LABELS.get(self.config["policy"]["arch"], self.config["policy"]["arch"])
         robots = self.evaluation["training"]["num_robots"]
         k = self.config["env"]["meta_episode_length"]
-        return f"{arch}-{robots}" + ("" if k == 5 else f" K={k}")
+        randomized = self.config["env"].get("randomization", {}).get("enabled", False)
+        return f"{arch}-{robots}" + ("" if k == 5 else f" K={k}") + (" DR" if randomized else "")
 
     @property
     def budget(self) -> dict:
@@ -180,6 +218,9 @@ def report_markdown(runs: list[Run], plots: list[str]) -> str:
     for protocol in TABLES:
         if any(protocol in e["protocols"] for evs in evaluations.values() for e in evs):
             lines.append(protocol_table(protocol, evaluations))
+    for protocol in EXTRA_TABLES:
+        if any(protocol in e["protocols"] for evs in evaluations.values() for e in evs):
+            lines.append(extra_table(protocol, evaluations))
     lines += ["### Budgets", "", "| run | group | seed | preset | iterations | samples | wall-clock [min] |",
               "|---|---|---|---|---|---|---|"]
     for label, members in groups.items():
