@@ -135,6 +135,29 @@ def reference(
     emit(info, as_json, f"wrote {out} ({info['steps']} steps)" + (f" and {plot}" if plot else ""))
 
 
+# ---- physics backend and device -----------------------------------------------------------------------
+_BACKEND_HELP = ("Physics: cpu (MuJoCo, a model per environment) | warp (MuJoCo Warp, all environments as the "
+                 "worlds of one model; needs the package's optional extra 'warp').")
+_DEVICE_HELP = "Where the environment math, the policy and PPO run (and warp's physics): cpu | cuda | cuda:N."
+
+
+def _check_physics(backend: str, device: str) -> None:
+    import torch
+
+    from metaloco.sim.backend import BACKENDS
+
+    if backend not in BACKENDS:
+        fail(f"--backend must be one of {', '.join(BACKENDS)}, got '{backend}'")
+    try:
+        kind = torch.device(device).type
+    except RuntimeError:
+        fail(f"--device '{device}' is not a device (cpu, cuda, cuda:N)")
+    if kind not in ("cpu", "cuda"):
+        fail(f"--device must be cpu or cuda[:N], got '{device}'")
+    if kind == "cuda" and not torch.cuda.is_available():
+        fail(f"--device {device}: this torch ({torch.__version__}) sees no CUDA device")
+
+
 # ---- train ------------------------------------------------------------------------------------------
 @app.command("train")
 def train(
@@ -153,6 +176,8 @@ def train(
                                                 "is kept in RUN/snapshots/, comma-separated (default 30)."),
     threads: int | None = typer.Option(None, help="CPU threads for physics and for torch each (default: all cores "
                                        "and 2; 1 leaves a core free for other work)."),
+    backend: str = typer.Option("cpu", help=_BACKEND_HELP),
+    device: str = typer.Option("cpu", help=_DEVICE_HELP),
     progress: bool = typer.Option(True, help="Show the progress bar."),
     as_json: bool = typer.Option(False, "--json"),
 ) -> None:
@@ -160,6 +185,7 @@ def train(
     from metaloco.config import preset
     from metaloco.learning.runner import Trainer
 
+    _check_physics(backend, device)
     cfg = preset(preset_name, arch)
     if robots is not None:
         if robots <= 0:
@@ -190,7 +216,7 @@ def train(
             fail("--snapshot-minutes must be positive")
     run_dir = out or Path("runs") / f"{arch}_{preset_name}_s{seed}"
     _check_out_dir(run_dir)
-    trainer = Trainer(cfg, run_dir, resume=resume)
+    trainer = Trainer(cfg, run_dir, resume=resume, backend=backend, device=device)
     try:
         last = trainer.train(progress=progress and not as_json)
     except KeyboardInterrupt:
@@ -209,12 +235,16 @@ def bench_env_cmd(
     envs: int = typer.Option(256, help="Environments."),
     steps: int = typer.Option(500, help="Policy steps to time."),
     threads: int | None = typer.Option(None, help="Physics threads (default: all cores)."),
+    backend: str = typer.Option("cpu", help=_BACKEND_HELP),
+    device: str = typer.Option("cpu", help=_DEVICE_HELP),
     as_json: bool = typer.Option(False, "--json"),
 ) -> None:
-    """Environment steps/s (observations, rewards, resets included) vs the same batch's physics alone."""
+    """Environment steps/s (observations, rewards, resets included) vs the same batch's physics alone; with
+    --backend warp also its largest state difference from the CPU backend after one step."""
     from metaloco.benchmarks import bench_env
 
-    result = bench_env(robots, envs, steps, threads)
+    _check_physics(backend, device)
+    result = bench_env(robots, envs, steps, threads, backend, device)
     emit(result, as_json, "\n".join(f"{k:>28}: {v}" for k, v in result.items()))
 
 
@@ -223,12 +253,18 @@ def bench_train_cmd(
     preset_name: str = typer.Option("laptop", "--preset"),
     arch: str = typer.Option("gru"),
     iterations: int = typer.Option(5, help="Training iterations to time (after one warm-up)."),
+    envs: int | None = typer.Option(None, help="Environments (default: the preset's; its minibatch size is kept)."),
+    backend: str = typer.Option("cpu", help=_BACKEND_HELP),
+    device: str = typer.Option("cpu", help=_DEVICE_HELP),
     as_json: bool = typer.Option(False, "--json"),
 ) -> None:
     """End-to-end training samples/s, split into collection and update time, and peak memory."""
     from metaloco.benchmarks import bench_train
 
-    result = bench_train(preset_name, arch, iterations)
+    _check_physics(backend, device)
+    if envs is not None and envs <= 0:
+        fail("--envs must be positive")
+    result = bench_train(preset_name, arch, iterations, backend, device, envs)
     emit(result, as_json, "\n".join(f"{k:>28}: {v}" for k, v in result.items()))
 
 

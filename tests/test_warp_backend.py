@@ -226,3 +226,55 @@ def test_cpu_backend_takes_tensors_and_arrays_alike(robots):
         outputs.append(backend.step(control).qpos)
         backend.close()
     np.testing.assert_array_equal(*outputs)
+
+
+# ---- the command line and training -------------------------------------------------------------------------
+def test_cli_refuses_an_unknown_backend_or_device():
+    from typer.testing import CliRunner
+
+    from metaloco.cli import app
+
+    out = CliRunner().invoke(app, ["bench", "env", "--backend", "gpu"])
+    assert out.exit_code == 2 and "--backend must be one of cpu, warp" in out.output
+    out = CliRunner().invoke(app, ["bench", "env", "--device", "tpu"])
+    assert out.exit_code == 2 and "not a device" in out.output
+
+
+def test_bench_train_keeps_the_preset_minibatch_size_at_other_env_counts():
+    from metaloco.benchmarks import bench_train
+
+    result = bench_train("smoke", iterations=1, envs=16)
+    # smoke: 64 envs x 32 steps = 128 sequences of 16 in 4 minibatches of 32; 16 envs give 32 sequences
+    assert result["envs"] == 16 and result["minibatches"] == 1 and result["samples"] == 16 * 32
+
+
+@pytest.mark.slow
+def test_cli_bench_env_on_warp_reports_its_error_vs_cpu(warp_backend):
+    import json
+
+    from typer.testing import CliRunner
+
+    from metaloco.cli import app
+
+    out = CliRunner().invoke(app, ["bench", "env", "--backend", "warp", "--robots", "2", "--envs", "4", "--steps",
+                                   "5", "--threads", "1", "--json"])
+    assert out.exit_code == 0, out.output
+    result = json.loads(out.output[out.output.index("{"):])
+    assert result["backend"] == "warp" and result["env_steps_per_s"] > 0
+    assert result["median_state_error_vs_cpu"] < 1e-3
+    assert result["max_qpos_error_vs_cpu"] <= result["max_state_error_vs_cpu"]
+
+
+@pytest.mark.slow
+def test_training_runs_on_the_warp_backend(warp_backend, tmp_path):
+    from metaloco.config import preset
+    from metaloco.learning.checkpoint import load_checkpoint
+    from metaloco.learning.runner import Trainer
+
+    cfg = preset("smoke")
+    cfg.num_robots, cfg.env.num_envs, cfg.total_samples = 2, 8, 2 * 8 * 32
+    trainer = Trainer(cfg, tmp_path / "run", log_tensorboard=False, backend="warp")
+    assert isinstance(trainer.env.backend, warp_backend.MujocoWarpBackend)
+    record = trainer.train(progress=False)
+    assert record["iteration"] == 2 and record["divergences"] == 0
+    assert load_checkpoint(trainer.checkpoint_path)["progress"]["samples"] == 2 * 8 * 32

@@ -84,7 +84,7 @@ class ActorCritic(nn.Module):
         self.state_size = self.actor_state_size + self.critic.memory.state_size
 
     def initial_state(self, batch: int) -> torch.Tensor:
-        return torch.zeros(batch, self.state_size)
+        return torch.zeros(batch, self.state_size, device=self.log_std.device)
 
     def _split(self, state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         return state[..., : self.actor_state_size], state[..., self.actor_state_size:]

@@ -48,7 +48,7 @@ class PPO:
         totals = {"policy_loss": 0.0, "value_loss": 0.0, "entropy": 0.0, "approx_kl": 0.0, "clip_fraction": 0.0}
         n_updates = 0
         for _ in range(cfg.epochs):
-            order = torch.randperm(n_seq)
+            order = torch.randperm(n_seq, device=batch.obs.device)
             for start in range(0, n_seq - per_mb + 1, per_mb):
                 mb = batch.select(order[start:start + per_mb])
                 mean, value = self.policy.sequence(mb.obs, mb.state0, mb.starts)

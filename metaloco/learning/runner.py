@@ -70,7 +70,10 @@ class IterationTimes:
 
 
 class Trainer:
-    def __init__(self, cfg: TrainConfig, run_dir: Path | str, resume: bool = False, log_tensorboard: bool = True):
+    def __init__(self, cfg: TrainConfig, run_dir: Path | str, resume: bool = False, log_tensorboard: bool = True,
+                 backend: str = "cpu", device: str = "cpu"):
+        """``backend`` (``cpu`` or ``warp``) steps the physics; ``device`` holds the environment's math, the policy and
+        PPO. Neither is part of the run's config: a run may resume on another machine."""
         self.run_dir = Path(run_dir)
         self.checkpoint_path = self.run_dir / "checkpoint.pt"
         self.metrics_path = self.run_dir / "metrics.jsonl"
@@ -85,11 +88,12 @@ class Trainer:
         self.cfg = cfg
         torch.manual_seed(cfg.seed)
         self.robots = training_robots(cfg)
-        self.env = LocomotionEnv(self.robots, cfg.env)
-        self.policy = ActorCritic(cfg.policy, OBS_DIM, ACTION_DIM)
+        self.device = torch.device(device)
+        self.env = LocomotionEnv(self.robots, cfg.env, backend=backend, device=self.device)
+        self.policy = ActorCritic(cfg.policy, OBS_DIM, ACTION_DIM).to(self.device)
         self.ppo = PPO(self.policy, cfg.ppo)
         self.storage = RolloutStorage(cfg.ppo.rollout_steps, cfg.env.num_envs, OBS_DIM, ACTION_DIM,
-                                      self.policy.state_size)
+                                      self.policy.state_size, self.device)
         if resume:
             self.policy.load_state_dict(data["policy"])
             self.ppo.optimizer.load_state_dict(data["optimizer"])
@@ -114,7 +118,7 @@ class Trainer:
         if self.iteration == 0:
             self.policy.normalizer.update(obs)
         state = self.policy.initial_state(cfg.env.num_envs)
-        starts = torch.ones(cfg.env.num_envs, dtype=torch.bool)
+        starts = torch.ones(cfg.env.num_envs, dtype=torch.bool, device=self.device)
         last_save = time.monotonic()
         bar = _ProgressBar(cfg.iterations, self.iteration, enabled=progress)
         previous_sigterm = signal.signal(signal.SIGTERM, _raise_interrupt)

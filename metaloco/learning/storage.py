@@ -27,19 +27,20 @@ class SequenceBatch:
 
 
 class RolloutStorage:
-    def __init__(self, steps: int, num_envs: int, obs_dim: int, action_dim: int, state_size: int):
+    def __init__(self, steps: int, num_envs: int, obs_dim: int, action_dim: int, state_size: int,
+                 device: torch.device | str = "cpu"):
         T, B = steps, num_envs
         self.steps, self.num_envs = T, B
-        self.obs = torch.zeros(T, B, obs_dim)
-        self.actions = torch.zeros(T, B, action_dim)
-        self.log_probs = torch.zeros(T, B)
-        self.values = torch.zeros(T, B)
-        self.rewards = torch.zeros(T, B)
-        self.dones = torch.zeros(T, B)
-        self.starts = torch.zeros(T, B, dtype=torch.bool)  # recurrent state was cleared before this step
-        self.states = torch.zeros(T, B, state_size)  # recurrent state going into this step
-        self.returns = torch.zeros(T, B)
-        self.advantages = torch.zeros(T, B)
+        self.obs = torch.zeros(T, B, obs_dim, device=device)
+        self.actions = torch.zeros(T, B, action_dim, device=device)
+        self.log_probs = torch.zeros(T, B, device=device)
+        self.values = torch.zeros(T, B, device=device)
+        self.rewards = torch.zeros(T, B, device=device)
+        self.dones = torch.zeros(T, B, device=device)
+        self.starts = torch.zeros(T, B, dtype=torch.bool, device=device)  # recurrent state was cleared before this step
+        self.states = torch.zeros(T, B, state_size, device=device)  # recurrent state going into this step
+        self.returns = torch.zeros(T, B, device=device)
+        self.advantages = torch.zeros(T, B, device=device)
         self.t = 0
 
     def add(self, obs, state, starts, actions, log_probs, values, rewards, dones) -> None:
@@ -51,7 +52,7 @@ class RolloutStorage:
 
     def compute_returns(self, last_value: torch.Tensor, gamma: float, lam: float) -> None:
         """GAE(lambda). Episode ends cut the return; time-outs were bootstrapped into their reward."""
-        advantage = torch.zeros(self.num_envs)
+        advantage = torch.zeros(self.num_envs, device=self.values.device)
         for t in reversed(range(self.steps)):
             next_value = last_value if t == self.steps - 1 else self.values[t + 1]
             live = 1.0 - self.dones[t]

@@ -151,6 +151,9 @@ class MujocoWarpBackend:
     float32 torch tensors on ``device``.
     """
 
+    # Torch views of Warp's arrays are made outside inference mode (the env steps in it): inference tensors
+    # could not be written to afterwards outside it.
+    @torch.inference_mode(False)
     def __init__(self, models: list[mujoco.MjModel], device: str | torch.device = "cpu",
                  nconmax: int | None = None, njmax: int | None = None):
         if not models:
@@ -235,11 +238,7 @@ class MujocoWarpBackend:
         control = torch.as_tensor(control).to(self.device, torch.float32)
         nsub = control.shape[1]
         if self._control_w is None or self._control_w.shape[0] != nsub:
-            with wp.ScopedDevice(self._wp_device):
-                self._control_w = wp.zeros((nsub, self.num_envs, self.nu), dtype=float)
-                self._sensors_w = wp.zeros((self.num_envs, nsub, self.template.nsensordata), dtype=float)
-            self._control, self._sensors = wp.to_torch(self._control_w), wp.to_torch(self._sensors_w)
-            self._graph = None
+            self._allocate(nsub)
         self._control.copy_(control.transpose(0, 1))
         with wp.ScopedDevice(self._wp_device), wp.ScopedStream(self._stream):
             if self._graph is not None:
@@ -255,6 +254,15 @@ class MujocoWarpBackend:
         return StepOutput(self._qpos.clone(), self._qvel.clone(), self._sensors)
 
     # ---- internals --------------------------------------------------------------------------------------
+    @torch.inference_mode(False)
+    def _allocate(self, nsub: int) -> None:
+        """Buffers for calls of ``nsub`` physics steps: the controls and every step's sensors."""
+        with wp.ScopedDevice(self._wp_device):
+            self._control_w = wp.zeros((nsub, self.num_envs, self.nu), dtype=float)
+            self._sensors_w = wp.zeros((self.num_envs, nsub, self.template.nsensordata), dtype=float)
+        self._control, self._sensors = wp.to_torch(self._control_w), wp.to_torch(self._sensors_w)
+        self._graph = None
+
     def _substeps(self, nsub: int) -> None:
         m, d = self.model_w, self.data_w
         # mujoco.rollout starts every call without warm start; so does this, to step alike.
