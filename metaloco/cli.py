@@ -482,15 +482,21 @@ def play_cmd(
     wz: float = typer.Option(0.0, help="Turning rate command, rad/s (-2..2)."),
     duration: float = typer.Option(5.0, help="Seconds (0..60]."),
     video: Path | None = typer.Option(None, help="Also write a video, .mp4 or .gif (640x480, 50 fps)."),
+    sensors: str = typer.Option("truth", help="What the policy sees: truth (simulator state) | ideal | realistic "
+                                              "(simulated sensors through the state estimator)."),
     as_json: bool = typer.Option(False, "--json"),
 ) -> None:
-    """Run the exported policy on one robot through the runtime controller (plain MuJoCo stepping)."""
-    from metaloco.deploy.play import play
+    """Run the exported policy on one robot through the deploy loop (soft start, safety layer; plain MuJoCo)."""
+    from metaloco.deploy.play import SENSOR_MODES, play
     from metaloco.learning.checkpoint import default_policy_path
 
     _check_command(vx, wz, duration)
-    info = play(robot, policy or default_policy_path(), vx, wz, duration, video)
+    if sensors not in SENSOR_MODES:
+        fail(f"unknown sensors '{sensors}'; known: {', '.join(SENSOR_MODES)}")
+    info = play(robot, policy or default_policy_path(), vx, wz, duration, video, sensors)
     state = "survived" if info["survived"] else f"fell at {info['fell_at']:.2f} s ({info['fall_cause']})"
+    if info["velocity_rms"] is not None:
+        state += f"; estimator error {info['velocity_rms']:.3f} m/s, {info['height_rms'] * 1000:.1f} mm"
     emit(info, as_json, f"{info['robot']}: {state}; tracking error {info['tracking_error']:.3f} m/s, "
                         f"mean forward speed {info['mean_forward_speed']:.3f} m/s "
                         f"(command {vx}), mean yaw rate {info['mean_yaw_rate']:.3f} rad/s (command {wz})"

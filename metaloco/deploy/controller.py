@@ -12,6 +12,14 @@ Control loop at the policy's rate (50 Hz), PD at the robot's own rate::
 
 Vectors are in the base frame (x forward, y left, z up); joints follow the canonical convention (SPEC 3).
 ``state_from_qpos_qvel`` builds a RobotState from a MuJoCo free-base state of a canonical model.
+
+A real robot measures neither base height nor base linear velocity: give the controller a state estimator
+and pass what the robot measures instead (the estimator runs on every reading, the gait clock follows the
+readings' time stamps)::
+
+    ctrl = Controller("policy.onnx", estimator=StateEstimator(RobotDescription.load("robot.json")))
+    targets = ctrl(reading)  # a metaloco.deploy.sensors.SensorReading
+    ctrl.observe(reading)  # between policy ticks: readings at a higher rate refine the estimate
 """
 
 from __future__ import annotations
@@ -25,6 +33,8 @@ import numpy as np
 import onnxruntime as ort
 
 from metaloco import MetalocoError
+from metaloco.deploy.estimator import Estimate, StateEstimator
+from metaloco.deploy.sensors import SensorReading
 from metaloco.motion.gait import Gait
 
 
@@ -63,7 +73,8 @@ def state_from_qpos_qvel(qpos: np.ndarray, qvel: np.ndarray) -> RobotState:
 class Controller:
     """Runs an exported policy (``metaloco export``): builds the training observation, keeps the clock and state."""
 
-    def __init__(self, onnx_path: Path | str, threads: int = 1):
+    def __init__(self, onnx_path: Path | str, threads: int = 1, estimator: StateEstimator | None = None):
+        self.estimator = estimator
         path = Path(onnx_path)
         if not path.exists():
             raise MetalocoError(f"policy file not found: {path}")
@@ -88,15 +99,17 @@ class Controller:
         self.reset()
 
     def reset(self, gait_time: float = 0.0) -> None:
-        """Start over: zero hidden state, gait clock at ``gait_time`` seconds.
+        """Start over: zero hidden state, gait clock at ``gait_time`` seconds from the next action on.
 
         Until the first action, the previous action is the one whose targets are the measured joint angles (as
-        in training: the episode starts from a robot that was holding its pose).
+        in training: the episode starts from a robot that was holding its pose). The estimator keeps its state:
+        it tracks the robot, not the episode (reset it when the robot is placed anew).
         """
         self.state = np.zeros((1, self.state_size), dtype=np.float32)
         self.prev_action: np.ndarray | None = None
         self.time0 = float(gait_time)
         self.steps = 0
+        self._t_start: float | None = None
 
     def set_command(self, vx: float, wz: float) -> None:
         """Forward speed (m/s, base heading) and turning rate (rad/s) from now on."""
@@ -104,12 +117,35 @@ class Controller:
 
     @property
     def gait_time(self) -> float:
+        """Gait clock of the next action when actions come one control period apart."""
         return self.time0 + self.steps * self.dt
 
-    def observation(self, robot_state: RobotState | Mapping) -> np.ndarray:
+    def gait_time_at(self, t: float | None) -> float:
+        """Gait clock at time ``t`` of the caller's clock (None: ``gait_time``); the first action starts it."""
+        if t is None:
+            return self.gait_time
+        if self._t_start is None:
+            self._t_start = float(t) - self.steps * self.dt
+        return self.time0 + float(t) - self._t_start
+
+    def observe(self, reading: SensorReading) -> Estimate:
+        """Feed one reading to the estimator (gait phase at its time; all feet in stance before the first action)."""
+        if self.estimator is None:
+            raise MetalocoError("sensor readings need a state estimator: "
+                                "Controller(..., estimator=StateEstimator(...))")
+        phase = None if self._t_start is None else self.gait.phase(np.asarray(self.gait_time_at(reading.t)))
+        return self.estimator.update(reading, phase)
+
+    def estimated_state(self, reading: SensorReading) -> RobotState:
+        """The policy's view of a reading: encoders, gyro and attitude as measured, height and velocity estimated."""
+        est = self.observe(reading)
+        return RobotState(joint_pos=reading.joint_pos, joint_vel=reading.joint_vel, base_height=est.base_height,
+                          base_lin_vel=est.base_lin_vel, base_ang_vel=reading.imu_gyro, gravity=reading.gravity)
+
+    def observation(self, robot_state: RobotState | Mapping, t: float | None = None) -> np.ndarray:
         """The 56-value observation the policy was trained on, for this tick (does not advance the clock)."""
         s = robot_state if isinstance(robot_state, RobotState) else RobotState(**robot_state)
-        phase = self.gait.phase(np.asarray(self.gait_time))
+        phase = self.gait.phase(np.asarray(self.gait_time_at(t)))
         parts = {
             "joint_pos": s.joint_pos, "joint_vel": s.joint_vel, "base_height": [s.base_height],
             "base_lin_vel": s.base_lin_vel, "base_ang_vel": s.base_ang_vel, "gravity": s.gravity,
@@ -130,9 +166,17 @@ class Controller:
         q = np.asarray(s.joint_pos, dtype=np.float64).reshape(-1)
         return (q - self.action_offset) / self.action_scale if q.shape == (12,) else q
 
-    def __call__(self, robot_state: RobotState | Mapping) -> np.ndarray:
-        """Joint position targets (12,) for this tick; advances the gait clock by one control period."""
-        feed = {"obs": self.observation(robot_state)[None]}
+    def __call__(self, robot_state: RobotState | SensorReading | Mapping, t: float | None = None) -> np.ndarray:
+        """Joint position targets (12,) for this tick; advances the gait clock by one control period.
+
+        A ``RobotState`` is ground truth, used as is; a ``SensorReading`` goes through the estimator and stamps
+        the tick with its time. ``t``: this tick's time on the caller's clock (s), for control periods that are
+        not the policy's.
+        """
+        if isinstance(robot_state, SensorReading):
+            t = robot_state.t if t is None else t
+            robot_state = self.estimated_state(robot_state)
+        feed = {"obs": self.observation(robot_state, t)[None]}
         if self.state_size:
             feed["state"] = self.state
         out = self.session.run(None, feed)

@@ -1,8 +1,15 @@
-"""Play: drive one robot (any MJCF/URDF or metaloco robot) with an exported policy through the Controller.
+"""Play: drive one robot (any MJCF/URDF or metaloco robot) with an exported policy through the deploy loop.
 
-This is the deployment path end to end, in plain ``mujoco.mj_step``: the policy is exported to ONNX, the
-Controller reads the robot state from MjData like it would from a real robot's estimator, and its targets
-go to the model's PD position actuators. Starts from the ``home`` stance keyframe.
+This is the deployment path end to end, in plain ``mujoco.mj_step``: the policy is exported to ONNX and run by
+the Controller inside ``DeployLoop`` (soft start, safety layer, fixed rate) on a ``MujocoRobot``. What the
+policy sees (``sensors``):
+
+- ``truth``: the simulator's state, as in training;
+- ``ideal``: exact encoders and IMU through the state estimator (base height and velocity estimated);
+- ``realistic``: noisy, biased, quantized sensors and a control latency (``SENSOR_PRESETS``) through the estimator.
+
+Starts from the ``home`` stance keyframe; the walk (``duration``) follows the soft start and settle. Falls follow
+``metaloco.envs.falls`` at every physics step; a safety stop (tilt) counts as a fall.
 """
 
 from __future__ import annotations
@@ -10,43 +17,119 @@ from __future__ import annotations
 import math
 import os
 import tempfile
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
 from metaloco import MetalocoError
-from metaloco.deploy.controller import Controller, state_from_qpos_qvel
-from metaloco.envs.falls import cause_name, contacts_above_feet, fall_code
+from metaloco.deploy.controller import Controller
+from metaloco.deploy.estimator import EstimatorConfig, StateEstimator
+from metaloco.deploy.loop import DeployLoop, LoopConfig
+from metaloco.deploy.safety import Safety, SafetyConfig
+from metaloco.deploy.sensors import SENSOR_PRESETS, SensorConfig
+from metaloco.deploy.sim_robot import MujocoRobot, describe_model
 from metaloco.sim.view import scene_option
 
 VIDEO_SIZE = (640, 480)
 VIDEO_FPS = 50
+SENSOR_MODES = ("truth", *SENSOR_PRESETS)
+
+
+@dataclass(frozen=True)
+class EpisodeSetup:
+    """How one simulated deployment runs: sensors, loop rates, safety and estimator settings."""
+
+    sensors: str = "truth"  # truth | ideal | realistic
+    sensor_config: SensorConfig | None = None  # overrides the preset named by ``sensors`` (not with truth)
+    loop: LoopConfig = LoopConfig()
+    safety: SafetyConfig = SafetyConfig()
+    estimator: EstimatorConfig = EstimatorConfig()
+    seed: int = 0  # sensor noise and biases
+
+    def __post_init__(self) -> None:
+        if self.sensors not in SENSOR_MODES:
+            raise MetalocoError(f"unknown sensors '{self.sensors}'; known: {', '.join(SENSOR_MODES)}")
+
+
+def run_episode(model: mujoco.MjModel, onnx_path: Path | str, vx: float, wz: float, duration: float,
+                setup: EpisodeSetup = EpisodeSetup(), nominal_height: float | None = None,
+                on_step: Callable[[MujocoRobot], None] | None = None, warmup: float = 0.0) -> dict:
+    """One walk of ``duration`` s after the soft start on a canonical model; survival, tracking, estimator error.
+
+    ``on_step(robot)`` runs after each policy action is sent (video frames). Errors are over the policy steps
+    from ``warmup`` s into the walk until a fall: tracking ``|v_forward - vx|`` in the heading frame, and for the
+    estimator the RMS of the base velocity error (3-D norm) and of the height error, as the policy saw them.
+    """
+    desc = describe_model(model)
+    truth = setup.sensors == "truth"
+    sensors = setup.sensor_config or SENSOR_PRESETS["ideal" if truth else setup.sensors]
+    robot = MujocoRobot(model, sensors, seed=setup.seed, ground_truth=truth, nominal_height=nominal_height)
+    estimator = None if truth else StateEstimator(desc, setup.estimator)
+    controller = Controller(onnx_path, estimator=estimator)
+    tick_physics = 1.0 / setup.loop.rate_hz / model.opt.timestep
+    if abs(tick_physics - round(tick_physics)) > 1e-6:
+        raise MetalocoError(f"the loop rate {setup.loop.rate_hz:g} Hz is not a whole number of physics steps "
+                            f"({model.opt.timestep:g} s)")
+    loop = DeployLoop(robot, controller, Safety(desc, setup.safety), robot, setup.loop)
+    speeds, yaw_rates, vel_err, height_err = [], [], [], []
+    policy_ticks = 0
+    warmup_ticks = round(warmup * setup.loop.rate_hz)
+
+    def on_tick(phase: str, reading) -> bool:
+        nonlocal policy_ticks
+        if phase != "policy":
+            return False
+        if policy_ticks % setup.loop.policy_every == 0:
+            d = robot.data
+            if robot.fell is None and policy_ticks >= warmup_ticks:
+                w, x, y, z = d.qpos[3:7]
+                yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+                speeds.append(math.cos(yaw) * d.qvel[0] + math.sin(yaw) * d.qvel[1])
+                yaw_rates.append(float(d.qvel[5]))
+                if estimator is not None:
+                    true = robot.true_state()
+                    vel_err.append(float(np.sum((estimator.last.base_lin_vel - true.base_lin_vel) ** 2)))
+                    height_err.append((estimator.last.base_height - true.base_height) ** 2)
+            if on_step is not None:
+                on_step(robot)
+        policy_ticks += 1
+        return False
+
+    result = loop.run(duration, (vx, wz), on_tick)
+    fell_cause = robot.fell or (f"safety stop: {result.stop_reason}" if result.stop_reason else None)
+    fell_at = robot.fell_at if robot.fell else (robot.now() if result.stop_reason else None)
+    return {
+        "sensors": setup.sensors, "steps": result.policy_steps, "duration": result.policy_steps * controller.dt,
+        "vx_cmd": vx, "wz_cmd": wz, "survived": fell_cause is None, "fell_at": fell_at, "fall_cause": fell_cause,
+        "tracking_error": float(np.mean(np.abs(np.array(speeds) - vx))) if speeds else float("nan"),
+        "mean_forward_speed": float(np.mean(speeds)) if speeds else float("nan"),
+        "mean_yaw_rate": float(np.mean(yaw_rates)) if yaw_rates else float("nan"),
+        "velocity_rms": float(np.sqrt(np.mean(vel_err))) if vel_err else None,
+        "height_rms": float(np.sqrt(np.mean(height_err))) if height_err else None,
+        "torque_clips": loop.safety.torque_clips, "joint_clips": loop.safety.joint_clips,
+        "overruns": result.overruns, "soft_start_s": setup.safety.soft_start + setup.safety.settle,
+    }
 
 
 def play(robot_path: Path | str, policy_path: Path | str, vx: float, wz: float, duration: float,
-         video: Path | None = None) -> dict:
-    """Simulate ``duration`` seconds under command (vx, wz); returns survival and speed tracking."""
-    from metaloco.deploy.export import export_onnx
+         video: Path | None = None, sensors: str = "truth") -> dict:
+    """Simulate ``duration`` seconds of walking under command (vx, wz); returns survival and speed tracking.
+
+    ``policy_path``: a checkpoint (exported here) or an exported ``.onnx``.
+    """
     from metaloco.robots.importer import load_robot_model
 
     if video is not None and Path(video).suffix.lower() not in (".mp4", ".gif"):
         raise MetalocoError(f"video must be .mp4 or .gif, got {video}")
     if video is not None and not Path(video).parent.is_dir():
         raise MetalocoError(f"the folder of {video} does not exist")
+    setup = EpisodeSetup(sensors=sensors)
     robot, model = load_robot_model(robot_path)
-    with tempfile.TemporaryDirectory() as tmp:
-        export_onnx(policy_path, Path(tmp) / "policy.onnx")
-        controller = Controller(Path(tmp) / "policy.onnx")
-    substeps = max(1, round(controller.dt / model.opt.timestep))
-    data = mujoco.MjData(model)
-    key = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "home")
-    if key < 0:
+    if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "home") < 0:
         raise MetalocoError(f"robot model {robot_path} has no 'home' keyframe")
-    mujoco.mj_resetDataKeyframe(model, data, key)
-    mujoco.mj_forward(model, data)
-    controller.reset()
-    controller.set_command(vx, wz)
     renderer, camera, frames, option = None, None, [], scene_option(model)
     if video is not None:
         renderer = mujoco.Renderer(model, VIDEO_SIZE[1], VIDEO_SIZE[0])
@@ -54,40 +137,24 @@ def play(robot_path: Path | str, policy_path: Path | str, vx: float, wz: float, 
         camera.type = mujoco.mjtCamera.mjCAMERA_TRACKING
         camera.trackbodyid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "base")
         camera.distance, camera.elevation, camera.azimuth = 4.0 * robot.leg_length + 0.5, -20.0, 120.0
-    steps = max(1, round(duration / controller.dt))
-    fell_at, fall_cause, speeds, yaw_rates = None, None, [], []
-    for step in range(steps):
-        data.ctrl[:] = controller(state_from_qpos_qvel(data.qpos, data.qvel))
-        touched = np.zeros((substeps, model.nsensordata))
-        for k in range(substeps):
-            mujoco.mj_step(model, data)
-            touched[k] = data.sensordata
-        if not np.isfinite(data.qpos).all():
-            raise MetalocoError("the simulation diverged (non-finite state)")
-        w, x, y, z = data.qpos[3:7]
-        yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-        speeds.append(math.cos(yaw) * data.qvel[0] + math.sin(yaw) * data.qvel[1])
-        yaw_rates.append(float(data.qvel[5]))
-        base_touch, legs_touch = contacts_above_feet(touched)
-        code = int(fall_code(base_touch.any(0), legs_touch.any(0), data.qpos[3:7], np.float64(data.qpos[2]),
-                             robot.nominal_height))
-        if fell_at is None and code:
-            fell_at, fall_cause = (step + 1) * controller.dt, cause_name(code)
-        if renderer is not None:
-            renderer.update_scene(data, camera, scene_option=option)
-            frames.append(renderer.render())
+
+    def frame(sim: MujocoRobot) -> None:
+        renderer.update_scene(sim.data, camera, scene_option=option)
+        frames.append(renderer.render())
+
+    with tempfile.TemporaryDirectory() as tmp:
+        onnx_path = Path(policy_path)
+        if onnx_path.suffix != ".onnx":
+            from metaloco.deploy.export import export_onnx
+
+            onnx_path = Path(tmp) / "policy.onnx"
+            export_onnx(policy_path, onnx_path)
+        info = run_episode(model, onnx_path, vx, wz, duration, setup, robot.nominal_height,
+                           frame if renderer is not None else None)
     if renderer is not None:
         renderer.close()
         _write_video(frames, Path(video))
-    alive = steps if fell_at is None else max(1, round(fell_at / controller.dt))
-    return {
-        "robot": robot.name, "steps": steps, "duration": steps * controller.dt, "vx_cmd": vx, "wz_cmd": wz,
-        "survived": fell_at is None, "fell_at": fell_at, "fall_cause": fall_cause,
-        # over the steps before a fall: what the robot did while it walked
-        "tracking_error": float(np.mean(np.abs(np.array(speeds[:alive]) - vx))),
-        "mean_forward_speed": float(np.mean(speeds)),
-        "mean_yaw_rate": float(np.mean(yaw_rates)), "video": str(video) if video else None, "frames": len(frames),
-    }
+    return {"robot": robot.name, **info, "video": str(video) if video else None, "frames": len(frames)}
 
 
 def _write_video(frames: list[np.ndarray], path: Path) -> None:
