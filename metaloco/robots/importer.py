@@ -28,7 +28,9 @@ from metaloco import JOINTS, LEGS, MetalocoError
 from metaloco.robots.mjcf import contract_sensors, foot_region_site
 from metaloco.robots.spec import RobotSpec, load_robot, load_template
 
-MASS_RANGE = (0.1, 2000.0)  # kg, total: what the importer accepts as a robot
+# What the importer accepts as a robot, far beyond real quadrupeds (0.5-150 kg, links of 0.05-0.6 m): the
+# bounds catch unit mistakes and broken files, which would import as robots the physics cannot run.
+MASS_RANGE = (0.1, 2000.0)  # kg, total
 LINK_RANGE = (0.02, 5.0)  # m, thigh and calf lengths
 _MIN_MASS = 1e-6  # kg: a link lighter than this is a frame, not a part
 AXIS_TOLERANCE = 0.98  # |cos| between a joint axis and its canonical axis (about 11 degrees)
@@ -68,6 +70,10 @@ def _load_spec(path: Path, primitives_only: bool, balance_inertia: bool) -> mujo
         raise _fail(path, f"MuJoCo cannot parse it: {err}") from err
     # Keep fixed-joint links (URDF feet) as bodies: their names help find the feet.
     spec.compiler.fusestatic = False
+    # Keyframes are replaced by the contract's ``home``; a stale one (sized for an older joint set) must not
+    # stop the import.
+    for key in list(spec.keys):
+        spec.delete(key)
     if balance_inertia:  # CAD exports often break the triangle rule (A + B >= C) that MuJoCo enforces
         spec.compiler.balanceinertia = True
     mesh_dir = Path(spec.meshdir) if Path(spec.meshdir).is_absolute() else path.parent / spec.meshdir
@@ -345,6 +351,10 @@ def _import(path: Path, kp: float | None, kd: float | None, primitives_only: boo
         leg = _analyze_leg(model, data, joints, base_pos, base_rot, path)
         foot = _find_foot(model, int(model.jnt_bodyid[joints[2]]), data.xanchor[joints[2]], data, path)
         leg.update(_leg_angles(leg, base_rot.T @ (foot["pos"] - base_pos)), joints=joints, foot=foot)
+        for role, key in (("thigh", "l1"), ("calf", "l2")):
+            if not LINK_RANGE[0] <= leg[key] <= LINK_RANGE[1]:
+                raise _fail(path, f"implausible {role} length {leg[key]:.4g} m (knee and foot {LINK_RANGE[0]:g}-"
+                                  f"{LINK_RANGE[1]:g} m from the joint above them expected; are the lengths in m?)")
         found.append(leg)
     hips = np.array([leg["hip"] for leg in found])
     centre = hips.mean(0)
@@ -406,15 +416,10 @@ def _robot_spec(model, path: Path, name: str, base: int, legs: list[dict], kp, k
     l1 = float(np.mean([leg["l1"] for leg in legs]))
     l2 = float(np.mean([leg["l2"] for leg in legs]))
     total = float(model.body_subtreemass[0])
-    # Bounds far beyond real quadrupeds (0.5-150 kg, links of 0.05-0.6 m): they catch unit mistakes and
-    # broken files, which would otherwise import as robots the physics cannot run.
+    # Far beyond real quadrupeds (0.5-150 kg): catches unit mistakes and broken files.
     if not MASS_RANGE[0] <= total <= MASS_RANGE[1]:
         raise _fail(path, f"implausible total mass {total:.4g} kg (a quadruped of {MASS_RANGE[0]:g}-{MASS_RANGE[1]:g} "
                           "kg expected; are the masses in kg?)")
-    for role, length in (("thigh", l1), ("calf", l2)):
-        if not LINK_RANGE[0] <= length <= LINK_RANGE[1]:
-            raise _fail(path, f"implausible {role} length {length:.4g} m (knee and foot {LINK_RANGE[0]:g}-"
-                              f"{LINK_RANGE[1]:g} m from the joint above them expected; are the lengths in m?)")
     scale = (l1 + l2) / go1.leg_length
 
     def part(leg: dict, k: int) -> float:
