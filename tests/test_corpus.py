@@ -77,7 +77,7 @@ def _walk_cases():
             yield pytest.param(name, v, marks=marks, id=f"{name}{v:+.1f}")
 
 
-@pytest.mark.parametrize("name, v", _walk_cases())
+@pytest.mark.parametrize("name, v", list(_walk_cases()))
 def test_walks_8_s_under_the_shipped_policy(imported, shipped, name, v):
     """The product's promise, on robots nobody trained on: 8 s at +-0.3 m/s, no fall by the fall rule.
     One robot per batch: the CPU backend steps a batch's models with data shaped for its first model."""

@@ -10,7 +10,10 @@ the canonical angle, legs are reordered FR, FL, RR, RL, and the names, sensors, 
 ``home`` keyframe of the MJCF builder's contract are added, so the environment runs it unchanged. The
 RobotSpec (for the reference motion) holds the measured lengths, positions and masses; link cross-sections
 are approximated. Tendons, equality constraints, contact pairs/excludes, sensors, actuators and keyframes
-of the source are dropped; robot geoms collide with the floor only, as in generated robots.
+of the source are dropped (lights and cameras stay, re-aimed at renamed bodies); robot geoms collide with the
+floor only, as in generated robots. Joints damped less than the gains rule would damp them get the rule's
+damping and armature, what the policy learned on; a massless root link in front of the trunk (vendor URDFs)
+takes the trunk's mass, so the free joint's body is the one that weighs.
 """
 
 from __future__ import annotations
