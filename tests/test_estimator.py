@@ -18,9 +18,9 @@ from metaloco.deploy.controller import Controller, RobotState
 from metaloco.deploy.description import RobotDescription
 from metaloco.deploy.estimator import EstimatorConfig, StateEstimator
 from metaloco.deploy.sensors import SensorConfig, SensorModel, SensorReading, quat_from_rotvec, quat_to_matrix
-from metaloco.deploy.sim_robot import describe_model
+from metaloco.deploy.sim_robot import MujocoRobot, describe_model
 from metaloco.robots.generator import generate_robots
-from metaloco.robots.importer import load_robot_model
+from metaloco.robots.importer import import_robot, load_robot_model
 from metaloco.robots.mjcf import build_model
 from metaloco.robots.spec import load_template
 
@@ -64,7 +64,8 @@ def test_description_kinematics_match_mujoco(index):
 def test_description_measures_the_stance_and_round_trips(tmp_path):
     robot = load_template("go1")
     desc = _go1()
-    assert desc.foot_radius == pytest.approx(robot.foot_radius, abs=1e-5)  # the home keyframe has 6 digits
+    # Loaded: the foot sphere sinks a little into MuJoCo's soft floor under the robot's weight.
+    assert robot.foot_radius - 0.003 < desc.foot_radius < robot.foot_radius
     assert desc.nominal_height == pytest.approx(robot.nominal_height, abs=1e-6)
     np.testing.assert_allclose(desc.stance_pose, robot.stance_pose, atol=1e-6)
     np.testing.assert_allclose(desc.kp, robot.kp)
@@ -74,6 +75,22 @@ def test_description_measures_the_stance_and_round_trips(tmp_path):
     q = np.random.default_rng(0).uniform(-1, 1, 12)
     np.testing.assert_array_equal(back.foot_positions(q), desc.foot_positions(q))
     assert back.to_dict() == desc.to_dict()
+
+
+def test_loaded_foot_radius_fits_soft_feet():
+    """A published-style model whose feet sink 17-19 mm into the floor: standing, the estimated height is true."""
+    result = import_robot("tests/assets/corpus/tq_spot_style.xml")
+    desc = describe_model(result.model)
+    robot = MujocoRobot(result.model)
+    robot.send_targets(desc.stance_pose, desc.kp, desc.kd)
+    robot.sleep_until(1.5)
+    est = StateEstimator(desc)
+    for _ in range(20):
+        robot.sleep_until(robot.now() + DT)
+        e = est.update(robot.read_sensors())
+    assert e.base_height == pytest.approx(robot.data.qpos[2], abs=1e-3)
+    foot = result.model.geom("FR_foot")
+    assert desc.foot_radius < foot.size[0] - 0.015  # the geometric radius would be 1.5 cm too high
 
 
 def test_description_refuses_bad_input(tmp_path):
@@ -236,7 +253,7 @@ def test_controller_feeds_readings_through_the_estimator():
     with_estimator.set_command(0.3, 0.0)
     targets = with_estimator(reading)
     est = with_estimator.estimator.last
-    assert est.base_height == pytest.approx(desc.nominal_height, abs=1e-5)
+    assert est.base_height == pytest.approx(desc.foot_radius - desc.foot_positions(desc.stance_pose)[:, 2].mean())
     plain = Controller(POLICY)
     plain.set_command(0.3, 0.0)
     state = RobotState(joint_pos=reading.joint_pos, joint_vel=reading.joint_vel, base_height=est.base_height,

@@ -23,6 +23,7 @@ from metaloco.deploy.sensors import SENSOR_PRESETS, SensorConfig, SensorModel, S
 from metaloco.envs.falls import CAUSES, contacts_above_feet, fall_code
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
+STAND_SECONDS = 1.0  # of holding the stance before the loaded foot radius is measured
 
 
 def _ids(model: mujoco.MjModel, kind: mujoco.mjtObj, names: list[str]) -> np.ndarray:
@@ -40,8 +41,10 @@ def _joint_names() -> list[str]:
 def describe_model(model: mujoco.MjModel, name: str | None = None) -> RobotDescription:
     """The runtime's description of a canonical model: kinematics at zero angles, limits, gains, stance.
 
-    The foot radius is the one the ``home`` stance stands on (base height plus the feet's height below the
-    base), so feet of any shape fit the filter's flat-ground measurement.
+    The foot radius is the loaded one: the height of the foot centres over the floor once the robot has stood
+    on its stance for a second, so feet of any shape, and soft contacts that let them sink (published models
+    sink by up to 2 cm), fit the filter's flat-ground measurement. On hardware the same number comes from the
+    standing height measured once.
     """
     joints = _ids(model, mujoco.mjtObj.mjOBJ_JOINT, _joint_names())
     actuators = _ids(model, mujoco.mjtObj.mjOBJ_ACTUATOR, [f"{leg}_{j}" for leg in LEGS for j in JOINTS])
@@ -68,8 +71,12 @@ def describe_model(model: mujoco.MjModel, name: str | None = None) -> RobotDescr
         torque_limit=torque, kp=model.actuator_gainprm[actuators, 0].copy(),
         kd=-model.actuator_biasprm[actuators, 2].copy(), stance_pose=stance, nominal_height=height,
     )
-    radius = height + float(desc.foot_positions(stance)[:, 2].mean())
-    return dataclasses.replace(desc, foot_radius=max(radius, 0.0))
+    robot = MujocoRobot(model)
+    robot.send_targets(stance, desc.kp, desc.kd)
+    robot.sleep_until(STAND_SECONDS)
+    d = robot.data
+    feet_z = desc.foot_positions(d.qpos[qadr]) @ quat_to_matrix(d.qpos[3:7])[2]
+    return dataclasses.replace(desc, foot_radius=max(float(d.qpos[2] + feet_z.mean()), 0.0))
 
 
 class MujocoRobot:

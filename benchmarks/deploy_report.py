@@ -1,0 +1,165 @@
+"""Deployment report (docs/deployment.md): the shipped policy through the deploy loop, from the simulator's state
+beside simulated sensors through the state estimator, on the 40 unseen test robots and the imported corpus.
+
+Each episode: a MujocoRobot from its ``home`` stance, soft start 0.5 s and settle 0.25 s, then ``--walk`` s of
+walking at one speed command; survival over the whole walk (``metaloco.envs.falls``, or a safety stop), tracking
+``|v_forward - v_cmd|`` and estimator errors (RMS of the 3-D base-velocity error, of the height error) over the
+policy steps after ``--warmup`` s, before any fall. Results go to a JSON per part, so a long run can be cut into
+parts of a few minutes (``--robots 0:10``), and ``--table`` prints the markdown of all parts found::
+
+    .venv/bin/python benchmarks/deploy_report.py --set unseen --robots 0:10 --out benchmarks/results/deploy
+    .venv/bin/python benchmarks/deploy_report.py --table --out benchmarks/results/deploy
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+
+from metaloco.deploy.loop import LoopConfig
+from metaloco.deploy.play import EpisodeSetup, run_episode
+from metaloco.deploy.safety import SafetyConfig
+from metaloco.deploy.sensors import SENSOR_PRESETS
+
+POLICY = "metaloco/policies/gru/policy.onnx"
+SPEEDS = (0.1, -0.1, 0.2, -0.2, 0.3, -0.3, 0.4, -0.4)
+# The imported robots of the test corpus that fit the template (tests/test_corpus.py), with the options they need.
+CORPUS = {
+    "tests/assets/corpus/tq_go_style.xml": {},
+    "tests/assets/corpus/tq_spot_style.xml": {},
+    "tests/assets/corpus/tq_barkour_style.xml": {},
+    "tests/assets/corpus/tq_heavy.xml": {},
+    "tests/assets/corpus/tq_unitree_style.urdf": {},
+    "tests/assets/corpus/tq_fixed_base.urdf": {},
+    "tests/assets/corpus/tq_bad_inertia.urdf": {"balance_inertia": True},
+    "tests/assets/corpus/tq_mesh_collision.urdf": {"primitives_only": True},
+    "tests/assets/anymal_like.xml": {},
+    "tests/assets/small_quadruped.urdf": {},
+}
+SAFETY = SafetyConfig(soft_start=0.5, settle=0.25)
+# What the policy sees: (sensors preset, sensor settings overriding it, loop).
+MODES = {
+    "truth": ("truth", None, LoopConfig()),
+    "ideal": ("ideal", None, LoopConfig()),
+    "realistic": ("realistic", None, LoopConfig()),
+    "realistic+contact": ("realistic", dataclasses.replace(SENSOR_PRESETS["realistic"], foot_contact=True),
+                          LoopConfig()),
+    "latency 0": ("realistic", dataclasses.replace(SENSOR_PRESETS["realistic"], latency=0.0), LoopConfig()),
+    "latency 20 ms": ("realistic", dataclasses.replace(SENSOR_PRESETS["realistic"], latency=0.02), LoopConfig()),
+    "latency 40 ms": ("realistic", dataclasses.replace(SENSOR_PRESETS["realistic"], latency=0.04), LoopConfig()),
+    "estimator at 50 Hz": ("realistic", None, LoopConfig(rate_hz=50.0, policy_every=1)),
+    "policy at 40 Hz": ("realistic", None, LoopConfig(rate_hz=200.0, policy_every=5)),
+    "policy at 25 Hz": ("realistic", None, LoopConfig(rate_hz=200.0, policy_every=8)),
+}
+
+
+def robot_models(name: str) -> list[tuple[str, object, float]]:
+    """(name, canonical MjModel, nominal height) of the set: 'unseen' (40 generated test robots) or 'imported'."""
+    if name == "unseen":
+        from metaloco.evaluation.robots import unseen_robot_set
+        from metaloco.robots.mjcf import build_model
+
+        training = json.loads(Path("metaloco/policies/gru/robots.json").read_text())
+        return [(r.name, build_model(r), r.nominal_height) for r in unseen_robot_set(training)]
+    from metaloco.robots.importer import import_robot
+
+    out = []
+    for path, options in CORPUS.items():
+        result = import_robot(path, **options)
+        out.append((result.spec.name, result.model, result.spec.nominal_height))
+    return out
+
+
+def run_part(robot_set: str, start: int, stop: int, modes: list[str], speeds: tuple[float, ...], walk: float,
+             warmup: float) -> dict:
+    robots = robot_models(robot_set)[start:stop]
+    episodes = []
+    began = time.time()
+    for name, model, height in robots:
+        for mode in modes:
+            sensors, config, loop = MODES[mode]
+            for i, v in enumerate(speeds):
+                setup = EpisodeSetup(sensors=sensors, sensor_config=config, loop=loop, safety=SAFETY, seed=i)
+                info = run_episode(model, POLICY, v, 0.0, walk, setup, height, warmup=warmup)
+                episodes.append({"robot": name, "mode": mode, "v": v, **{k: info[k] for k in (
+                    "survived", "fall_cause", "tracking_error", "velocity_rms", "height_rms", "torque_clips")}})
+        print(f"{name}: {time.time() - began:.0f} s", flush=True)
+    return {"set": robot_set, "robots": [r[0] for r in robots], "modes": modes, "speeds": list(speeds), "walk": walk,
+            "warmup": warmup, "wall_s": time.time() - began, "machine": f"{os.cpu_count()} CPUs, {platform.machine()}",
+            "episodes": episodes}
+
+
+def _mean_worst(values: list[float], scale: float = 1.0, digits: int = 3) -> str:
+    return f"{scale * np.mean(values):.{digits}f} ({scale * np.max(values):.{digits}f})" if values else "-"
+
+
+def tables(parts: list[dict]) -> str:
+    """Markdown per robot set: survival and tracking per mode, and the estimator's error during trot at +-0.4 m/s.
+
+    Tracking is over surviving episodes, its worst the worst robot's mean; estimator errors are per surviving
+    episode at +-0.4 m/s (a fall is no trot), mean (worst episode).
+    """
+    lines = []
+    for robot_set in ("unseen", "imported"):
+        eps = [e for p in parts if p["set"] == robot_set for e in p["episodes"]]
+        if not eps:
+            continue
+        lines += [f"### {robot_set} robots ({len({e['robot'] for e in eps})})", "",
+                  "| what the policy sees | episodes | survival | tracking m/s | velocity RMS m/s at +-0.4 | "
+                  "height RMS mm at +-0.4 | falls |", "|---|---|---|---|---|---|---|"]
+        for mode in MODES:
+            m = [e for e in eps if e["mode"] == mode]
+            if not m:
+                continue
+            alive = [e for e in m if e["survived"]]
+            per_robot = {r: np.mean([e["tracking_error"] for e in alive if e["robot"] == r]) for r in
+                         {e["robot"] for e in alive}}
+            fast = [e for e in alive if abs(e["v"]) == 0.4 and e["velocity_rms"] is not None]
+            falls = ", ".join(f"{e['robot']} {e['v']:+.1f} ({e['fall_cause']})" for e in m if not e["survived"])
+            lines.append(
+                f"| {mode} | {len(m)} | {np.mean([e['survived'] for e in m]):.3f} | "
+                f"{np.mean([e['tracking_error'] for e in alive]):.3f} ({max(per_robot.values()):.3f}) | "
+                f"{_mean_worst([e['velocity_rms'] for e in fast])} | "
+                f"{_mean_worst([e['height_rms'] for e in fast], 1000.0, 1)} | {falls or 'none'} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--set", choices=("unseen", "imported"), default="unseen")
+    parser.add_argument("--robots", default=":", help="slice of the set, START:STOP")
+    parser.add_argument("--modes", default="truth,ideal,realistic", help=f"comma-separated, of: {', '.join(MODES)}")
+    parser.add_argument("--speeds", default=",".join(str(v) for v in SPEEDS))
+    parser.add_argument("--walk", type=float, default=5.0, help="seconds of walking per episode")
+    parser.add_argument("--warmup", type=float, default=1.0, help="seconds of the walk before measuring")
+    parser.add_argument("--out", type=Path, default=Path("benchmarks/results/deploy"))
+    parser.add_argument("--table", action="store_true", help="print the tables of every part in --out")
+    args = parser.parse_args()
+    if args.table:
+        parts = [json.loads(p.read_text()) for p in sorted(args.out.glob("*.json"))]
+        print(tables(parts))
+        return
+    modes = [m.strip() for m in args.modes.split(",")]
+    unknown = [m for m in modes if m not in MODES]
+    if unknown:
+        parser.error(f"unknown modes {unknown}; known: {', '.join(MODES)}")
+    start, _, stop = args.robots.partition(":")
+    part = run_part(args.set, int(start or 0), int(stop) if stop else 10**6, modes,
+                    tuple(float(v) for v in args.speeds.split(",")), args.walk, args.warmup)
+    args.out.mkdir(parents=True, exist_ok=True)
+    tag = f"{args.set}_{args.robots.replace(':', '-')}_{'_'.join(m.replace(' ', '') for m in modes)}"
+    path = args.out / f"{tag}.json"
+    path.write_text(json.dumps(part, indent=1) + "\n")
+    print(f"wrote {path} ({part['wall_s']:.0f} s)")
+
+
+if __name__ == "__main__":
+    main()
