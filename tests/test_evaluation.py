@@ -364,3 +364,20 @@ def test_robust_protocol_runs_every_setting(test_robots):
         assert row["episodes"] == 8 and 0.0 <= row["survival"] <= 1.0
         assert 0.0 <= row["mer"] <= robust["steps"]
         assert sum(row["falls"].values()) == round((1 - row["survival"]) * row["episodes"])
+
+
+def test_robots_of_different_structures_run_in_batches_of_their_own():
+    from pathlib import Path
+
+    from metaloco.robots.importer import load_robot_model
+    from metaloco.sim.backend import MujocoCpuBackend
+
+    corpus = Path(__file__).parent / "assets" / "corpus"
+    specs, models = zip(*[load_robot_model(corpus / name) for name in ("tq_heavy.xml", "tq_go_style.xml")])
+    with pytest.raises(protocols.MetalocoError, match="one structure"):
+        MujocoCpuBackend(list(models))
+    policy = make_policy()
+    jobs = [Job(0, 0.3), Job(1, 0.3), Job(0, -0.3)]
+    mixed = run_episodes(policy, ENV_CFG, list(specs), list(models), jobs, 40)
+    alone = run_episodes(policy, ENV_CFG, [specs[1]], [models[1]], [Job(0, 0.3)], 40, seed=1)
+    assert mixed.returns[1] == alone.returns[0]  # the second structure's batch is batch 1, seeded seed + 1

@@ -45,7 +45,7 @@ from metaloco.motion.reference import reachable_speed
 from metaloco.robots.batch import RobotTensors
 from metaloco.robots.mjcf import build_model
 from metaloco.robots.spec import RobotSpec
-from metaloco.sim.backend import MujocoCpuBackend
+from metaloco.sim.backend import MujocoCpuBackend, model_structure
 
 FALL_NAMES = (*CAUSES, "diverged")
 """Fall causes by code - 1: the fall rule's, then a physics divergence."""
@@ -132,15 +132,21 @@ def run_episodes(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec
         if any(r.template == "imported" for r in robots):
             raise MetalocoError("terrain randomization needs generated robots (an imported model keeps its own floor)")
         models = [build_model(r, randomization.terrain) for r in robots]
+    # Robots of different model structures (imported ones) run in batches of their own (MujocoCpuBackend).
+    groups: dict[tuple, list[int]] = {}
+    for j, job in enumerate(jobs):
+        groups.setdefault(model_structure(models[job.robot]), []).append(j)
+    batches = [members[start:start + batch_size] for members in groups.values()
+               for start in range(0, len(members), batch_size)]
     threads = torch.get_num_threads()
     # One torch thread: idle torch workers spinning beside the physics threads slow the physics down.
     torch.set_num_threads(1)
     try:
-        for b, start in enumerate(range(0, n_jobs, batch_size)):
-            chunk = jobs[start:start + batch_size]
-            result = _run_batch(policy, env_cfg, robots, models, chunk, steps, seed + b, advance, randomization)
+        for b, batch in enumerate(batches):
+            result = _run_batch(policy, env_cfg, robots, models, [jobs[j] for j in batch], steps, seed + b, advance,
+                                randomization)
             for name in out.__dataclass_fields__:
-                getattr(out, name)[start:start + len(chunk)] = getattr(result, name)
+                getattr(out, name)[batch] = getattr(result, name)
     finally:
         torch.set_num_threads(threads)
     return out

@@ -65,13 +65,27 @@ def _host(x: Array) -> np.ndarray:
     return x.detach().cpu().numpy() if isinstance(x, torch.Tensor) else np.asarray(x)
 
 
+_SIZES = ("nq", "nv", "nu", "na", "nbody", "njnt", "ngeom", "nsite", "nsensor", "nsensordata", "nhfield",
+          "nhfielddata", "ntendon", "neq", "nmocap", "nkey")
+
+
+def model_structure(model: mujoco.MjModel) -> tuple[int, ...]:
+    """The sizes an MjData is allocated by: models that share them can share the thread pool's MjData."""
+    return tuple(int(getattr(model, name)) for name in _SIZES)
+
+
 class MujocoCpuBackend:
-    """``mujoco.rollout`` over one MjModel per environment; ``control`` is (B, nsub, nu) position targets."""
+    """``mujoco.rollout`` over one MjModel per environment; ``control`` is (B, nsub, nu) position targets.
+
+    Every model must have the same structure (``model_structure``): the pool's MjData are allocated from the
+    first one. Generated robots always do; imported robots usually differ, and are batched apart."""
 
     def __init__(self, models: list[mujoco.MjModel], nthread: int | None = None):
         self.num_envs = len(models)
         self.models = list(models)
         m0 = models[0]
+        self.structure = model_structure(m0)
+        self._check(models)
         self.nq, self.nv, self.nu = m0.nq, m0.nv, m0.nu
         self.nthread = max(1, min(nthread or os.cpu_count() or 1, self.num_envs))
         self._pool = rollout.Rollout(nthread=self.nthread)
@@ -95,8 +109,14 @@ class MujocoCpuBackend:
         return self.models[env_id]
 
     def set_models(self, env_ids: Array, models: list[mujoco.MjModel]) -> None:
+        self._check(models)
         for i, m in zip(env_ids, models):
             self.models[int(i)] = m
+
+    def _check(self, models: list[mujoco.MjModel]) -> None:
+        if any(model_structure(m) != self.structure for m in models):
+            raise MetalocoError("the CPU backend steps models of one structure together (same bodies, joints, geoms, "
+                                "sites and sensors); batch robots of different structures apart")
 
     def set_state(self, env_ids: Array, qpos: Array, qvel: Array) -> None:
         env_ids = _host(env_ids)
