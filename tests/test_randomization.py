@@ -191,7 +191,7 @@ def test_pushes_change_the_base_velocity_at_the_drawn_times_inside_every_long_ep
 
 
 def test_noise_reaches_the_observation_only(train_robots):
-    clean = _recording_env(train_robots, ("pushes",), push_interval_s=(99.0, 99.0), push_velocity=(0.0, 0.0))
+    clean = _recording_env(train_robots, ())
     noisy = _recording_env(train_robots, ("noise",))
     obs_c, obs_n = clean.reset(), noisy.reset()
     for _ in range(20):

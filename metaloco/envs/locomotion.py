@@ -141,7 +141,8 @@ class LocomotionEnv:
         """Every slot starts a new meta-episode. Returns the first observation (B, 56)."""
         ids = torch.arange(self.num_envs, device=self.device)
         self.episode_in_meta.zero_()
-        self.push_timer[:] = self._push_intervals(self.num_envs)
+        if self.cfg.randomization.acts("pushes"):  # drawn only then: runs without pushes keep their random streams
+            self.push_timer[:] = self._push_intervals(self.num_envs)
         self._draw_robots(ids)
         self._load_robots(ids)
         self.restart_episodes(ids)
