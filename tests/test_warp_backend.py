@@ -183,12 +183,17 @@ def test_trot_of_the_shipped_policy_matches_cpu_mujoco(warp_backend):
     from metaloco.learning.checkpoint import default_policy_path, load_checkpoint, policy_from_checkpoint
 
     policy, _ = policy_from_checkpoint(load_checkpoint(default_policy_path()))
-    robots = generate_robots(["go1", "aliengo"], 8, 1000)
+    robots = generate_robots(["go1", "aliengo"], 8, 1)  # the training set
     trajectories = []
     for backend in ("cpu", "warp"):
         env = LocomotionEnv(robots, EnvConfig(num_envs=8, threads=1), backend=backend, robot_assignment=list(range(8)))
         env.set_commands(torch.full((8,), 0.5), torch.zeros(8))
-        obs, state = env.reset(), torch.zeros(8, policy.actor_state_size)
+        env.reset()
+        # The reference puts stance feet exactly on the floor, where float32 and float64 kinematics may
+        # disagree on a first contact (docs/benchmarks.md); 1 mm up, every foot starts clear of that edge.
+        env.qpos[:, 2] += 1e-3
+        env.backend.set_state(torch.arange(8), env.qpos, env.qvel)
+        obs, state = env.observe(), torch.zeros(8, policy.actor_state_size)
         qpos = []
         for _ in range(50):  # 1 s
             with torch.no_grad():

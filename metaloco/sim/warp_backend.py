@@ -161,7 +161,7 @@ class MujocoWarpBackend:
         self.num_envs = n = len(models)
         self.models = list(models)
         self.template = template = models[0]
-        for m in models[1:]:
+        for m in {id(m): m for m in models[1:]}.values():  # slots share models: check each once
             _check_same_model(template, m)
         self.nq, self.nv, self.nu = template.nq, template.nv, template.nu
         wp.init()
