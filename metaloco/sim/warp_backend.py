@@ -29,7 +29,7 @@ import numpy as np
 import torch
 
 from metaloco import MetalocoError
-from metaloco.sim.backend import Array, StepOutput
+from metaloco.sim.backend import Array, StepOutput, model_structure
 
 try:
     import mujoco_warp as mjw
@@ -331,15 +331,10 @@ def _site_contact_sensors(model: mujoco.MjModel) -> np.ndarray:
     return np.array(rows, dtype=np.int64).reshape(-1, 3)
 
 
-_SIZES = ("nq", "nv", "nu", "nbody", "njnt", "ngeom", "nsite", "nsensor", "nsensordata", "nhfield", "nhfielddata",
-          "neq", "ntendon", "nmesh", "nflex")
-
-
 def _check_same_sizes(template: mujoco.MjModel, m: mujoco.MjModel) -> None:
-    for size in _SIZES:
-        if getattr(m, size) != getattr(template, size):
-            raise MetalocoError(f"robots of different topology ({size} {getattr(m, size)} vs "
-                                f"{getattr(template, size)}): the warp backend steps robots of one topology")
+    if model_structure(m) != model_structure(template):
+        raise MetalocoError("robots of different topology (bodies, joints, geoms, sites or sensors): the warp backend "
+                            "steps robots of one topology in one model")
 
 
 def shared_fields() -> list[str]:
