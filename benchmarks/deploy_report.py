@@ -7,8 +7,8 @@ walking at one speed command; survival over the whole walk (``metaloco.envs.fall
 policy steps after ``--warmup`` s, before any fall. Results go to a JSON per part, so a long run can be cut into
 parts of a few minutes (``--robots 0:10``), and ``--table`` prints the markdown of all parts found::
 
-    .venv/bin/python benchmarks/deploy_report.py --set unseen --robots 0:10 --out benchmarks/results/deploy
-    .venv/bin/python benchmarks/deploy_report.py --table --out benchmarks/results/deploy
+    .venv/bin/python benchmarks/deploy_report.py --set unseen --robots 0:5 --modes truth,realistic
+    .venv/bin/python benchmarks/deploy_report.py --table
 """
 
 from __future__ import annotations
@@ -44,20 +44,31 @@ CORPUS = {
     "tests/assets/small_quadruped.urdf": {},
 }
 SAFETY = SafetyConfig(soft_start=0.5, settle=0.25)
-# What the policy sees: (sensors preset, sensor settings overriding it, loop).
+REALISTIC = SENSOR_PRESETS["realistic"]
+IDEAL = SENSOR_PRESETS["ideal"]
+# What the policy sees, as EpisodeSetup fields (sensors, sensor settings, loop, latency compensation).
 MODES = {
-    "truth": ("truth", None, LoopConfig()),
-    "ideal": ("ideal", None, LoopConfig()),
-    "realistic": ("realistic", None, LoopConfig()),
-    "realistic+contact": ("realistic", dataclasses.replace(SENSOR_PRESETS["realistic"], foot_contact=True),
-                          LoopConfig()),
-    "latency 0": ("realistic", dataclasses.replace(SENSOR_PRESETS["realistic"], latency=0.0), LoopConfig()),
-    "latency 20 ms": ("realistic", dataclasses.replace(SENSOR_PRESETS["realistic"], latency=0.02), LoopConfig()),
-    "latency 40 ms": ("realistic", dataclasses.replace(SENSOR_PRESETS["realistic"], latency=0.04), LoopConfig()),
-    "estimator at 50 Hz": ("realistic", None, LoopConfig(rate_hz=50.0, policy_every=1)),
-    "policy at 40 Hz": ("realistic", None, LoopConfig(rate_hz=200.0, policy_every=5)),
-    "policy at 25 Hz": ("realistic", None, LoopConfig(rate_hz=200.0, policy_every=8)),
+    "truth": dict(sensors="truth"),
+    "truth, 10 ms latency": dict(sensors="truth", sensor_config=dataclasses.replace(IDEAL, latency=0.01)),
+    "ideal sensors + estimator": dict(sensors="ideal"),
+    "realistic, no latency": dict(sensors="realistic", sensor_config=dataclasses.replace(REALISTIC, latency=0.0)),
+    "realistic": dict(sensors="realistic"),
+    "realistic + foot contact": dict(sensors="realistic",
+                                     sensor_config=dataclasses.replace(REALISTIC, foot_contact=True)),
+    "realistic, latency not compensated": dict(sensors="realistic", compensate_latency=False),
+    "realistic, 5 ms latency": dict(sensors="realistic", sensor_config=dataclasses.replace(REALISTIC, latency=0.005)),
+    "realistic, 20 ms latency": dict(sensors="realistic", sensor_config=dataclasses.replace(REALISTIC, latency=0.02)),
+    "realistic, 40 ms latency": dict(sensors="realistic", sensor_config=dataclasses.replace(REALISTIC, latency=0.04)),
+    "realistic, estimator at 50 Hz": dict(sensors="realistic", loop=LoopConfig(rate_hz=50.0, policy_every=1)),
+    "realistic, policy at 40 Hz": dict(sensors="realistic", loop=LoopConfig(rate_hz=200.0, policy_every=5)),
+    "realistic, policy at 25 Hz": dict(sensors="realistic", loop=LoopConfig(rate_hz=200.0, policy_every=8)),
 }
+MODE_KEYS = {"truth": "truth", "truth10": "truth, 10 ms latency", "ideal": "ideal sensors + estimator",
+             "noise": "realistic, no latency", "realistic": "realistic", "contact": "realistic + foot contact",
+             "uncomp": "realistic, latency not compensated", "lat5": "realistic, 5 ms latency",
+             "lat20": "realistic, 20 ms latency", "lat40": "realistic, 40 ms latency",
+             "est50": "realistic, estimator at 50 Hz", "pol40": "realistic, policy at 40 Hz",
+             "pol25": "realistic, policy at 25 Hz"}
 
 
 def robot_models(name: str) -> list[tuple[str, object, float]]:
@@ -84,9 +95,8 @@ def run_part(robot_set: str, start: int, stop: int, modes: list[str], speeds: tu
     began = time.time()
     for name, model, height in robots:
         for mode in modes:
-            sensors, config, loop = MODES[mode]
             for i, v in enumerate(speeds):
-                setup = EpisodeSetup(sensors=sensors, sensor_config=config, loop=loop, safety=SAFETY, seed=i)
+                setup = EpisodeSetup(**MODES[mode], safety=SAFETY, seed=i)
                 info = run_episode(model, POLICY, v, 0.0, walk, setup, height, warmup=warmup)
                 episodes.append({"robot": name, "mode": mode, "v": v, **{k: info[k] for k in (
                     "survived", "fall_cause", "tracking_error", "velocity_rms", "height_rms", "torque_clips")}})
@@ -136,26 +146,28 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--set", choices=("unseen", "imported"), default="unseen")
     parser.add_argument("--robots", default=":", help="slice of the set, START:STOP")
-    parser.add_argument("--modes", default="truth,ideal,realistic", help=f"comma-separated, of: {', '.join(MODES)}")
+    parser.add_argument("--modes", default="truth,truth10,ideal,noise,realistic",
+                        help="comma-separated keys: " + ", ".join(f"{k} ({v})" for k, v in MODE_KEYS.items()))
     parser.add_argument("--speeds", default=",".join(str(v) for v in SPEEDS))
     parser.add_argument("--walk", type=float, default=5.0, help="seconds of walking per episode")
     parser.add_argument("--warmup", type=float, default=1.0, help="seconds of the walk before measuring")
-    parser.add_argument("--out", type=Path, default=Path("benchmarks/results/deploy"))
+    parser.add_argument("--out", type=Path, default=Path("docs/results/deployment"))
     parser.add_argument("--table", action="store_true", help="print the tables of every part in --out")
     args = parser.parse_args()
     if args.table:
         parts = [json.loads(p.read_text()) for p in sorted(args.out.glob("*.json"))]
         print(tables(parts))
         return
-    modes = [m.strip() for m in args.modes.split(",")]
-    unknown = [m for m in modes if m not in MODES]
+    keys = [m.strip() for m in args.modes.split(",")]
+    unknown = [m for m in keys if m not in MODE_KEYS]
     if unknown:
-        parser.error(f"unknown modes {unknown}; known: {', '.join(MODES)}")
+        parser.error(f"unknown modes {unknown}; known: {', '.join(MODE_KEYS)}")
+    modes = [MODE_KEYS[k] for k in keys]
     start, _, stop = args.robots.partition(":")
     part = run_part(args.set, int(start or 0), int(stop) if stop else 10**6, modes,
                     tuple(float(v) for v in args.speeds.split(",")), args.walk, args.warmup)
     args.out.mkdir(parents=True, exist_ok=True)
-    tag = f"{args.set}_{args.robots.replace(':', '-')}_{'_'.join(m.replace(' ', '') for m in modes)}"
+    tag = f"{args.set}_{args.robots.replace(':', '-')}_{'_'.join(keys)}"
     path = args.out / f"{tag}.json"
     path.write_text(json.dumps(part, indent=1) + "\n")
     print(f"wrote {path} ({part['wall_s']:.0f} s)")

@@ -266,6 +266,17 @@ def test_controller_feeds_readings_through_the_estimator():
         plain(reading)
 
 
+def test_controller_predicts_joint_angles_over_the_latency():
+    state = RobotState(joint_pos=np.linspace(-0.5, 0.5, 12), joint_vel=np.linspace(-3.0, 3.0, 12), base_height=0.3,
+                       base_lin_vel=np.zeros(3), base_ang_vel=np.zeros(3), gravity=np.array([0, 0, -1.0]))
+    plain, delayed = Controller(POLICY), Controller(POLICY, latency=0.02)
+    obs, ahead = plain.observation(state), delayed.observation(state)
+    np.testing.assert_allclose(ahead[:12], state.joint_pos + 0.02 * state.joint_vel, atol=1e-6)
+    np.testing.assert_array_equal(ahead[12:], obs[12:])
+    with pytest.raises(MetalocoError, match="latency"):
+        Controller(POLICY, latency=-0.01)
+
+
 def test_runtime_imports_neither_torch_nor_mujoco():
     code = ("import sys, metaloco.deploy.controller, metaloco.deploy.estimator, metaloco.deploy.loop, "
             "metaloco.deploy.safety, metaloco.deploy.sensors, metaloco.deploy.description; "

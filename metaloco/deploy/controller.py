@@ -25,6 +25,7 @@ readings' time stamps)::
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -73,8 +74,14 @@ def state_from_qpos_qvel(qpos: np.ndarray, qvel: np.ndarray) -> RobotState:
 class Controller:
     """Runs an exported policy (``metaloco export``): builds the training observation, keeps the clock and state."""
 
-    def __init__(self, onnx_path: Path | str, threads: int = 1, estimator: StateEstimator | None = None):
-        self.estimator = estimator
+    def __init__(self, onnx_path: Path | str, threads: int = 1, estimator: StateEstimator | None = None,
+                 latency: float = 0.0):
+        """``latency``: seconds from reading the sensors to the targets acting on the motors (measured once on
+        the robot). The policy was trained without it; the observation's joint angles are predicted that far
+        ahead (``q + dq * latency``), which keeps it walking where 10 ms unmodelled made weak robots fall."""
+        if not (latency >= 0 and math.isfinite(latency)):
+            raise MetalocoError(f"latency must be a finite number of seconds >= 0, got {latency}")
+        self.estimator, self.latency = estimator, float(latency)
         path = Path(onnx_path)
         if not path.exists():
             raise MetalocoError(f"policy file not found: {path}")
@@ -146,8 +153,11 @@ class Controller:
         """The 56-value observation the policy was trained on, for this tick (does not advance the clock)."""
         s = robot_state if isinstance(robot_state, RobotState) else RobotState(**robot_state)
         phase = self.gait.phase(np.asarray(self.gait_time_at(t)))
+        joint_pos = np.asarray(s.joint_pos, dtype=np.float64)
+        if self.latency:
+            joint_pos = joint_pos + self.latency * np.asarray(s.joint_vel, dtype=np.float64)
         parts = {
-            "joint_pos": s.joint_pos, "joint_vel": s.joint_vel, "base_height": [s.base_height],
+            "joint_pos": joint_pos, "joint_vel": s.joint_vel, "base_height": [s.base_height],
             "base_lin_vel": s.base_lin_vel, "base_ang_vel": s.base_ang_vel, "gravity": s.gravity,
             "v_cmd": [self.command[0]], "w_cmd": [self.command[1]], "cos_phase": np.cos(phase),
             "sin_phase": np.sin(phase), "prev_action": self._prev_action(s),

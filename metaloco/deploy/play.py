@@ -47,6 +47,7 @@ class EpisodeSetup:
     loop: LoopConfig = LoopConfig()
     safety: SafetyConfig = SafetyConfig()
     estimator: EstimatorConfig = EstimatorConfig()
+    compensate_latency: bool = True  # the controller predicts joint angles over the sensors' latency
     seed: int = 0  # sensor noise and biases
 
     def __post_init__(self) -> None:
@@ -68,7 +69,8 @@ def run_episode(model: mujoco.MjModel, onnx_path: Path | str, vx: float, wz: flo
     sensors = setup.sensor_config or SENSOR_PRESETS["ideal" if truth else setup.sensors]
     robot = MujocoRobot(model, sensors, seed=setup.seed, ground_truth=truth, nominal_height=nominal_height)
     estimator = None if truth else StateEstimator(desc, setup.estimator)
-    controller = Controller(onnx_path, estimator=estimator)
+    controller = Controller(onnx_path, estimator=estimator,
+                            latency=sensors.latency if setup.compensate_latency else 0.0)
     tick_physics = 1.0 / setup.loop.rate_hz / model.opt.timestep
     if abs(tick_physics - round(tick_physics)) > 1e-6:
         raise MetalocoError(f"the loop rate {setup.loop.rate_hz:g} Hz is not a whole number of physics steps "
