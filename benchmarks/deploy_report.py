@@ -142,6 +142,40 @@ def tables(parts: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def timing(calls: int = 2000) -> dict:
+    """Microseconds per call of the runtime's parts on Go1 readings from a realistic-sensor walk."""
+    from metaloco.deploy.controller import Controller
+    from metaloco.deploy.estimator import StateEstimator
+    from metaloco.deploy.safety import Safety
+    from metaloco.deploy.sim_robot import MujocoRobot, describe_model
+    from metaloco.robots.mjcf import build_model
+    from metaloco.robots.spec import load_template
+
+    model = build_model(load_template("go1"))
+    desc = describe_model(model)
+    robot = MujocoRobot(model, REALISTIC)
+    readings = []
+    for k in range(calls):
+        robot.sleep_until((k + 1) * 0.005)
+        readings.append(robot.read_sensors())
+    estimator, safety = StateEstimator(desc), Safety(desc)
+    controller = Controller(POLICY, estimator=StateEstimator(desc))
+    out = {}
+    began = time.perf_counter()
+    for r in readings:
+        estimator.update(r)
+    out["estimator update"] = (time.perf_counter() - began) / calls * 1e6
+    began = time.perf_counter()
+    for r in readings:
+        targets = controller(r)
+    out["controller call (estimator + observation + ONNX policy)"] = (time.perf_counter() - began) / calls * 1e6
+    began = time.perf_counter()
+    for r in readings:
+        safety.limit(targets, r.joint_pos, r.joint_vel)
+    out["safety limit"] = (time.perf_counter() - began) / calls * 1e6
+    return out
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--set", choices=("unseen", "imported"), default="unseen")
@@ -153,7 +187,12 @@ def main() -> None:
     parser.add_argument("--warmup", type=float, default=1.0, help="seconds of the walk before measuring")
     parser.add_argument("--out", type=Path, default=Path("docs/results/deployment"))
     parser.add_argument("--table", action="store_true", help="print the tables of every part in --out")
+    parser.add_argument("--timing", action="store_true", help="time the runtime's parts per call")
     args = parser.parse_args()
+    if args.timing:
+        for name, us in timing().items():
+            print(f"{name}: {us:.0f} us")
+        return
     if args.table:
         parts = [json.loads(p.read_text()) for p in sorted(args.out.glob("*.json"))]
         print(tables(parts))

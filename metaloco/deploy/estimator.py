@@ -7,8 +7,9 @@ bias in the base frame (it also takes up a constant attitude error's leak of gra
 - predict with the accelerometer less its bias, rotated by the IMU's attitude, plus gravity; the bias walks
   slowly; feet stay put, loosely in stance (slip) and freely in swing;
 - correct with, per foot, its position relative to the base from the joint encoders (forward kinematics of
-  ``RobotDescription``), and for feet in stance its velocity, ``v = -R (w x p + J dq)``, and its height: the
-  foot centre one foot radius above flat ground at z = 0.
+  ``RobotDescription``), and for feet in stance the base velocity it implies, ``v = -R (w x p + J dq)`` less
+  the roll of the round foot about its contact point, and its height: the foot centre one (loaded) foot radius
+  above flat ground at z = 0.
 
 Stance comes from the gait phase (``phi`` in ``[0, pi)``; trust ramps up after touch-down and down before
 lift-off, where the real contact is least certain) and, where the robot reports it, foot contact (no contact,
@@ -44,7 +45,7 @@ class EstimatorConfig:
     acc_bias_noise: float = 0.05  # m/s^2 / sqrt(s): drift of the accelerometer bias
     acc_bias_prior: float = 0.2  # m/s^2: the bias before any measurement
     base_noise: float = 0.01  # m / sqrt(s): base position beyond v dt
-    stance_foot_noise: float = 0.02  # m / sqrt(s): slip of a foot in stance
+    stance_foot_noise: float = 0.1  # m / sqrt(s): slip of a foot in stance, and stance off the gait schedule
     swing_foot_noise: float = 5.0  # m / sqrt(s): a foot in swing goes where its leg takes it
     kinematics_noise: float = 0.005  # m: foot position from encoders and link lengths
     foot_vel_noise: float = 0.3  # m/s: base velocity from one stance foot (joint velocity noise, contact transients)
