@@ -152,6 +152,7 @@ class Trainer:
         except KeyboardInterrupt:
             self.save()
             bar.close()
+            self.close()  # the physics thread pool and the TensorBoard writer would keep the process alive
             raise
         finally:
             signal.signal(signal.SIGTERM, previous_sigterm)
