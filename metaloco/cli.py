@@ -167,7 +167,8 @@ def train(
     templates: str | None = typer.Option(None, help="Comma-separated templates (default go1,aliengo)."),
     nominal: bool = typer.Option(False, help="Train on the template robots themselves (single-robot baseline)."),
     k: int | None = typer.Option(None, help="Episodes per meta-episode (K; default 5)."),
-    samples: int | None = typer.Option(None, help="Total environment samples (overrides the preset)."),
+    samples: int | None = typer.Option(None, help="Total environment samples (overrides the preset; with --resume, "
+                                                  "extends the run to this budget)."),
     seed: int = typer.Option(0, help="Seed of initialization and sampling."),
     out: Path | None = typer.Option(None, help="Run directory (default runs/<arch>_<preset>_s<seed>)."),
     resume: bool = typer.Option(False, help="Continue the run in --out from its last checkpoint."),
@@ -216,7 +217,9 @@ def train(
             fail("--snapshot-minutes must be positive")
     run_dir = out or Path("runs") / f"{arch}_{preset_name}_s{seed}"
     _check_out_dir(run_dir)
-    trainer = Trainer(cfg, run_dir, resume=resume, backend=backend, device=device)
+    # a resumed run keeps its config; --samples then extends its budget
+    trainer = Trainer(cfg, run_dir, resume=resume, backend=backend, device=device,
+                      total_samples=samples if resume else None)
     try:
         last = trainer.train(progress=progress and not as_json)
     except KeyboardInterrupt:

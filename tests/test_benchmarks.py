@@ -25,8 +25,9 @@ def test_bench_env_reports_consistent_rates():
     assert result["envs"] == 4 and result["steps"] == 5
     for key in ("env_steps_per_s", "physics_only_steps_per_s", "primitive_model_physics_steps_per_s"):
         assert result[key] > 0
-    ratio = result["env_steps_per_s"] / result["physics_only_steps_per_s"]
-    assert abs(result["ratio"] - ratio) < 2e-3
+    env, physics = result["env_steps_per_s"], result["physics_only_steps_per_s"]
+    # the rates are rounded to whole steps/s and the ratio to 3 digits: agree within what that rounding allows
+    assert abs(result["ratio"] - env / physics) <= 5e-4 + env / physics * (0.5 / env + 0.5 / physics)
 
 
 def test_cli_bench_env_json():

@@ -71,9 +71,10 @@ class IterationTimes:
 
 class Trainer:
     def __init__(self, cfg: TrainConfig, run_dir: Path | str, resume: bool = False, log_tensorboard: bool = True,
-                 backend: str = "cpu", device: str = "cpu"):
+                 backend: str = "cpu", device: str = "cpu", total_samples: int | None = None):
         """``backend`` (``cpu`` or ``warp``) steps the physics; ``device`` holds the environment's math, the policy and
-        PPO. Neither is part of the run's config: a run may resume on another machine."""
+        PPO. Neither is part of the run's config: a run may resume on another machine. A resumed run keeps its own
+        config but for ``total_samples``, which extends (or sets) its budget when given."""
         self.run_dir = Path(run_dir)
         self.checkpoint_path = self.run_dir / "checkpoint.pt"
         self.metrics_path = self.run_dir / "metrics.jsonl"
@@ -83,6 +84,8 @@ class Trainer:
                 raise MetalocoError(f"nothing to resume: {self.checkpoint_path} does not exist")
             data = load_checkpoint(self.checkpoint_path)
             cfg = TrainConfig.from_dict(data["config"])
+            if total_samples is not None:
+                cfg.total_samples = total_samples
         elif self.checkpoint_path.exists():
             raise MetalocoError(f"{self.run_dir} already holds a run; pass --resume to continue it or choose --out")
         self.cfg = cfg
