@@ -1,7 +1,7 @@
 """Deployment report (docs/deployment.md): the shipped policy through the deploy loop, from the simulator's state
 beside simulated sensors through the state estimator, on the 40 unseen test robots and the imported corpus.
 
-Each episode: a MujocoRobot from its ``home`` stance, soft start 0.5 s and settle 0.25 s, then ``--walk`` s of
+Each episode: a MujocoRobot from its ``home`` stance, soft start 1 s and settle 0.5 s, then ``--walk`` s of
 walking at one speed command; survival over the whole walk (``metaloco.envs.falls``, or a safety stop), tracking
 ``|v_forward - v_cmd|`` and estimator errors (RMS of the 3-D base-velocity error, of the height error) over the
 policy steps after ``--warmup`` s, before any fall. Results go to a JSON per part, so a long run can be cut into
@@ -43,7 +43,7 @@ CORPUS = {
     "tests/assets/anymal_like.xml": {},
     "tests/assets/small_quadruped.urdf": {},
 }
-SAFETY = SafetyConfig(soft_start=0.5, settle=0.25)
+SAFETY = SafetyConfig()  # play's: 1 s soft start, 0.5 s settle
 REALISTIC = SENSOR_PRESETS["realistic"]
 IDEAL = SENSOR_PRESETS["ideal"]
 # What the policy sees, as EpisodeSetup fields (sensors, sensor settings, loop, latency compensation).
@@ -122,8 +122,8 @@ def tables(parts: list[dict]) -> str:
         if not eps:
             continue
         lines += [f"### {robot_set} robots ({len({e['robot'] for e in eps})})", "",
-                  "| what the policy sees | episodes | survival | tracking m/s | velocity RMS m/s at +-0.4 | "
-                  "height RMS mm at +-0.4 | falls |", "|---|---|---|---|---|---|---|"]
+                  "| what the policy sees | commands m/s | episodes | survival | tracking m/s | "
+                  "velocity RMS m/s at +-0.4 | height RMS mm at +-0.4 | falls |", "|---|---|---|---|---|---|---|---|"]
         for mode in MODES:
             m = [e for e in eps if e["mode"] == mode]
             if not m:
@@ -133,8 +133,10 @@ def tables(parts: list[dict]) -> str:
                          {e["robot"] for e in alive}}
             fast = [e for e in alive if abs(e["v"]) == 0.4 and e["velocity_rms"] is not None]
             falls = ", ".join(f"{e['robot']} {e['v']:+.1f} ({e['fall_cause']})" for e in m if not e["survived"])
+            speeds = sorted({abs(e["v"]) for e in m})
+            commands = f"+-{speeds[0]:g}" + (f"..{speeds[-1]:g}" if len(speeds) > 1 else "")
             lines.append(
-                f"| {mode} | {len(m)} | {np.mean([e['survived'] for e in m]):.3f} | "
+                f"| {mode} | {commands} | {len(m)} | {np.mean([e['survived'] for e in m]):.3f} | "
                 f"{np.mean([e['tracking_error'] for e in alive]):.3f} ({max(per_robot.values()):.3f}) | "
                 f"{_mean_worst([e['velocity_rms'] for e in fast])} | "
                 f"{_mean_worst([e['height_rms'] for e in fast], 1000.0, 1)} | {falls or 'none'} |")

@@ -80,7 +80,10 @@ def test_loop_runs_soft_start_settle_and_policy_at_their_rates(go1_desc):
     targets = np.array([s[0] for s in robot.sent])
     np.testing.assert_array_equal(targets[0], crouch)  # the soft start begins where the robot is
     np.testing.assert_allclose(targets[5], 0.5 * (crouch + go1_desc.stance_pose))  # half way at half time
-    np.testing.assert_allclose(targets[10:15], np.tile(go1_desc.stance_pose, (5, 1)))  # then holds the stance
+    # Then the settle holds the stance plus the integral of the stance error (5/s, 10 ms ticks): this fake robot
+    # stays in its crouch, so the offset grows by 0.05 (stance - crouch) per tick.
+    expected = [go1_desc.stance_pose + 0.05 * j * (go1_desc.stance_pose - crouch) for j in range(1, 6)]
+    np.testing.assert_allclose(targets[10:15], expected)
     assert np.all(np.diff(targets[:11, 1]) <= 1e-12)  # the thigh moves one way only, no overshoot
     np.testing.assert_array_equal(robot.sent[-1][1], go1_desc.kp)
 
@@ -124,6 +127,15 @@ def test_safety_clips_to_joint_limits_and_torque_band(go1_desc):
     np.testing.assert_allclose(out, [0.5, 0.5, 0.4, -0.2, -0.3, -0.3, 0.0, 0.1, 0.2, 0.3, 0.45, 0.5])
     assert safety.joint_clips == 3 and safety.torque_clips == 2
     assert np.all(np.abs(desc.kp * (out - q) - desc.kd * dq) <= 10.0 + 1e-9)
+    # The settle integrates the stance error: 5/s * 5 ms * error, bounded by 0.3 rad.
+    offset = np.zeros(12)
+    q = desc.stance_pose - 0.1
+    first = safety.settle_targets(offset, q, 0.005)
+    np.testing.assert_allclose(offset, 0.0025)
+    np.testing.assert_allclose(first, np.clip(desc.stance_pose + 0.0025, -1.0, 0.5))
+    for _ in range(1000):
+        safety.settle_targets(offset, q, 0.005)
+    np.testing.assert_allclose(offset, 0.3)
     with pytest.raises(MetalocoError, match="closes a joint range"):
         Safety(desc, SafetyConfig(joint_margin=0.8))
     with pytest.raises(MetalocoError, match="max_tilt_deg"):
@@ -170,12 +182,13 @@ def test_mujoco_robot_accelerometer_reads_specific_force(go1_desc):
     np.testing.assert_allclose(standing.imu_acc, -9.81 * standing.gravity, atol=0.05)
 
 
-def test_soft_start_brings_a_crouched_robot_to_its_stance(go1_desc):
-    """From a crouch, the soft start ends where a robot holding its stance from the start ends (PD alone sags a
-    little under the robot's weight)."""
+def test_soft_start_and_settle_bring_a_crouched_robot_to_its_stance(go1_desc):
+    """From a crouch, the soft start and the settle's integral action end nearer the stance than PD alone holding
+    it from the start (PD sags under the robot's weight), at the stance height."""
     reference = MujocoRobot(build_model(load_template("go1")))
     reference.send_targets(go1_desc.stance_pose, go1_desc.kp, go1_desc.kd)
     reference.sleep_until(1.5)
+    sag = np.abs(reference.data.qpos[7:19] - go1_desc.stance_pose).mean()
     model = build_model(load_template("go1"))
     robot = MujocoRobot(model, SENSOR_PRESETS["realistic"])
     crouch = go1_desc.stance_pose + np.tile([0.0, 0.35, -0.7], 4)
@@ -186,8 +199,9 @@ def test_soft_start_brings_a_crouched_robot_to_its_stance(go1_desc):
     loop = DeployLoop(robot, controller, Safety(go1_desc), robot, LoopConfig())
     result = loop.run(0.0)
     assert result.stop_reason is None and robot.fell is None and robot.now() == pytest.approx(1.5)
-    np.testing.assert_allclose(robot.data.qpos[7:19], reference.data.qpos[7:19], atol=0.02)
-    assert robot.data.qpos[2] == pytest.approx(reference.data.qpos[2], abs=0.005)
+    assert np.abs(robot.data.qpos[7:19] - go1_desc.stance_pose).mean() < 0.6 * sag
+    assert robot.data.qpos[2] == pytest.approx(go1_desc.nominal_height, abs=0.005)
+    assert reference.data.qpos[2] < go1_desc.nominal_height - 0.02
     # The estimator followed the robot up from the crouch.
     assert controller.estimator.last.base_height == pytest.approx(robot.data.qpos[2], abs=0.005)
 

@@ -1,1 +1,2 @@
-"""Deployment: ONNX export of the actor and the runtime controller (numpy + onnxruntime, no torch)."""
+"""Deployment: ONNX export, the runtime (state estimator, controller, safety layer, deploy loop; numpy +
+onnxruntime, no torch) and a MuJoCo robot behind the runtime's robot interface."""

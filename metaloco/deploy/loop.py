@@ -101,6 +101,7 @@ class DeployLoop:
         total = start_ticks + settle_ticks + walk_ticks
         result = LoopResult(phases={"soft_start": 0, "settle": 0, "policy": 0})
         start_pose: np.ndarray | None = None
+        offset = np.zeros(12)  # the settle's integral action
         kp, kd = safety.robot.kp, safety.robot.kd
         targets = None
         late = 0
@@ -121,7 +122,10 @@ class DeployLoop:
             if phase != "policy":
                 if isinstance(reading, SensorReading):
                     ctrl.observe(reading)
-                targets = safety.soft_start_targets(start_pose, tick * period)
+                if phase == "soft_start":
+                    targets = safety.soft_start_targets(start_pose, tick * period)
+                else:
+                    targets = safety.settle_targets(offset, reading.joint_pos, period)
                 self.robot.send_targets(targets, kp, kd)
             else:
                 k = tick - start_ticks - settle_ticks

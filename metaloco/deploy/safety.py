@@ -5,7 +5,7 @@
   clipped so that estimate stays within the motors' limits (times a factor). The motor would saturate anyway;
   the check keeps a wild target from being sent at all and counts how often it happens.
 - Soft start: from the pose the robot is in to the stance, on a smooth (cosine) path, then a hold while the
-  estimator settles; only then does the policy act.
+  estimator settles, with integral action that takes out the PD's sag; only then does the policy act.
 - Stop: a non-finite reading or a base tilt beyond the limit ends the run in damping (kp 0, the robot's kd),
   the usual safe state of a legged robot's motors.
 Numpy only.
@@ -26,6 +26,8 @@ from metaloco.deploy.description import RobotDescription
 class SafetyConfig:
     soft_start: float = 1.0  # s from the measured pose to the stance
     settle: float = 0.5  # s holding the stance before the policy acts
+    settle_gain: float = 5.0  # 1/s, integral action on the stance error while settling (0: plain PD sag)
+    max_settle_offset: float = 0.3  # rad, bound of that integral offset
     max_tilt_deg: float = 50.0  # base tilt from upright that stops the robot
     joint_margin: float = 0.0  # rad kept inside each joint range
     torque_factor: float = 1.0  # allowed torque estimate, times the motors' limits
@@ -33,6 +35,8 @@ class SafetyConfig:
     def __post_init__(self) -> None:
         if not (self.soft_start >= 0 and self.settle >= 0 and 0 < self.max_tilt_deg <= 180):
             raise MetalocoError("safety: soft_start and settle must be >= 0 s and max_tilt_deg in (0, 180]")
+        if not (self.settle_gain >= 0 and self.max_settle_offset >= 0):
+            raise MetalocoError("safety: settle_gain and max_settle_offset must be >= 0")
         if not (self.joint_margin >= 0 and self.torque_factor > 0):
             raise MetalocoError("safety: joint_margin must be >= 0 and torque_factor > 0")
 
@@ -67,6 +71,18 @@ class Safety:
         s = 1.0 if duration <= 0 else min(max(elapsed / duration, 0.0), 1.0)
         w = 0.5 - 0.5 * math.cos(math.pi * s)  # zero speed at both ends
         return np.clip((1 - w) * np.asarray(start_pose) + w * self.robot.stance_pose, self.lower, self.upper)
+
+    def settle_targets(self, offset: np.ndarray, joint_pos: np.ndarray, dt: float) -> np.ndarray:
+        """The settle's target: the stance plus ``offset``, which integrates the stance error (updated in place).
+
+        PD alone leaves the robot sagging under its weight, lower and with bent knees, and the sag creeps on;
+        the policy never started from there (training starts from the reference pose). The integral brings the
+        joints to the stance itself before the policy takes over.
+        """
+        c = self.config
+        offset += c.settle_gain * dt * (self.robot.stance_pose - np.asarray(joint_pos, dtype=np.float64))
+        np.clip(offset, -c.max_settle_offset, c.max_settle_offset, out=offset)
+        return np.clip(self.robot.stance_pose + offset, self.lower, self.upper)
 
     def stop_reason(self, joint_pos: np.ndarray, joint_vel: np.ndarray, gravity: np.ndarray) -> str | None:
         """Why the robot must stop now (None: it may go on)."""
