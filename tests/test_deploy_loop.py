@@ -162,6 +162,15 @@ def test_mujoco_robot_latency_gains_and_sensors():
     assert robot.read_sensors().foot_contact.all()  # standing: four feet on the floor
 
 
+def test_mujoco_robot_refuses_models_outside_the_contract():
+    pendulum = mujoco.MjModel.from_xml_string(
+        '<mujoco><worldbody><body><joint type="hinge"/><geom size="0.1"/></body></worldbody></mujoco>')
+    with pytest.raises(MetalocoError, match="free joint"):
+        MujocoRobot(pendulum)
+    with pytest.raises(MetalocoError, match="no FR_hip_joint"):
+        describe_model(pendulum)
+
+
 def test_mujoco_robot_accelerometer_reads_specific_force(go1_desc):
     """Dropped in the air, the base falls freely: the accelerometer reads (close to) zero; standing again, it
     reads g opposite to gravity, whatever the tilt."""

@@ -103,7 +103,6 @@ class DeployLoop:
         start_pose: np.ndarray | None = None
         offset = np.zeros(12)  # the settle's integral action
         kp, kd = safety.robot.kp, safety.robot.kd
-        targets = None
         late = 0
         t0 = self.clock.now()
         tick = 0

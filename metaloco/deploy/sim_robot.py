@@ -89,6 +89,9 @@ class MujocoRobot:
 
     def __init__(self, model: mujoco.MjModel, sensors: SensorConfig | None = None, seed: int = 0,
                  ground_truth: bool = False, nominal_height: float | None = None):
+        if not (model.njnt and model.jnt_type[0] == mujoco.mjtJoint.mjJNT_FREE):
+            raise MetalocoError("not a canonical metaloco model (import it first): its first joint must be the free "
+                                "joint of the base")
         self.model, self.data = model, mujoco.MjData(model)
         self.sensors = sensors or SENSOR_PRESETS["ideal"]
         self.noise = SensorModel(self.sensors, np.random.default_rng(seed))
