@@ -305,6 +305,8 @@ def eval_cmd(
     robot: Path | None = typer.Option(None, help="Evaluate one user robot (MJCF or URDF) instead."),
     arch: str | None = typer.Option(None, help="Refuse a checkpoint of another architecture (gru | mlp | mlp_hist)."),
     seed: int = typer.Option(0, help="Seed of the episodes' initial phases."),
+    backend: str = typer.Option("cpu", help=_BACKEND_HELP),
+    device: str = typer.Option("cpu", help=_DEVICE_HELP),
     out: Path | None = typer.Option(None, help="Output folder for eval.json and eval.md (default: beside the "
                                                "checkpoint in eval/, or ./eval for the shipped policy)."),
     progress: bool = typer.Option(True, help="Show the progress bar (on stderr)."),
@@ -329,7 +331,7 @@ def eval_cmd(
         episodes=episodes, test_robots=test_robots,
         test_templates=tuple(_split(test_templates)) if test_templates else None, test_seed=test_seed,
         robots_dir=robots_dir, robot_path=robot, seed=seed, progress=progress and not as_json,
-        walk_speeds=walk_speeds)
+        walk_speeds=walk_speeds, backend=backend, device=device)
     json_path, md_path = write_eval(results, out)
     lines = []
     for name, table in results["protocols"].items():

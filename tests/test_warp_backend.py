@@ -283,3 +283,20 @@ def test_training_runs_on_the_warp_backend(warp_backend, tmp_path):
     record = trainer.train(progress=False)
     assert record["iteration"] == 2 and record["divergences"] == 0
     assert load_checkpoint(trainer.checkpoint_path)["progress"]["samples"] == 2 * 8 * 32
+
+
+@pytest.mark.slow
+def test_evaluation_runs_on_the_warp_backend_like_on_the_cpu_one(warp_backend, robots):
+    """The walk test's episodes and the mass curriculum's trunk changes, through either backend."""
+    from metaloco.evaluation.protocols import MASS_STEPS, Job, run_episodes
+    from metaloco.learning.checkpoint import default_policy_path, load_checkpoint, policy_from_checkpoint
+
+    policy, cfg = policy_from_checkpoint(load_checkpoint(default_policy_path()))
+    subset = robots[:2]
+    models = [build_model(r) for r in subset]
+    jobs = [Job(0, 0.3, 1.2), Job(1, -0.3, 0.8)]
+    cpu = run_episodes(policy, cfg.env, subset, models, jobs, MASS_STEPS // 2)
+    warp = run_episodes(policy, cfg.env, subset, models, jobs, MASS_STEPS // 2, backend="warp")
+    np.testing.assert_array_equal(cpu.fell, warp.fell)
+    np.testing.assert_allclose(warp.returns, cpu.returns, rtol=0.02)
+    np.testing.assert_allclose(warp.vx_error_sum / warp.alive_steps, cpu.vx_error_sum / cpu.alive_steps, atol=0.01)

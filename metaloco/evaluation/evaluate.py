@@ -59,7 +59,8 @@ def evaluate_checkpoint(policy_path: Path, protocols: tuple[str, ...] = DEFAULT_
                         test_templates: tuple[str, ...] | None = None, test_seed: int | None = None,
                         robots_dir: Path | None = None, robot_path: Path | None = None, seed: int = 0,
                         batch_size: int = BATCH_SIZE, progress: bool = False,
-                        walk_speeds: tuple[float, ...] = WALK_SPEEDS) -> dict:
+                        walk_speeds: tuple[float, ...] = WALK_SPEEDS, backend: str = "cpu",
+                        device: str = "cpu") -> dict:
     """The evaluation results of one checkpoint (JSON-able)."""
     unknown = [p for p in protocols if p not in PROTOCOLS]
     if unknown or not protocols:
@@ -75,7 +76,7 @@ def evaluate_checkpoint(policy_path: Path, protocols: tuple[str, ...] = DEFAULT_
     robots, models, test_set = select_robots(data["robots"], test_robots, test_templates, test_seed, robots_dir,
                                              robot_path)
     tables = run_protocols(policy, cfg.env, robots, models, list(protocols), episodes, seed, batch_size, progress,
-                           walk_speeds)
+                           walk_speeds, backend, device)
     return {
         "format": EVAL_FORMAT,
         "code_version": __version__,
@@ -84,7 +85,8 @@ def evaluate_checkpoint(policy_path: Path, protocols: tuple[str, ...] = DEFAULT_
         "training": {"preset": cfg.preset, "seed": cfg.seed, "num_robots": len(data["robots"]),
                      "meta_episode_length": cfg.env.meta_episode_length, **data["progress"]},
         "test_set": test_set,
-        "settings": {"episodes": episodes, "seed": seed, "batch_size": batch_size, "walk_speeds": list(walk_speeds)},
+        "settings": {"episodes": episodes, "seed": seed, "batch_size": batch_size, "walk_speeds": list(walk_speeds),
+                     "backend": backend, "device": device},
         "protocols": tables,
     }
 

@@ -45,7 +45,7 @@ from metaloco.motion.reference import reachable_speed
 from metaloco.robots.batch import RobotTensors
 from metaloco.robots.mjcf import build_model
 from metaloco.robots.spec import RobotSpec
-from metaloco.sim.backend import MujocoCpuBackend, model_structure
+from metaloco.sim.backend import make_backend, model_structure
 
 FALL_NAMES = (*CAUSES, "diverged")
 """Fall causes by code - 1: the fall rule's, then a physics divergence."""
@@ -122,9 +122,10 @@ def scale_trunk(model: mujoco.MjModel, nominal: mujoco.MjModel, factor: float) -
 @torch.no_grad()
 def run_episodes(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec], models: list[mujoco.MjModel],
                  jobs: list[Job], steps: int, seed: int = 0, batch_size: int = BATCH_SIZE,
-                 advance: Advance | None = None, randomization: RandomizationConfig | None = None) -> EpisodeResults:
+                 advance: Advance | None = None, randomization: RandomizationConfig | None = None,
+                 backend: str = "cpu", device: str = "cpu") -> EpisodeResults:
     """Run every job for ``steps`` control steps, ``batch_size`` environments at a time (batch b seeded seed+b),
-    under ``randomization`` (default: none)."""
+    under ``randomization`` (default: none), on the physics ``backend`` with the env and policy on ``device``."""
     n_jobs = len(jobs)
     out = EpisodeResults.empty(n_jobs)
     randomization = randomization or RandomizationConfig()
@@ -144,7 +145,7 @@ def run_episodes(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec
     try:
         for b, batch in enumerate(batches):
             result = _run_batch(policy, env_cfg, robots, models, [jobs[j] for j in batch], steps, seed + b, advance,
-                                randomization)
+                                randomization, backend, device)
             for name in out.__dataclass_fields__:
                 getattr(out, name)[batch] = getattr(result, name)
     finally:
@@ -154,7 +155,7 @@ def run_episodes(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec
 
 def _run_batch(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec], models: list[mujoco.MjModel],
                jobs: list[Job], steps: int, seed: int, advance: Advance | None,
-               randomization: RandomizationConfig) -> EpisodeResults:
+               randomization: RandomizationConfig, backend: str, device: str) -> EpisodeResults:
     n = len(jobs)
     assignment = [j.robot for j in jobs]
     scales = [j.mass_scale for j in jobs]
@@ -168,21 +169,25 @@ def _run_batch(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec],
     nominal = slot_models if randomization.enabled else [models[r] for r in assignment]
     nominal = [copy.copy(m) for m in nominal] if curriculum else nominal
     cfg = replace(env_cfg, num_envs=n, episode_length=steps, seed=seed, randomization=randomization)
-    env = LocomotionEnv(robots, cfg, models=models, backend=MujocoCpuBackend(slot_models, cfg.threads),
-                        robot_assignment=assignment)
+    env = LocomotionEnv(robots, cfg, models=models, backend=make_backend(backend, slot_models, cfg.threads, device),
+                        robot_assignment=assignment, device=device)
+    policy = policy.to(env.device)
     try:
         env.set_commands(torch.tensor([j.v for j in jobs], dtype=torch.float32), torch.zeros(n))
         obs = env.reset()
         v_cmd = env.cmd.v.clone()  # the commands as the env limits them to the robots' reach
-        state = torch.zeros(n, policy.actor_state_size)
-        alive = torch.ones(n, dtype=torch.bool)
-        fell = torch.zeros(n, dtype=torch.bool)
-        code = torch.zeros(n, dtype=torch.long)
-        returns, alive_steps, vx_err, roll_sq = (torch.zeros(n, dtype=torch.float64) for _ in range(4))
+        state = torch.zeros(n, policy.actor_state_size, device=env.device)
+        alive = torch.ones(n, dtype=torch.bool, device=env.device)
+        fell = torch.zeros(n, dtype=torch.bool, device=env.device)
+        code = torch.zeros(n, dtype=torch.long, device=env.device)
+        returns, alive_steps, vx_err, roll_sq = (torch.zeros(n, dtype=torch.float64, device=env.device)
+                                                 for _ in range(4))
         for t in range(steps):
             if curriculum and t > 0 and t % MASS_INTERVAL_STEPS == 0:
                 for i, s in enumerate(scales):
                     scale_trunk(env.backend.model(i), nominal[i], trunk_factor(s, t))
+                # hand the scaled models to the backend again: a GPU backend holds its own copies of the fields
+                env.backend.set_models(torch.arange(n), [env.backend.model(i) for i in range(n)])
             roll, _, yaw = roll_pitch_yaw(env.qpos[:, 3:7])
             vx = to_heading(env.qvel[:, :3], yaw)[:, 0]
             live = alive.double()
@@ -200,8 +205,7 @@ def _run_batch(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec],
                 advance(n)
     finally:
         env.close()
-    return EpisodeResults(returns.numpy(), fell.numpy(), alive_steps.numpy(), vx_err.numpy(), roll_sq.numpy(),
-                          code.numpy())
+    return EpisodeResults(*(x.cpu().numpy() for x in (returns, fell, alive_steps, vx_err, roll_sq, code)))
 
 
 # ---- metrics ----------------------------------------------------------------------------------------------
@@ -354,8 +358,10 @@ DEFAULT_PROTOCOLS = ("walk", "mass", "roll")
 
 def run_protocols(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec], models: list[mujoco.MjModel],
                   names: list[str], episodes: int = DEFAULT_EPISODES, seed: int = 0, batch_size: int = BATCH_SIZE,
-                  progress: bool = False, walk_speeds: tuple[float, ...] = WALK_SPEEDS) -> dict:
-    """Run the named protocols on ``robots``; returns ``{protocol: tables}``."""
+                  progress: bool = False, walk_speeds: tuple[float, ...] = WALK_SPEEDS, backend: str = "cpu",
+                  device: str = "cpu") -> dict:
+    """Run the named protocols on ``robots`` (physics on ``backend``, env and policy on ``device``); returns
+    ``{protocol: tables}``."""
     table = protocol_table(walk_speeds)
     plans = {name: table[name].jobs(len(robots), episodes) for name in names}
     total = sum(len(jobs) * table[name].steps for name, jobs in plans.items())
@@ -370,7 +376,8 @@ def run_protocols(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpe
                     continue
                 bar.describe(f"{name} ({len(jobs)} episodes)" + (f": {setting}" if setting != "nominal" else ""))
                 part = run_episodes(policy, env_cfg, robots, models, [jobs[j] for j in index], protocol.steps,
-                                    seed + 1000 * i + 100 * k, batch_size, bar.advance, randomization)
+                                    seed + 1000 * i + 100 * k, batch_size, bar.advance, randomization, backend,
+                                    device)
                 for f in res.__dataclass_fields__:
                     getattr(res, f)[index] = getattr(part, f)
             results[name] = protocol.tables(jobs, res, robots)
