@@ -1,5 +1,5 @@
-"""The policies shipped in metaloco/policies/ (``gru``, the default, and ``gru_sim2real``, trained with domain
-randomization): their files agree with each other, and they walk."""
+"""The policies shipped in metaloco/policies/ (``gru``, the default, trained with domain randomization, and
+``gru_nominal``, trained without it): their files agree with each other, and they walk."""
 
 import json
 
@@ -12,7 +12,7 @@ from metaloco.deploy.play import play
 from metaloco.learning.checkpoint import default_policy_path, load_checkpoint, policy_from_checkpoint
 
 POLICIES = default_policy_path().parent.parent
-SHIPPED = [POLICIES / "gru", POLICIES / "gru_sim2real"]
+SHIPPED = [POLICIES / "gru", POLICIES / "gru_nominal"]
 
 
 def test_both_policies_are_shipped():
