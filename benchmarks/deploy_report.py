@@ -88,8 +88,8 @@ def robot_models(name: str) -> list[tuple[str, object, float]]:
     return out
 
 
-def run_part(robot_set: str, start: int, stop: int, modes: list[str], speeds: tuple[float, ...], walk: float,
-             warmup: float) -> dict:
+def run_part(policy: str, robot_set: str, start: int, stop: int, modes: list[str], speeds: tuple[float, ...],
+             walk: float, warmup: float) -> dict:
     robots = robot_models(robot_set)[start:stop]
     episodes = []
     began = time.time()
@@ -97,11 +97,12 @@ def run_part(robot_set: str, start: int, stop: int, modes: list[str], speeds: tu
         for mode in modes:
             for i, v in enumerate(speeds):
                 setup = EpisodeSetup(**MODES[mode], safety=SAFETY, seed=i)
-                info = run_episode(model, POLICY, v, 0.0, walk, setup, height, warmup=warmup)
+                info = run_episode(model, policy, v, 0.0, walk, setup, height, warmup=warmup)
                 episodes.append({"robot": name, "mode": mode, "v": v, **{k: info[k] for k in (
                     "survived", "fall_cause", "tracking_error", "velocity_rms", "height_rms", "torque_clips")}})
         print(f"{name}: {time.time() - began:.0f} s", flush=True)
-    return {"set": robot_set, "robots": [r[0] for r in robots], "modes": modes, "speeds": list(speeds), "walk": walk,
+    return {"policy": policy, "set": robot_set, "robots": [r[0] for r in robots], "modes": modes,
+            "speeds": list(speeds), "walk": walk,
             "warmup": warmup, "wall_s": time.time() - began, "machine": f"{os.cpu_count()} CPUs, {platform.machine()}",
             "episodes": episodes}
 
@@ -187,7 +188,9 @@ def main() -> None:
     parser.add_argument("--speeds", default=",".join(str(v) for v in SPEEDS))
     parser.add_argument("--walk", type=float, default=5.0, help="seconds of walking per episode")
     parser.add_argument("--warmup", type=float, default=1.0, help="seconds of the walk before measuring")
-    parser.add_argument("--out", type=Path, default=Path("docs/results/deployment"))
+    parser.add_argument("--policy", default=POLICY, help="exported policy (.onnx)")
+    parser.add_argument("--out", type=Path, default=Path("docs/results/deployment"),
+                        help="results folder; each policy gets a subfolder named after the policy's folder")
     parser.add_argument("--table", action="store_true", help="print the tables of every part in --out")
     parser.add_argument("--timing", action="store_true", help="time the runtime's parts per call")
     args = parser.parse_args()
@@ -195,8 +198,9 @@ def main() -> None:
         for name, us in timing().items():
             print(f"{name}: {us:.0f} us")
         return
+    out = args.out / Path(args.policy).parent.name
     if args.table:
-        parts = [json.loads(p.read_text()) for p in sorted(args.out.glob("*.json"))]
+        parts = [json.loads(p.read_text()) for p in sorted(out.glob("*.json"))]
         print(tables(parts))
         return
     keys = [m.strip() for m in args.modes.split(",")]
@@ -205,11 +209,11 @@ def main() -> None:
         parser.error(f"unknown modes {unknown}; known: {', '.join(MODE_KEYS)}")
     modes = [MODE_KEYS[k] for k in keys]
     start, _, stop = args.robots.partition(":")
-    part = run_part(args.set, int(start or 0), int(stop) if stop else 10**6, modes,
+    part = run_part(args.policy, args.set, int(start or 0), int(stop) if stop else 10**6, modes,
                     tuple(float(v) for v in args.speeds.split(",")), args.walk, args.warmup)
-    args.out.mkdir(parents=True, exist_ok=True)
+    out.mkdir(parents=True, exist_ok=True)
     tag = f"{args.set}_{args.robots.replace(':', '-')}_{'_'.join(keys)}"
-    path = args.out / f"{tag}.json"
+    path = out / f"{tag}.json"
     path.write_text(json.dumps(part, indent=1) + "\n")
     print(f"wrote {path} ({part['wall_s']:.0f} s)")
 

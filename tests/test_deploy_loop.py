@@ -157,8 +157,9 @@ def test_mujoco_robot_latency_gains_and_sensors():
     np.testing.assert_array_equal(robot.data.ctrl, before)  # one physics step: not yet
     robot.sleep_until(robot.now() + 0.005)
     np.testing.assert_array_equal(robot.data.ctrl, target)  # after 10 ms it acts, with the gains sent
-    np.testing.assert_array_equal(model.actuator_gainprm[:12, 0], 50.0)
-    np.testing.assert_array_equal(model.actuator_biasprm[:12, 1:3], [[-50.0, -2.0]] * 12)
+    np.testing.assert_array_equal(robot.model.actuator_gainprm[:12, 0], 50.0)
+    np.testing.assert_array_equal(robot.model.actuator_biasprm[:12, 1:3], [[-50.0, -2.0]] * 12)
+    assert model.actuator_gainprm[0, 0] == load_template("go1").kp  # the caller's model keeps its gains
     assert robot.read_sensors().foot_contact.all()  # standing: four feet on the floor
 
 

@@ -10,6 +10,7 @@ through a ``SensorModel``; targets act ``latency`` seconds after they are sent (
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 from collections import deque
 
@@ -92,6 +93,7 @@ class MujocoRobot:
         if not (model.njnt and model.jnt_type[0] == mujoco.mjtJoint.mjJNT_FREE):
             raise MetalocoError("not a canonical metaloco model (import it first): its first joint must be the free "
                                 "joint of the base")
+        model = copy.copy(model)  # send_targets writes the gains into it; the caller's model keeps its own
         self.model, self.data = model, mujoco.MjData(model)
         self.sensors = sensors or SENSOR_PRESETS["ideal"]
         self.noise = SensorModel(self.sensors, np.random.default_rng(seed))
