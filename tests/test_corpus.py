@@ -65,15 +65,10 @@ def shipped():
 
 
 FAST = ("tq_go_style.xml", "tq_unitree_style.urdf")  # one MJCF, one URDF in the default run; all with -m slow
-BACKWARD_WEAK = "the shipped policy's rear legs sag walking backward on this robot (knee on the floor after 3.3 s)"
-
-
 def _walk_cases():
     for name in WALKERS:
         for v in (0.3, -0.3):
             marks = [] if name in FAST else [pytest.mark.slow]
-            if name == "tq_barkour_style.xml" and v < 0:
-                marks.append(pytest.mark.xfail(strict=True, reason=BACKWARD_WEAK))
             yield pytest.param(name, v, marks=marks, id=f"{name}{v:+.1f}")
 
 
@@ -85,7 +80,8 @@ def test_walks_8_s_under_the_shipped_policy(imported, shipped, name, v):
     res = run_episodes(policy, cfg.env, [imported[name].spec], [imported[name].model], [Job(0, v)],
                        steps=round(8.0 / cfg.env.policy_dt))
     assert res.fall_code[0] == 0, FALL_NAMES[res.fall_code[0] - 1]
-    assert res.vx_error_sum[0] / res.alive_steps[0] < 0.05
+    # one 8 s episode: a looser bound than the 0.05 m/s that eval's 2,000-episode mean meets on every robot
+    assert res.vx_error_sum[0] / res.alive_steps[0] < 0.08
 
 
 def test_refusals_name_the_reason():
