@@ -133,7 +133,8 @@ def tables(parts: list[dict]) -> str:
             per_robot = {r: np.mean([e["tracking_error"] for e in alive if e["robot"] == r]) for r in
                          {e["robot"] for e in alive}}
             fast = [e for e in alive if abs(e["v"]) == 0.4 and e["velocity_rms"] is not None]
-            falls = ", ".join(f"{e['robot']} {e['v']:+.1f} ({e['fall_cause']})" for e in m if not e["survived"])
+            fallen = [f"{e['robot']} {e['v']:+.1f} ({e['fall_cause']})" for e in m if not e["survived"]]
+            falls = ", ".join(fallen) if len(fallen) <= 4 else f"{len(fallen)}, e.g. {', '.join(fallen[:3])}"
             speeds = sorted({abs(e["v"]) for e in m})
             commands = f"+-{speeds[0]:g}" + (f"..{speeds[-1]:g}" if len(speeds) > 1 else "")
             lines.append(
@@ -214,7 +215,8 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     tag = f"{args.set}_{args.robots.replace(':', '-')}_{'_'.join(keys)}"
     path = out / f"{tag}.json"
-    path.write_text(json.dumps(part, indent=1) + "\n")
+    episodes = ",\n".join(json.dumps(e) for e in part.pop("episodes"))  # one episode a line
+    path.write_text(json.dumps(part)[:-1] + f', "episodes": [\n{episodes}\n]}}\n')
     print(f"wrote {path} ({part['wall_s']:.0f} s)")
 
 
