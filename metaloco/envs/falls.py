@@ -3,7 +3,7 @@
 A robot has fallen when, at any physics step,
 
 - a part of it above the feet touches the floor: the base (or any body outside the four legs), or a leg
-  anywhere outside its **foot region**, a sphere of the foot radius plus ``FOOT_REGION_MARGIN`` around the
+  anywhere outside its **foot region**, a sphere of the foot radius plus ``mjcf.FOOT_REGION_MARGIN`` around the
   foot centre; or
 - its base tilts more than ``MAX_TILT_DEG`` from upright; or
 - its base sinks below ``MIN_HEIGHT_FRACTION`` of its nominal stance height.
@@ -29,7 +29,6 @@ import math
 from metaloco import LEGS
 from metaloco.robots.mjcf import SENSOR_LAYOUT
 
-FOOT_REGION_MARGIN = 0.03  # m beyond the foot radius
 MAX_TILT_DEG = 60.0
 MIN_HEIGHT_FRACTION = 0.4
 MIN_UP_Z = math.cos(math.radians(MAX_TILT_DEG))
