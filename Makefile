@@ -1,6 +1,6 @@
 # Two commands on a fresh machine: `make demo` (install + the whole pipeline, ~10 min on 2 cores) and
 # `make test` (install + the test suite). torch==2.13.0 goes in first so pip takes the CPU build; the warp
-# extra (MuJoCo Warp) is installed too, so the CPU-Warp parity tests run in CI.
+# and ray extras are installed too, so the CPU-Warp parity tests and the Ray study tests run in CI.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -10,7 +10,7 @@ $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
 	$(BIN)/pip install -q torch==2.13.0
-	$(BIN)/pip install -q -e ".[dev,warp]"
+	$(BIN)/pip install -q -e ".[dev,warp,ray]"
 	touch $(STAMP)
 
 .PHONY: install demo test test-slow lint bench

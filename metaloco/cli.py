@@ -383,29 +383,49 @@ def report_cmd(
 
 @app.command("study")
 def study_cmd(
-    study: str = typer.Argument(..., help="arch (gru, mlp, mlp_hist) | robots (GRU-32, GRU-8, MLP-8) | k (1, 2, 5)"),
+    study: str = typer.Argument(..., help="arch (gru, mlp, mlp_hist) | robots (gru_32, gru_8, mlp_8) | k (k1, k2, k5)"),
     seeds: int = typer.Option(3, help="Seeds per variant."),
     preset_name: str = typer.Option("laptop", "--preset", help="smoke | laptop | laptop_sim2real | paper | sim2real"),
     samples: int | None = typer.Option(None, help="Total samples per run (overrides the preset)."),
+    variants: str | None = typer.Option(None, help="Comma-separated variants to run (default: all of the study)."),
     out: Path | None = typer.Option(None, help="Study folder (default studies/<study>)."),
     resume: bool = typer.Option(False, help="Continue unfinished runs from their checkpoints."),
+    reuse: list[Path] = typer.Option([], help="A finished run folder to copy in for the study run of the same "
+                                         "configuration instead of training it (repeatable)."),
+    executor: str = typer.Option("sequential", help="sequential (one run after another, here) | ray (one Ray "
+                                 "task per run; needs the optional extra 'ray')."),
+    address: str | None = typer.Option(None, help="Ray cluster address (default: start a local Ray)."),
+    cpus_per_run: int = typer.Option(2, help="CPU cores a Ray task reserves (its physics and torch threads)."),
+    backend: str = typer.Option("cpu", help=_BACKEND_HELP),
+    device: str = typer.Option("cpu", help=_DEVICE_HELP + " A Ray task on cuda reserves a GPU."),
+    evaluate: bool = typer.Option(True, "--evaluate/--no-evaluate", help="Evaluate each run after training and "
+                                  "write the study's report."),
     episodes: int = typer.Option(2000, help="Episodes per evaluation protocol."),
     test_robots: int = typer.Option(40, help="Test robots of the evaluations."),
-    progress: bool = typer.Option(True, help="Show progress bars."),
+    progress: bool = typer.Option(True, help="Show progress bars (sequential executor)."),
     as_json: bool = typer.Option(False, "--json"),
 ) -> None:
-    """Train a study's runs one after another (finished ones skipped), then evaluate and report them."""
+    """Train and evaluate a study's runs (finished ones skipped, partial ones resumed), then report them."""
     from metaloco.evaluation.report import write_report
-    from metaloco.evaluation.study import run_study
+    from metaloco.evaluation.study import EXECUTORS, execute, plan_study
 
+    if executor not in EXECUTORS:
+        fail(f"--executor must be one of {', '.join(EXECUTORS)}, got '{executor}'")
+    if cpus_per_run <= 0:
+        fail("--cpus-per-run must be positive")
+    _check_physics(backend, device)
     folder = out or Path("studies") / study
     _check_out_dir(folder)
     show = progress and not as_json
-    run_dirs = run_study(study, seeds, preset_name, folder, resume, samples, show,
-                         log=lambda text: typer.echo(text, err=True))
-    _evaluate_missing(run_dirs, True, episodes, test_robots, show)
-    path = write_report(run_dirs, folder / "report")
-    emit({"runs": [str(d) for d in run_dirs], "report": str(path)}, as_json, f"wrote {path}")
+    log = lambda text: typer.echo(text, err=True)  # noqa: E731
+    settings = {"episodes": episodes, "test_robots": test_robots} if evaluate else None
+    plan = plan_study(study, seeds, preset_name, folder, resume, samples, tuple(_split(variants or "")) or None,
+                      tuple(reuse), settings, backend, device, log)
+    results = execute(plan, executor, address, cpus_per_run, progress=show, log=log)
+    data = {"runs": [str(d) for d in plan.run_dirs], "ran": [r.name for r in results]}
+    if evaluate:
+        data["report"] = str(write_report(plan.run_dirs, folder / "report"))
+    emit(data, as_json, f"wrote {data['report']}" if evaluate else f"{len(results)} run(s) trained")
 
 
 @app.command("render")

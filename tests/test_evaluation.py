@@ -1,5 +1,5 @@
 """Evaluation: protocols on policies of known behaviour, the mass curriculum, test-set disjointness, CLI, report,
-render, study configs and bad input."""
+render and bad input."""
 
 from __future__ import annotations
 
@@ -18,7 +18,6 @@ from metaloco.evaluation import protocols
 from metaloco.evaluation.evaluate import evaluate_checkpoint, evaluate_run, select_robots
 from metaloco.evaluation.protocols import MASS_SCALES, ROLL_SPEEDS, WALK_SPEEDS, Job, run_episodes, run_protocols
 from metaloco.evaluation.robots import TEST_SEED, robot_key, unseen_robot_set
-from metaloco.evaluation.study import STUDIES, run_state, study_runs
 from metaloco.learning.checkpoint import save_checkpoint
 from metaloco.learning.policies import ActorCritic, PolicyConfig
 from metaloco.learning.runner import Trainer, training_robots
@@ -243,42 +242,6 @@ def test_render_video(gru_ckpt, tmp_path, suffix):
     assert len(frames) == 10 and frames[0].shape == (240, 640, 3)
     assert json.loads(result.stdout)["frames"] == 10
     assert not list(tmp_path.glob(".*"))  # no temporary file left
-
-
-# ---- study -------------------------------------------------------------------------------------------------------
-def test_study_configs():
-    runs = dict(study_runs("robots", 2, "smoke"))
-    assert list(runs) == ["gru_32_seed0", "gru_32_seed1", "gru_8_seed0", "gru_8_seed1", "mlp_8_seed0", "mlp_8_seed1"]
-    assert [(c.policy.arch, c.num_robots, c.seed) for c in runs.values()][::2] == [("gru", 32, 0), ("gru", 8, 0),
-                                                                                  ("mlp", 8, 0)]
-    ks = [c.env.meta_episode_length for _, c in study_runs("k", 1, "smoke")]
-    assert ks == [1, 2, 5] and set(STUDIES) == {"arch", "robots", "k"}
-    with pytest.raises(MetalocoError, match="unknown study"):
-        study_runs("size", 1, "smoke")
-
-
-def test_study_run_states(tmp_path):
-    (name, cfg), = study_runs("arch", 1, "smoke", samples=64 * 32)[:1]
-    run_dir = tmp_path / name
-    assert run_state(run_dir, cfg) == "new"
-    Trainer(cfg, run_dir, log_tensorboard=False).train(progress=False)
-    assert run_state(run_dir, cfg) == "done"
-    longer = study_runs("arch", 1, "smoke", samples=64 * 32 * 2)[0][1]
-    with pytest.raises(MetalocoError, match="another configuration"):
-        run_state(run_dir, longer)
-
-
-@pytest.mark.slow
-def test_study_end_to_end(tmp_path):
-    out = tmp_path / "k"
-    args = ("study", "k", "--seeds", 1, "--preset", "smoke", "--samples", 64 * 32, "--episodes", 8,
-            "--test-robots", 2, "--out", out, "--json")
-    result = invoke(*args)
-    assert result.exit_code == 0, result.output
-    assert (out / "report" / "report.md").exists()
-    again = invoke(*args)  # finished runs are skipped, evaluations reused
-    assert again.exit_code == 0 and again.stderr.count("finished, skipped") == 3
-    assert json.loads(again.stdout)["runs"] == json.loads(result.stdout)["runs"]
 
 
 # ---- bad input ---------------------------------------------------------------------------------------------------
