@@ -164,6 +164,7 @@ def train(
     preset_name: str = typer.Option("laptop", "--preset", help="smoke | laptop | laptop_sim2real | paper | sim2real"),
     arch: str = typer.Option("gru", help="gru | mlp | mlp_hist"),
     robots: int | None = typer.Option(None, help="Number of training robots (preset: 32; smoke: 4)."),
+    envs: int | None = typer.Option(None, help="Environments (per process under torchrun; preset: 256; smoke: 64)."),
     templates: str | None = typer.Option(None, help="Comma-separated templates (default go1,aliengo)."),
     nominal: bool = typer.Option(False, help="Train on the template robots themselves (single-robot baseline)."),
     k: int | None = typer.Option(None, help="Episodes per meta-episode (K; default 5)."),
@@ -182,7 +183,10 @@ def train(
     progress: bool = typer.Option(True, help="Show the progress bar."),
     as_json: bool = typer.Option(False, "--json"),
 ) -> None:
-    """Train a policy with recurrent meta-RL PPO. Ctrl-C saves a checkpoint; --resume continues."""
+    """Train a policy with recurrent meta-RL PPO. Ctrl-C saves a checkpoint; --resume continues.
+
+    Data-parallel on several processes or GPUs: `torchrun --nproc-per-node N -m metaloco.cli train ...`
+    (each process runs the preset's environments on its share of the robots)."""
     from metaloco.config import preset
     from metaloco.learning.runner import Trainer
 
@@ -192,6 +196,10 @@ def train(
         if robots <= 0:
             fail("--robots must be positive")
         cfg.num_robots = robots
+    if envs is not None:
+        if envs <= 0:
+            fail("--envs must be positive")
+        cfg.env.num_envs = envs
     if templates is not None:
         cfg.templates = tuple(_split(templates))
     cfg.nominal = nominal
@@ -223,8 +231,14 @@ def train(
     try:
         last = trainer.train(progress=progress and not as_json)
     except KeyboardInterrupt:
-        typer.echo(f"interrupted: checkpoint saved in {trainer.checkpoint_path}; continue with --resume", err=True)
+        if trainer.world.main:
+            why = (" (under torchrun this is the launcher stopping every rank after one failed: its report follows)"
+                   if trainer.world.distributed else "")
+            typer.echo(f"interrupted{why}: checkpoint saved in {trainer.checkpoint_path}; continue with --resume",
+                       err=True)
         raise typer.Exit(130) from None
+    if not trainer.world.main:  # under torchrun, rank 0 speaks for the run
+        return
     summary = {"run_dir": str(run_dir), "checkpoint": str(trainer.checkpoint_path), "iterations": trainer.iteration,
                "samples": trainer.samples, "wall_time_s": round(trainer.wall_time, 1), "last": last}
     emit(summary, as_json, f"done: {trainer.samples} samples in {trainer.wall_time / 60:.1f} min; "

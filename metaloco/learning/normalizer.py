@@ -5,6 +5,8 @@ from __future__ import annotations
 import torch
 from torch import nn
 
+from metaloco.learning.distributed import World, mean_and_var
+
 
 class ObsNormalizer(nn.Module):
     def __init__(self, dim: int, clip: float = 10.0, eps: float = 1e-2):
@@ -16,11 +18,9 @@ class ObsNormalizer(nn.Module):
         self.eps = eps
 
     @torch.no_grad()
-    def update(self, x: torch.Tensor) -> None:
-        """Chan's parallel update with a batch ``x`` (N, dim)."""
-        batch_mean = x.mean(0)
-        batch_var = x.var(0, unbiased=False)
-        n = x.shape[0]
+    def update(self, x: torch.Tensor, world: World = World()) -> None:
+        """Chan's parallel update with a batch ``x`` (N, dim), pooled over the ranks of ``world``."""
+        batch_mean, batch_var, n = mean_and_var(x, world)
         total = self.count + n
         delta = batch_mean - self.mean
         self.mean += delta * n / total

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import torch
 from torch import nn
 
+from metaloco.learning.distributed import World, mean_and_var
 from metaloco.learning.policies import ActorCritic
 from metaloco.learning.storage import RolloutStorage
 
@@ -33,16 +34,21 @@ class PPOConfig:
 
 
 class PPO:
-    def __init__(self, policy: ActorCritic, cfg: PPOConfig):
+    def __init__(self, policy: ActorCritic, cfg: PPOConfig, world: World = World()):
+        """On several ranks (``world``), each holds its own rollout: advantages are normalized with the pooled
+        statistics and each minibatch's gradients averaged before the step, as one update of all the data."""
         self.policy = policy
         self.cfg = cfg
+        self.world = world
         self.optimizer = torch.optim.Adam(policy.parameters(), lr=cfg.learning_rate)
 
     def update(self, storage: RolloutStorage) -> dict[str, float]:
         cfg = self.cfg
         batch = storage.sequences(cfg.sequence_length)
         adv = batch.advantages
-        batch.advantages = (adv - adv.mean()) / (adv.std() + 1e-8)
+        mean, var, n = mean_and_var(adv.reshape(-1), self.world)
+        std = torch.sqrt(var * n / max(n - 1, 1))  # unbiased, as torch.std
+        batch.advantages = (adv - mean) / (std + 1e-8)
         n_seq = batch.state0.shape[0]
         per_mb = max(1, n_seq // cfg.minibatches)
         totals = {"policy_loss": 0.0, "value_loss": 0.0, "entropy": 0.0, "approx_kl": 0.0, "clip_fraction": 0.0}
@@ -65,6 +71,7 @@ class PPO:
                 loss = policy_loss + cfg.value_coef * value_loss - cfg.entropy_coef * entropy
                 self.optimizer.zero_grad(set_to_none=True)
                 loss.backward()
+                self.world.average_gradients(self.policy.parameters())
                 nn.utils.clip_grad_norm_(self.policy.parameters(), cfg.max_grad_norm)
                 self.optimizer.step()
                 with torch.no_grad():

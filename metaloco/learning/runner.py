@@ -6,6 +6,7 @@ A run directory holds ``config.json``, ``robots.json``, ``checkpoint.pt`` (lates
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import signal
@@ -14,12 +15,14 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import torch
+import torch.distributed as dist
 
 from metaloco import MetalocoError, __version__
 from metaloco.config import TrainConfig
 from metaloco.envs.config import ACTION_DIM, OBS_DIM
 from metaloco.envs.locomotion import LocomotionEnv
 from metaloco.learning.checkpoint import load_checkpoint, save_checkpoint
+from metaloco.learning.distributed import World, close_world, init_world
 from metaloco.learning.policies import ActorCritic
 from metaloco.learning.ppo import PPO
 from metaloco.learning.storage import RolloutStorage
@@ -31,6 +34,14 @@ def training_robots(cfg: TrainConfig) -> list[RobotSpec]:
     if cfg.nominal:
         return [load_template(t) for t in cfg.templates]
     return generate_robots(list(cfg.templates), cfg.num_robots, cfg.robot_seed)
+
+
+def rank_robots(robots: list[RobotSpec], world: World) -> list[RobotSpec]:
+    """This rank's share of the training robots: robot i trains on rank i mod W."""
+    if len(robots) < world.size:
+        raise MetalocoError(f"{len(robots)} training robots cannot be shared by {world.size} ranks; "
+                            "use --robots of at least the number of processes")
+    return robots[world.rank::world.size]
 
 
 @torch.no_grad()
@@ -74,7 +85,11 @@ class Trainer:
                  backend: str = "cpu", device: str = "cpu", total_samples: int | None = None):
         """``backend`` (``cpu`` or ``warp``) steps the physics; ``device`` holds the environment's math, the policy and
         PPO. Neither is part of the run's config: a run may resume on another machine. A resumed run keeps its own
-        config but for ``total_samples``, which extends (or sets) its budget when given."""
+        config but for ``total_samples``, which extends (or sets) its budget when given.
+
+        Under torchrun (``learning.distributed``) each of the W ranks runs ``cfg.env.num_envs`` environments on its
+        share of the robots, with its own environment seed; an iteration then holds W times the samples, and
+        only rank 0 writes the run folder. A run may resume with another number of ranks: its budget is samples."""
         self.run_dir = Path(run_dir)
         self.checkpoint_path = self.run_dir / "checkpoint.pt"
         self.metrics_path = self.run_dir / "metrics.jsonl"
@@ -89,12 +104,15 @@ class Trainer:
         elif self.checkpoint_path.exists():
             raise MetalocoError(f"{self.run_dir} already holds a run; pass --resume to continue it or choose --out")
         self.cfg = cfg
+        self.world, self.device = init_world(torch.device(device))
         torch.manual_seed(cfg.seed)
         self.robots = training_robots(cfg)
-        self.device = torch.device(device)
-        self.env = LocomotionEnv(self.robots, cfg.env, backend=backend, device=self.device)
+        env_cfg = cfg.env
+        if self.world.distributed:
+            env_cfg = dataclasses.replace(cfg.env, seed=cfg.env.seed + self.world.rank)
+        self.env = LocomotionEnv(rank_robots(self.robots, self.world), env_cfg, backend=backend, device=self.device)
         self.policy = ActorCritic(cfg.policy, OBS_DIM, ACTION_DIM).to(self.device)
-        self.ppo = PPO(self.policy, cfg.ppo)
+        self.ppo = PPO(self.policy, cfg.ppo, self.world)
         self.storage = RolloutStorage(cfg.ppo.rollout_steps, cfg.env.num_envs, OBS_DIM, ACTION_DIM,
                                       self.policy.state_size, self.device)
         if resume:
@@ -103,13 +121,19 @@ class Trainer:
             progress = data["progress"]
             self.iteration, self.samples = progress["iteration"], progress["samples"]
             self.wall_time = progress["wall_time"]
-            self._truncate_metrics(self.iteration)
-        else:
+            if self.world.main:
+                self._truncate_metrics(self.iteration)
+        elif self.world.main:
             self.run_dir.mkdir(parents=True, exist_ok=True)
             _write_json(self.run_dir / "config.json", {"code_version": __version__, **cfg.to_dict()})
             _write_json(self.run_dir / "robots.json", [r.to_dict() for r in self.robots])
+        if self.world.distributed:
+            # Sampling differs by rank; the initial weights (seeded alike) are made identical beyond doubt.
+            torch.manual_seed(cfg.seed + 1000 * self.world.rank)
+            self.world.broadcast_module(self.policy)
+        self.samples_per_iteration = cfg.samples_per_iteration * self.world.size
         self.writer = None
-        if log_tensorboard:
+        if log_tensorboard and self.world.main:
             from torch.utils.tensorboard import SummaryWriter
 
             self.writer = SummaryWriter(str(self.run_dir / "tb"), purge_step=self.iteration or None)
@@ -119,16 +143,17 @@ class Trainer:
         cfg = self.cfg
         obs = self.env.reset()
         if self.iteration == 0:
-            self.policy.normalizer.update(obs)
+            self.policy.normalizer.update(obs, self.world)
         state = self.policy.initial_state(cfg.env.num_envs)
         starts = torch.ones(cfg.env.num_envs, dtype=torch.bool, device=self.device)
         last_save = time.monotonic()
-        bar = _ProgressBar(cfg.iterations, self.iteration, enabled=progress)
+        remaining = -(-max(cfg.total_samples - self.samples, 0) // self.samples_per_iteration)
+        bar = _ProgressBar(self.iteration + remaining, self.iteration, enabled=progress and self.world.main)
         previous_sigterm = signal.signal(signal.SIGTERM, _raise_interrupt)
         previous_threads = torch.get_num_threads()
         record: dict = {}
         try:
-            while self.iteration < cfg.iterations:
+            while self.samples < cfg.total_samples:
                 t0 = time.monotonic()
                 # One torch thread while collecting: idle torch workers spinning beside the physics threads
                 # slow the batched physics down; the update then uses all of them.
@@ -138,10 +163,10 @@ class Trainer:
                 torch.set_num_threads(cfg.torch_threads)
                 t1 = time.monotonic()
                 losses = self.ppo.update(self.storage)
-                self.policy.normalizer.update(self.storage.obs.reshape(-1, OBS_DIM))
+                self.policy.normalizer.update(self.storage.obs.reshape(-1, OBS_DIM), self.world)
                 t2 = time.monotonic()
                 self.iteration += 1
-                self.samples += cfg.samples_per_iteration
+                self.samples += self.samples_per_iteration
                 wall_before = self.wall_time
                 self.wall_time += t2 - t0
                 record = self._log(losses, IterationTimes(t1 - t0, t2 - t1))
@@ -157,6 +182,12 @@ class Trainer:
             bar.close()
             self.close()  # the physics thread pool and the TensorBoard writer would keep the process alive
             raise
+        except dist.DistBackendError as err:  # a peer rank died or hung: nothing to agree with any more
+            bar.close()
+            self.close()
+            first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+            raise MetalocoError(f"rank {self.world.rank}: another rank of this distributed run stopped ({first}); "
+                                f"the last checkpoint is in {self.checkpoint_path}; relaunch with --resume") from err
         finally:
             signal.signal(signal.SIGTERM, previous_sigterm)
             torch.set_num_threads(previous_threads)
@@ -166,6 +197,8 @@ class Trainer:
         return record
 
     def save(self, path: Path | None = None) -> None:
+        if not self.world.main:
+            return
         save_checkpoint(path or self.checkpoint_path, self.policy, self.ppo.optimizer, self.cfg, self.robots,
                         {"iteration": self.iteration, "samples": self.samples, "wall_time": self.wall_time})
 
@@ -173,28 +206,31 @@ class Trainer:
         self.env.close()
         if self.writer is not None:
             self.writer.close()
+        close_world(self.world)
 
     def _log(self, losses: dict, times: IterationTimes) -> dict:
-        stats = self.env.pop_stats()
-        episodes = len(stats.lengths)
+        totals = self._pooled_totals(self.env.pop_stats(), losses)
+        episodes, steps = int(totals["episodes"]), max(int(totals["steps"]), 1)
         record = {
             "iteration": self.iteration,
             "samples": self.samples,
             "wall_time": round(self.wall_time, 2),
-            "samples_per_s": round(self.cfg.samples_per_iteration / (times.collect + times.update), 1),
+            "samples_per_s": round(self.samples_per_iteration / (times.collect + times.update), 1),
             "collect_s": round(times.collect, 3),
             "update_s": round(times.update, 3),
-            "step_reward": sum(stats.returns) / sum(stats.lengths) if episodes else None,
-            "episode_return": sum(stats.returns) / episodes if episodes else None,
-            "episode_length": sum(stats.lengths) / episodes if episodes else None,
-            "fall_rate": stats.falls / episodes if episodes else None,
+            "step_reward": totals["returns"] / totals["lengths"] if episodes else None,
+            "episode_return": totals["returns"] / episodes if episodes else None,
+            "episode_length": totals["lengths"] / episodes if episodes else None,
+            "fall_rate": totals["falls"] / episodes if episodes else None,
             "episodes": episodes,
-            "divergences": stats.divergences,
-            "vx_error": stats.vx_error_sum / max(stats.steps, 1),
+            "divergences": int(totals["divergences"]),
+            "vx_error": totals["vx_error"] / steps,
             "action_std": float(torch.exp(self.policy.log_std.detach()).mean()),
-            **{f"term/{k}": v / max(stats.steps, 1) for k, v in stats.term_sums.items()},
-            **{f"loss/{k}": v for k, v in losses.items()},
+            **{k: v / steps for k, v in totals.items() if k.startswith("term/")},
+            **{k: v for k, v in totals.items() if k.startswith("loss/")},
         }
+        if not self.world.main:
+            return record
         with open(self.metrics_path, "a") as f:
             f.write(json.dumps(record) + "\n")
         if self.writer is not None:
@@ -202,6 +238,17 @@ class Trainer:
                 if isinstance(value, (int, float)) and key != "iteration":
                     self.writer.add_scalar(key, value, self.iteration)
         return record
+
+    def _pooled_totals(self, stats, losses: dict) -> dict[str, float]:
+        """The iteration's episode and step sums, summed over ranks, and its losses, averaged over ranks."""
+        totals = {"returns": sum(stats.returns), "lengths": sum(stats.lengths), "episodes": len(stats.lengths),
+                  "falls": stats.falls, "divergences": stats.divergences, "steps": stats.steps,
+                  "vx_error": stats.vx_error_sum, **{f"term/{k}": v for k, v in sorted(stats.term_sums.items())},
+                  **{f"loss/{k}": v / self.world.size for k, v in losses.items()}}
+        if self.world.distributed:
+            pooled = self.world.all_sum(torch.tensor(list(totals.values()), dtype=torch.float64))
+            totals = dict(zip(totals, pooled.tolist()))
+        return totals
 
     def _truncate_metrics(self, iteration: int) -> None:
         """Drop metric lines past the checkpoint: the resumed run writes them again."""

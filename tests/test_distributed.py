@@ -1,0 +1,173 @@
+"""Data-parallel training on CPU processes (gloo): one update of two half rollouts equals one update of the whole;
+2 ranks learn as one process of twice the environments; a killed rank stops the run with a clear message."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import torch
+import torch.distributed as dist
+import torch.multiprocessing as mp
+
+from metaloco.learning.distributed import World
+from metaloco.learning.normalizer import ObsNormalizer
+from metaloco.learning.policies import ActorCritic, PolicyConfig
+from metaloco.learning.ppo import PPO, PPOConfig
+from metaloco.learning.storage import RolloutStorage
+
+OBS, ACT, ENVS, STEPS = 56, 12, 8, 32
+PPO_ONE_STEP = PPOConfig(epochs=1, minibatches=1)  # one gradient step on all sequences: comparable exactly
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _policy() -> ActorCritic:
+    torch.manual_seed(0)
+    return ActorCritic(PolicyConfig(arch="gru"), OBS, ACT)
+
+
+def _rollout(policy: ActorCritic, envs: slice) -> RolloutStorage:
+    """A fixed random rollout of ENVS environments (meta-episode starts included), restricted to ``envs``."""
+    g = torch.Generator().manual_seed(1)
+    full = {
+        "obs": torch.randn(STEPS, ENVS, OBS, generator=g) * 3 + 1,
+        "starts": torch.rand(STEPS, ENVS, generator=g) < 0.1,
+        "actions": torch.randn(STEPS, ENVS, ACT, generator=g),
+        "rewards": torch.rand(STEPS, ENVS, generator=g),
+        "dones": torch.rand(STEPS, ENVS, generator=g) < 0.05,
+    }
+    full["starts"][0] = True
+    n = len(range(ENVS)[envs])
+    storage = RolloutStorage(STEPS, n, OBS, ACT, policy.state_size)
+    state = policy.initial_state(n)
+    with torch.no_grad():
+        for t in range(STEPS):
+            obs, starts = full["obs"][t, envs], full["starts"][t, envs]
+            state = state * (~starts).float()[:, None]
+            mean, value, next_state = policy.step(obs, state)
+            log_prob = policy.distribution(mean).log_prob(full["actions"][t, envs]).sum(-1)
+            storage.add(obs, state, starts, full["actions"][t, envs], log_prob, value, full["rewards"][t, envs],
+                        full["dones"][t, envs])
+            state = next_state
+        storage.compute_returns(policy.step(obs, state)[1], 0.95, 0.95)
+    return storage
+
+
+def _one_update(world: World, envs: slice) -> dict[str, torch.Tensor]:
+    policy = _policy()
+    storage = _rollout(policy, envs)
+    normalizer = ObsNormalizer(OBS)
+    normalizer.update(storage.obs.reshape(-1, OBS), world)
+    PPO(policy, PPO_ONE_STEP, world).update(storage)
+    return {**{k: v.detach().clone() for k, v in policy.state_dict().items()},
+            "norm_mean": normalizer.mean.clone(), "norm_var": normalizer.var.clone()}
+
+
+def _rank_main(rank: int, port: int, out: str) -> None:
+    os.environ.update(MASTER_ADDR="127.0.0.1", MASTER_PORT=str(port))
+    torch.set_num_threads(1)
+    dist.init_process_group("gloo", rank=rank, world_size=2)
+    half = ENVS // 2
+    result = _one_update(World(rank, 2), slice(rank * half, (rank + 1) * half))
+    torch.save(result, Path(out) / f"rank{rank}.pt")
+    dist.destroy_process_group()
+
+
+def test_two_ranks_update_as_one_process_of_all_the_data(tmp_path):
+    """Gradients averaged, advantages and observation statistics pooled: each rank's weights after one PPO step
+    on half the environments equal one process's step on all of them (float tolerance)."""
+    mp.start_processes(_rank_main, args=(_free_port(), str(tmp_path)), nprocs=2, start_method="spawn")
+    ranks = [torch.load(tmp_path / f"rank{r}.pt") for r in range(2)]
+    whole = _one_update(World(), slice(0, ENVS))
+    before = _policy().state_dict()
+    moved = [k for k in before if not torch.equal(before[k], whole[k])]
+    assert moved, "the update changed nothing: the comparison would be empty"
+    for key, value in whole.items():
+        assert torch.equal(ranks[0][key], ranks[1][key]), f"ranks disagree on {key}"
+        torch.testing.assert_close(ranks[0][key], value, rtol=1e-4, atol=1e-5, msg=f"{key} differs")
+
+
+def _train(out: Path, envs: int, procs: int, iterations: int) -> list[dict]:
+    """A smoke run of ``iterations`` x ``procs`` x ``envs`` x 32 samples, on ``procs`` processes (torchrun if > 1)."""
+    args = ["train", "--preset", "smoke", "--envs", str(envs), "--samples", str(procs * envs * 32 * iterations),
+            "--threads", "1", "--out", str(out), "--no-progress"]
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    if procs == 1:
+        cmd = [sys.executable, "-m", "metaloco.cli", *args]
+    else:
+        cmd = [sys.executable, "-m", "torch.distributed.run", "--nproc-per-node", str(procs),
+               "--master-port", str(_free_port()), "-m", "metaloco.cli", *args]
+    subprocess.run(cmd, env=env, check=True, capture_output=True)
+    return [json.loads(x) for x in (out / "metrics.jsonl").read_text().splitlines()]
+
+
+def test_two_ranks_learn_as_one_process_of_twice_the_environments(tmp_path):
+    """Same samples (30 iterations x 64 environments x 32 steps), same seed: 2 ranks of 32 environments learn
+    like 1 process of 64. Tolerance: the last 5 iterations' mean step reward within a factor 2 of one process's
+    (one process, seeds 0-2, spans a factor 2.6 at this point) and above 1.5x its first 5 iterations'."""
+    def rewards(lines):
+        r = [x["step_reward"] for x in lines if x["step_reward"] is not None]
+        return sum(r[:5]) / 5, sum(r[-5:]) / 5
+
+    single = _train(tmp_path / "single", envs=64, procs=1, iterations=30)
+    ddp = _train(tmp_path / "ddp", envs=32, procs=2, iterations=30)
+    assert [x["samples"] for x in ddp] == [x["samples"] for x in single]
+    (_, single_last), (ddp_first, ddp_last) = rewards(single), rewards(ddp)
+    assert ddp_last > 1.5 * ddp_first
+    assert 0.5 < ddp_last / single_last < 2.0
+    assert json.loads((tmp_path / "ddp" / "robots.json").read_text()) == \
+        json.loads((tmp_path / "single" / "robots.json").read_text())  # the ranks shared the same 4 robots
+
+
+def _rank_pid(rank: int, parent: subprocess.Popen) -> int | None:
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+            environ = (entry / "environ").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        ppid = int(stat.rsplit(")", 1)[1].split()[1])
+        if ppid == parent.pid and f"RANK={rank}".encode() in environ:
+            return int(entry.name)
+    return None
+
+
+def test_a_killed_rank_stops_the_run_which_then_resumes(tmp_path):
+    run = tmp_path / "run"
+    args = ["-m", "torch.distributed.run", "--nproc-per-node", "2", "--master-port", str(_free_port()),
+            "-m", "metaloco.cli", "train", "--preset", "smoke", "--envs", "32", "--samples", str(2048 * 1000),
+            "--threads", "1", "--checkpoint-minutes", "0.01", "--out", str(run), "--no-progress"]
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    proc = subprocess.Popen([sys.executable, *args], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
+    metrics = run / "metrics.jsonl"
+    deadline = time.time() + 120
+    while time.time() < deadline and not (metrics.exists() and len(metrics.read_text().splitlines()) >= 3):
+        time.sleep(0.2)
+    pid = _rank_pid(1, proc)
+    assert pid is not None, "rank 1 not found"
+    os.kill(pid, signal.SIGKILL)
+    output, _ = proc.communicate(timeout=120)
+    assert proc.returncode != 0
+    assert "interrupted (under torchrun" in output and "checkpoint saved" in output
+    assert "SIGKILL" in output  # the launcher names the rank that died
+    saved = torch.load(run / "checkpoint.pt", weights_only=True)["progress"]["samples"]
+    assert saved < 2048 * 1000
+    resumed = [a if a != str(2048 * 1000) else str(saved + 2 * 2048) for a in args]
+    resumed[resumed.index("--master-port") + 1] = str(_free_port())
+    subprocess.run([sys.executable, *resumed, "--resume"], env=env, check=True, capture_output=True)
+    iterations = [json.loads(x)["iteration"] for x in metrics.read_text().splitlines()]
+    assert iterations == list(range(1, len(iterations) + 1)) and iterations[-1] == saved // 2048 + 2
