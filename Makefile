@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install -q -e ".[dev,warp,ray]"
 	touch $(STAMP)
 
-.PHONY: install demo test test-slow lint bench
+.PHONY: install demo test test-slow lint bench studies
 install: $(STAMP)
 
 demo: $(STAMP)
@@ -31,3 +31,18 @@ lint: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/metaloco bench env
 	$(BIN)/metaloco bench train --preset laptop --arch gru --iterations 5
+
+# The paper's training-set-size and K studies and a second MLP+history seed, at the laptop budget (12 M samples
+# a run, about 35 min each on 2 cores with its evaluation); seed 0 of every variant first. Resumable: run it again
+# to continue where it stopped. GRU-32 and K=5 seed 0 are the shipped nominal policy's run, copied in (--reuse).
+STUDY := $(BIN)/metaloco study --samples 12000000 --resume --no-progress
+studies: $(STAMP)
+	$(STUDY) robots --variants gru_32,gru_8 --seeds 1 --reuse metaloco/policies/gru_nominal
+	$(STUDY) k --seeds 1 --reuse studies/robots/gru_32_seed0
+	$(STUDY) robots --variants gru_32,gru_8 --seeds 2
+	$(STUDY) k --seeds 2 --reuse studies/robots/gru_32_seed1
+	mkdir -p studies/arch
+	$(BIN)/metaloco train --arch mlp_hist --seed 1 --samples 12000000 --no-progress --out studies/arch/mlp_hist_seed1 \
+		$$(test -f studies/arch/mlp_hist_seed1/checkpoint.pt && echo --resume)
+	test -f studies/arch/mlp_hist_seed1/eval/eval.json || \
+		$(BIN)/metaloco eval --policy studies/arch/mlp_hist_seed1/checkpoint.pt --out studies/arch/mlp_hist_seed1/eval
