@@ -143,3 +143,12 @@ def test_study_end_to_end(tmp_path):
     again = invoke(*args)  # finished runs are skipped, evaluations reused
     assert again.exit_code == 0 and again.stderr.count("finished, skipped") == 3
     assert json.loads(again.stdout)["runs"] == json.loads(result.stdout)["runs"]
+
+
+def test_ray_executor_without_ray_says_how_to_install(tmp_path, monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray now raises ImportError
+    plan = plan_study("k", 1, "smoke", tmp_path / "k", samples=ONE_ITERATION, variants=("k1",))
+    with pytest.raises(MetalocoError, match=r"needs Ray: pip install 'metaloco\[ray\]'"):
+        execute(plan, "ray")
