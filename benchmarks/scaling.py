@@ -28,6 +28,7 @@ METALOCO = [sys.executable, "-m", "metaloco.cli"]
 def ray_overhead(root: Path, runs: int = 4) -> dict:
     study = ["study", "robots", "--variants", "gru_8,mlp_8", "--seeds", str(runs // 2), "--preset", "smoke",
              "--samples", "2048", "--no-evaluate", "--no-progress"]
+    root.mkdir(parents=True, exist_ok=True)
     walls = {}
     for executor in ("sequential", "ray"):
         out = root / executor
@@ -47,6 +48,7 @@ def _samples_per_s(run: Path) -> float:
 
 
 def ddp_speed(root: Path, iterations: int) -> dict:
+    root.mkdir(parents=True, exist_ok=True)
     samples = 256 * 32 * iterations
     common = ["train", "--preset", "laptop", "--samples", str(samples), "--no-progress"]
     single = root / "single"

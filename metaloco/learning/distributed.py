@@ -1,6 +1,6 @@
 """Data-parallel training with ``torch.distributed``, as launched by ``torchrun``.
 
-Every rank owns its environments and a share of the training robots (robot i goes to rank i mod W) and
+Every rank owns its environments and a share of the training robots (a contiguous block of them) and
 collects its own rollouts; the PPO update averages gradients over ranks after each minibatch (so the
 optimizer steps are identical and the weights stay equal), normalizes advantages with global statistics,
 and the observation normalizer is updated with statistics reduced over ranks. Rank 0 alone writes the run

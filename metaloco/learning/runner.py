@@ -37,11 +37,13 @@ def training_robots(cfg: TrainConfig) -> list[RobotSpec]:
 
 
 def rank_robots(robots: list[RobotSpec], world: World) -> list[RobotSpec]:
-    """This rank's share of the training robots: robot i trains on rank i mod W."""
+    """This rank's share of the training robots: a contiguous block, so each rank holds every template (the
+    generator uses them in turn) as the whole set does."""
     if len(robots) < world.size:
         raise MetalocoError(f"{len(robots)} training robots cannot be shared by {world.size} ranks; "
                             "use --robots of at least the number of processes")
-    return robots[world.rank::world.size]
+    bounds = [len(robots) * r // world.size for r in range(world.size + 1)]
+    return robots[bounds[world.rank]:bounds[world.rank + 1]]
 
 
 @torch.no_grad()
