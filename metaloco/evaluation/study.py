@@ -19,6 +19,7 @@ from pathlib import Path
 
 from metaloco import MetalocoError
 from metaloco.config import TrainConfig, preset
+from metaloco.evaluation.report import eval_path
 from metaloco.learning.checkpoint import load_checkpoint
 
 EXECUTORS = ("sequential", "ray")
@@ -58,8 +59,6 @@ class RunJob:
 class JobResult:
     name: str
     seconds: float
-    trained: bool
-    evaluated: bool
 
 
 @dataclass
@@ -132,7 +131,8 @@ def adopt_runs(runs: list[tuple[str, TrainConfig]], out: Path, reuse: list[Path]
         if not checkpoint.exists():
             raise MetalocoError(f"--reuse {source}: no checkpoint.pt in it")
         data = load_checkpoint(checkpoint)
-        matches = [(name, cfg) for name, cfg in runs if experiment(data["config"]) == experiment(cfg.to_dict())]
+        source_experiment = experiment(data["config"])
+        matches = [(name, cfg) for name, cfg in runs if experiment(cfg.to_dict()) == source_experiment]
         if not matches:
             raise MetalocoError(f"--reuse {source}: its configuration is none of this study's runs")
         for name, cfg in matches:
@@ -170,7 +170,7 @@ def plan_study(study: str, seeds: int, preset_name: str, out: Path, resume: bool
     for i, (name, cfg) in enumerate(runs):
         run_dir = out / name
         state = states[name]
-        needs_eval = evaluate is not None and not (run_dir / "eval" / "eval.json").exists()
+        needs_eval = evaluate is not None and not eval_path(run_dir).exists()
         if state == "done" and not needs_eval:
             log(f"[{i + 1}/{len(runs)}] {name}: finished, skipped")
             continue
@@ -195,7 +195,7 @@ def run_job(job: RunJob, progress: bool = False) -> JobResult:
                 total_samples=job.cfg.total_samples if job.resume else None).train(progress=progress)
     if job.evaluate is not None:
         evaluate_run(job.run_dir, **job.evaluate, progress=progress)
-    return JobResult(job.name, time.monotonic() - start, job.train, job.evaluate is not None)
+    return JobResult(job.name, time.monotonic() - start)
 
 
 def run_sequential(jobs: list[RunJob], progress: bool = True, log=print) -> list[JobResult]:
