@@ -10,13 +10,14 @@ import socket
 import subprocess
 import sys
 import time
+from datetime import timedelta
 from pathlib import Path
 
 import torch
 import torch.distributed as dist
 import torch.multiprocessing as mp
 
-from metaloco.learning.distributed import World
+from metaloco.learning.distributed import PeerLostError, World
 from metaloco.learning.normalizer import ObsNormalizer
 from metaloco.learning.policies import ActorCritic, PolicyConfig
 from metaloco.learning.ppo import PPO, PPOConfig
@@ -98,6 +99,35 @@ def test_two_ranks_update_as_one_process_of_all_the_data(tmp_path):
         torch.testing.assert_close(ranks[0][key], value, rtol=1e-4, atol=1e-5, msg=f"{key} differs")
 
 
+def _lonely_rank(rank: int, port: int, out: str) -> None:
+    """Rank 1 leaves right after joining; rank 0 then reduces and writes down what it got."""
+    os.environ.update(MASTER_ADDR="127.0.0.1", MASTER_PORT=str(port))
+    dist.init_process_group("gloo", rank=rank, world_size=2, timeout=timedelta(seconds=30))
+    if rank == 1:
+        os._exit(0)
+    try:
+        World(0, 2).all_sum(torch.ones(3))
+        outcome = "reduced"
+    except PeerLostError as err:
+        outcome = f"PeerLostError: {err}"
+    (Path(out) / "outcome.txt").write_text(outcome)
+    os._exit(0)  # destroying a group whose peer is gone is not what this test is about
+
+
+def test_a_collective_with_a_departed_peer_raises_peer_lost(tmp_path):
+    """gloo reports a dead peer as a plain RuntimeError; the world names it PeerLostError, the one exception the
+    runner turns into a saved checkpoint and a clear message."""
+    ctx = mp.get_context("spawn")
+    port = _free_port()
+    ranks = [ctx.Process(target=_lonely_rank, args=(r, port, str(tmp_path))) for r in range(2)]
+    for p in ranks:
+        p.start()
+    for p in ranks:
+        p.join(timeout=120)
+    outcome = (tmp_path / "outcome.txt").read_text()
+    assert outcome.startswith("PeerLostError: ") and len(outcome) > len("PeerLostError: ")
+
+
 def _train(out: Path, envs: int, procs: int, iterations: int) -> list[dict]:
     """A smoke run of ``iterations`` x ``procs`` x ``envs`` x 32 samples, on ``procs`` processes (torchrun if > 1)."""
     args = ["train", "--preset", "smoke", "--envs", str(envs), "--samples", str(procs * envs * 32 * iterations),
@@ -162,7 +192,9 @@ def test_a_killed_rank_stops_the_run_which_then_resumes(tmp_path):
     os.kill(pid, signal.SIGKILL)
     output, _ = proc.communicate(timeout=120)
     assert proc.returncode != 0
-    assert "interrupted (under torchrun" in output and "checkpoint saved" in output
+    # rank 0 sees the dead peer itself or gets the launcher's SIGTERM first (a race): either way, one line that
+    # says where the state went
+    assert f"checkpoint saved in {run / 'checkpoint.pt'}; continue with --resume" in output
     assert "SIGKILL" in output  # the launcher names the rank that died
     saved = torch.load(run / "checkpoint.pt", weights_only=True)["progress"]["samples"]
     assert saved < 2048 * 1000

@@ -10,6 +10,7 @@ folder. A single process is the world of one, where every reduction is the ident
 from __future__ import annotations
 
 import os
+import re
 from dataclasses import dataclass
 from datetime import timedelta
 
@@ -19,6 +20,20 @@ import torch.distributed as dist
 from metaloco import MetalocoError
 
 PEER_TIMEOUT = timedelta(minutes=5)  # a rank that stops answering stops the others after this
+
+
+class PeerLostError(RuntimeError):
+    """A collective failed: another rank died or stopped answering. The backends say so in several ways (gloo a
+    plain RuntimeError "Connection closed by peer", a timeout a DistBackendError), all of them this one."""
+
+
+def _collective(operation, *args, **kwargs) -> None:
+    try:
+        operation(*args, **kwargs)
+    except RuntimeError as err:
+        lines = str(err).strip().splitlines()
+        # the first line, without gloo's "[.../pair.cc:553] " source location
+        raise PeerLostError(re.sub(r"^\[[^\]]*\]\s*", "", lines[0]) if lines else type(err).__name__) from err
 
 
 @dataclass(frozen=True)
@@ -37,7 +52,7 @@ class World:
     def all_sum(self, tensor: torch.Tensor) -> torch.Tensor:
         """The elementwise sum over ranks (in place, and returned)."""
         if self.distributed:
-            dist.all_reduce(tensor, op=dist.ReduceOp.SUM)
+            _collective(dist.all_reduce, tensor, op=dist.ReduceOp.SUM)
         return tensor
 
     def average_gradients(self, parameters) -> None:
@@ -56,7 +71,7 @@ class World:
         """Rank 0's parameters and buffers everywhere."""
         if self.distributed:
             for tensor in list(module.parameters()) + list(module.buffers()):
-                dist.broadcast(tensor.data, src=0)
+                _collective(dist.broadcast, tensor.data, src=0)
 
 
 def mean_and_var(x: torch.Tensor, world: World) -> tuple[torch.Tensor, torch.Tensor, int]:

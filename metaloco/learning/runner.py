@@ -15,14 +15,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import torch
-import torch.distributed as dist
 
 from metaloco import MetalocoError, __version__
 from metaloco.config import TrainConfig
 from metaloco.envs.config import ACTION_DIM, OBS_DIM
 from metaloco.envs.locomotion import LocomotionEnv
 from metaloco.learning.checkpoint import load_checkpoint, save_checkpoint
-from metaloco.learning.distributed import World, close_world, init_world
+from metaloco.learning.distributed import PeerLostError, World, close_world, init_world
 from metaloco.learning.policies import ActorCritic
 from metaloco.learning.ppo import PPO
 from metaloco.learning.storage import RolloutStorage
@@ -179,17 +178,18 @@ class Trainer:
                 for minutes in cfg.snapshot_minutes:
                     if wall_before < minutes * 60 <= self.wall_time:
                         self.save(self.run_dir / "snapshots" / f"{minutes:g}min.pt")
-        except KeyboardInterrupt:
+        except (KeyboardInterrupt, PeerLostError) as stop:
+            # Ctrl-C, the launcher's SIGTERM after a rank failed, or this rank seeing the failure first: which of
+            # the last two comes first is a race, and either way the run stops with its state saved.
+            signal.signal(signal.SIGTERM, signal.SIG_IGN)  # a SIGTERM now would tear the checkpoint being written
             self.save()
             bar.close()
             self.close()  # the physics thread pool and the TensorBoard writer would keep the process alive
-            raise
-        except dist.DistBackendError as err:  # a peer rank died or hung: nothing to agree with any more
-            bar.close()
-            self.close()
-            first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
-            raise MetalocoError(f"rank {self.world.rank}: another rank of this distributed run stopped ({first}); "
-                                f"the last checkpoint is in {self.checkpoint_path}; relaunch with --resume") from err
+            if isinstance(stop, KeyboardInterrupt):
+                raise
+            saved = "checkpoint saved in" if self.world.main else "the last checkpoint is in"
+            raise MetalocoError(f"rank {self.world.rank}: another rank of this distributed run stopped ({stop}); "
+                                f"{saved} {self.checkpoint_path}; continue with --resume") from stop
         finally:
             signal.signal(signal.SIGTERM, previous_sigterm)
             torch.set_num_threads(previous_threads)
