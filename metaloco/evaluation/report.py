@@ -290,6 +290,8 @@ def _plot_learning_curves(groups: dict[str, list[Run]], path: Path) -> bool:
         x = np.array([rec["samples"] for rec in runs[0][:length]], dtype=float)
         y = np.array([[np.nan if rec.get("step_reward") is None else rec["step_reward"] for rec in m[:length]]
                       for m in runs])
+        logged = ~np.isnan(y).all(axis=0)  # the first iterations, before any episode ended, have no reward
+        x, y = x[logged], y[:, logged]
         mean, std = np.nanmean(y, axis=0), np.nanstd(y, axis=0)
         ax.plot(x, mean, label=f"{label} ({len(runs)} seed{'s' * (len(runs) > 1)})")
         ax.fill_between(x, mean - std, mean + std, alpha=0.25)
