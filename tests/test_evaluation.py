@@ -274,6 +274,15 @@ def test_bad_settings(gru_ckpt, kwargs, message):
         evaluate_checkpoint(gru_ckpt, **kwargs)
 
 
+def test_learning_curves_are_trailing_means_that_skip_missing_rewards():
+    from metaloco.evaluation.report import _moving_mean
+
+    nan = float("nan")
+    y = np.array([[1.0, 2.0, 3.0, 4.0, nan, 6.0], [nan, nan, 3.0, 5.0, 7.0, 9.0]])
+    np.testing.assert_array_equal(_moving_mean(y, 2), [[1.0, 1.5, 2.5, 3.5, 4.0, 6.0], [nan, nan, 3.0, 4.0, 6.0, 8.0]])
+    np.testing.assert_array_equal(_moving_mean(y[:1], 1), y[:1])
+
+
 def test_render_bad_output(gru_ckpt, tmp_path):
     result = invoke("render", "--policy", gru_ckpt, "--robots", 1, "--out", tmp_path / "walk.avi")
     assert isinstance(result.exception, MetalocoError) and "must end in .mp4 or .gif" in str(result.exception)

@@ -277,6 +277,19 @@ def _finish(plt, fig, ax, path: Path, xlabel: str, ylabel: str, title: str) -> N
     plt.close(fig)
 
 
+CURVE_SMOOTHING = 20  # iterations: one iteration's step reward swings with the robots whose episodes ended
+
+
+def _moving_mean(y: np.ndarray, window: int) -> np.ndarray:
+    """Trailing mean of each row over its last ``window`` values (fewer at the start), missing values skipped."""
+    present = ~np.isnan(y)
+    sums = np.cumsum(np.where(present, y, 0.0), axis=1)
+    counts = np.cumsum(present, axis=1)
+    sums[:, window:] = sums[:, window:] - sums[:, :-window]
+    counts[:, window:] = counts[:, window:] - counts[:, :-window]
+    return np.where(counts > 0, sums / np.maximum(counts, 1), np.nan)
+
+
 def _plot_learning_curves(groups: dict[str, list[Run]], path: Path) -> bool:
     """Step reward vs samples per group: mean and std over seeds (curves cut to the shortest seed)."""
     curves = {label: [r.metrics for r in members if r.metrics] for label, members in groups.items()}
@@ -291,11 +304,12 @@ def _plot_learning_curves(groups: dict[str, list[Run]], path: Path) -> bool:
         y = np.array([[np.nan if rec.get("step_reward") is None else rec["step_reward"] for rec in m[:length]]
                       for m in runs])
         logged = ~np.isnan(y).all(axis=0)  # the first iterations, before any episode ended, have no reward
-        x, y = x[logged], y[:, logged]
+        x, y = x[logged], _moving_mean(y[:, logged], CURVE_SMOOTHING)
         mean, std = np.nanmean(y, axis=0), np.nanstd(y, axis=0)
         ax.plot(x, mean, label=f"{label} ({len(runs)} seed{'s' * (len(runs) > 1)})")
         ax.fill_between(x, mean - std, mean + std, alpha=0.25)
-    _finish(plt, fig, ax, path, "samples", "mean step reward", "Learning curves")
+    _finish(plt, fig, ax, path, "samples", "mean step reward",
+            f"Learning curves (moving mean over {CURVE_SMOOTHING} iterations)")
     return True
 
 
