@@ -135,6 +135,25 @@ def test_time_out_after_episode_length(train_robots):
     assert (env.step_count == 0).all()  # restarted
 
 
+def test_staggered_episodes_time_out_at_their_drawn_limits_then_at_the_full_length(train_robots):
+    length = 6
+    env = _env(train_robots, episode_length=length, num_envs=16, seed=3)
+    env.set_commands(torch.zeros(16), torch.zeros(16))
+    env.reset()
+    env.stagger_time_limits()
+    limits = env.time_limit.clone()
+    assert ((limits >= 1) & (limits <= length)).all() and len(limits.unique()) > 1
+    first_end = torch.zeros(16, dtype=torch.long)
+    second_end = torch.zeros(16, dtype=torch.long)
+    for step in range(1, 2 * length + 1):
+        _, _, done, info = env.step(_reference_action(env))
+        assert not info["fell"].any()
+        second_end[done & (first_end > 0)] = step
+        first_end[done & (first_end == 0)] = step
+    assert torch.equal(first_end, limits)  # the first episodes end at their drawn limits, not all at once
+    assert torch.equal(second_end, limits + length)  # the next ones run the full length
+
+
 def test_slot_keeps_its_robot_exactly_k_episodes(train_robots):
     k = 3
     env = _env(train_robots, episode_length=4, meta_episode_length=k, seed=5)

@@ -91,6 +91,7 @@ class LocomotionEnv:
         self.params = self.robot_params.take(self.env_robot)
         self.action_offset = torch.tensor(cfg.action_offset * 4, dtype=torch.float32, device=dev)
         self.step_count = torch.zeros(n, dtype=torch.long, device=dev)
+        self.time_limit = torch.full((n,), cfg.episode_length, dtype=torch.long, device=dev)  # steps to time-out
         self.episode_in_meta = torch.zeros(n, dtype=torch.long, device=dev)
         self.prev_action = torch.zeros(n, ACTION_DIM, device=dev)
         self.prev_targets = self.action_offset.expand(n, ACTION_DIM).clone()
@@ -149,6 +150,15 @@ class LocomotionEnv:
         return self.observe()
 
     @torch.inference_mode()
+    def stagger_time_limits(self) -> None:
+        """The running episodes time out after a number of steps drawn uniformly from 1..``episode_length``;
+        the next ones take the full length again. Slots started together would otherwise time out together for
+        as long as none falls, and every rollout would cover the same stretch of the episode: a resumed run
+        whose policy no longer falls would stay in that lockstep. The training runner calls it at every start."""
+        self.time_limit.copy_(torch.randint(1, self.cfg.episode_length + 1, (self.num_envs,),
+                                            generator=self.torch_gen, device=self.device))
+
+    @torch.inference_mode()
     def restart_episodes(self, ids: torch.Tensor) -> None:
         """New episodes in slots ``ids``, on the robots they hold."""
         cmd = self._draw_commands(ids)
@@ -202,6 +212,7 @@ class LocomotionEnv:
         self.prev_targets[ids] = q0
         self.prev_action[ids] = (q0 - self.action_offset) / self.cfg.action_scale
         self.step_count[ids] = 0
+        self.time_limit[ids] = self.cfg.episode_length
         self.episode_return[ids] = 0.0
         if self.cfg.randomization.acts("delay"):
             lo, hi = self.cfg.randomization.actuator_delay_steps
@@ -237,7 +248,7 @@ class LocomotionEnv:
         base_touch, legs_touch = contacts_above_feet(sensors)  # at any of the physics steps
         cause = fall_code(base_touch.any(1), legs_touch.any(1), qpos[:, 3:7], qpos[:, 2], self.params.nominal_height)
         fell = (cause > 0) | diverged
-        timeout = (self.step_count >= cfg.episode_length) & ~fell
+        timeout = (self.step_count >= self.time_limit) & ~fell
         done = fell | timeout
         # Episodes that end here restart at once: their robots and commands are drawn now, so that one
         # reference evaluation serves this step's rewards and the restarts' initial states (the reference
