@@ -119,6 +119,19 @@ def test_checkpoint_round_trip_weights_only(tmp_path):
     assert json.loads((tmp_path / "run" / "config.json").read_text())["policy"]["arch"] == "gru"
 
 
+def test_a_resumed_run_staggers_its_episodes_and_a_fresh_one_does_not(tmp_path):
+    """A resumed run restarts every environment at once; staggered time limits keep them out of lockstep."""
+    trainer = Trainer(_smoke_cfg(1), tmp_path / "run", log_tensorboard=False)
+    trainer.train(progress=False)
+    full = trainer.cfg.env.episode_length
+    assert (trainer.env.time_limit == full).all()
+    resumed = Trainer(_smoke_cfg(1), tmp_path / "run", resume=True, log_tensorboard=False,
+                      total_samples=2 * trainer.cfg.samples_per_iteration)
+    resumed.train(progress=False)
+    running = resumed.env.time_limit < full  # first episodes still running at their drawn limits
+    assert running.any() and len(resumed.env.time_limit[running].unique()) > 1
+
+
 def test_bad_checkpoints_give_clear_errors(tmp_path):
     bad = tmp_path / "bad.pt"
     bad.write_bytes(b"not a checkpoint")

@@ -154,7 +154,7 @@ class LocomotionEnv:
         """The running episodes time out after a number of steps drawn uniformly from 1..``episode_length``;
         the next ones take the full length again. Slots started together would otherwise time out together for
         as long as none falls, and every rollout would cover the same stretch of the episode: a resumed run
-        whose policy no longer falls would stay in that lockstep. The training runner calls it at every start."""
+        whose policy no longer falls would stay in that lockstep. The training runner calls it on resuming."""
         self.time_limit.copy_(torch.randint(1, self.cfg.episode_length + 1, (self.num_envs,),
                                             generator=self.torch_gen, device=self.device))
 

@@ -143,7 +143,8 @@ class Trainer:
     def train(self, progress: bool = True) -> dict:
         cfg = self.cfg
         obs = self.env.reset()
-        self.env.stagger_time_limits()
+        if self.iteration > 0:  # a fresh run's first falls spread its episodes; a resumed policy may never fall
+            self.env.stagger_time_limits()
         if self.iteration == 0:
             self.policy.normalizer.update(obs, self.world)
         state = self.policy.initial_state(cfg.env.num_envs)
