@@ -27,6 +27,7 @@ from metaloco.deploy.loop import LoopConfig
 from metaloco.deploy.play import EpisodeSetup, run_episode
 from metaloco.deploy.safety import SafetyConfig
 from metaloco.deploy.sensors import SENSOR_PRESETS
+from metaloco.motion.commands import constant
 
 POLICY = "metaloco/policies/gru/policy.onnx"
 SPEEDS = (0.1, -0.1, 0.2, -0.2, 0.3, -0.3, 0.4, -0.4)
@@ -97,7 +98,7 @@ def run_part(policy: str, robot_set: str, start: int, stop: int, modes: list[str
         for mode in modes:
             for i, v in enumerate(speeds):
                 setup = EpisodeSetup(**MODES[mode], safety=SAFETY, seed=i)
-                info = run_episode(model, policy, v, 0.0, walk, setup, height, warmup=warmup)
+                info = run_episode(model, policy, constant(v, 0.0), walk, setup, height, warmup=warmup)
                 episodes.append({"robot": name, "mode": mode, "v": v, **{k: info[k] for k in (
                     "survived", "fall_cause", "tracking_error", "velocity_rms", "height_rms", "torque_clips")}})
         print(f"{name}: {time.time() - began:.0f} s", flush=True)

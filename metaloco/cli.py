@@ -36,10 +36,12 @@ def _split(csv: str) -> list[str]:
 
 
 def _check_command(vx: float, wz: float, duration: float) -> None:
-    if not -1.5 <= vx <= 1.5:
-        fail(f"--vx {vx} is out of range (-1.5..1.5 m/s)")
-    if not -2.0 <= wz <= 2.0:
-        fail(f"--wz {wz} is out of range (-2..2 rad/s)")
+    from metaloco.motion.commands import VX_LIMIT, WZ_LIMIT
+
+    if not -VX_LIMIT <= vx <= VX_LIMIT:
+        fail(f"--vx {vx} is out of range (-{VX_LIMIT:g}..{VX_LIMIT:g} m/s)")
+    if not -WZ_LIMIT <= wz <= WZ_LIMIT:
+        fail(f"--wz {wz} is out of range (-{WZ_LIMIT:g}..{WZ_LIMIT:g} rad/s)")
     if not 0 < duration <= 60:
         fail(f"--duration {duration} is out of range (0..60 s)")
 
@@ -287,9 +289,9 @@ def bench_train_cmd(
 
 # ---- evaluation -------------------------------------------------------------------------------------
 def _protocols(protocol: str) -> tuple[str, ...]:
-    from metaloco.evaluation.protocols import PROTOCOLS
+    from metaloco.evaluation.protocols import PROTOCOL_NAMES
 
-    return tuple(PROTOCOLS) if protocol == "all" else tuple(_split(protocol))
+    return PROTOCOL_NAMES if protocol == "all" else tuple(_split(protocol))
 
 
 def _summary_cell(row: dict) -> str:
@@ -304,7 +306,7 @@ def _summary_cell(row: dict) -> str:
 @app.command("eval")
 def eval_cmd(
     policy: Path | None = typer.Option(None, help="Checkpoint (default: the shipped GRU policy)."),
-    protocol: str | None = typer.Option(None, help="walk | mass | roll | speed | robust | all, or a comma list "
+    protocol: str | None = typer.Option(None, help="walk | mass | roll | speed | robust | field | all, or a comma list "
                                                    "(default: walk,mass,roll, the paper's; walk with --robot)."),
     speeds: str | None = typer.Option(None, help="Walk-test speeds |v_cmd|, comma-separated (default "
                                                  "0.1,0.2,0.3,0.4)."),
@@ -349,6 +351,11 @@ def eval_cmd(
     json_path, md_path = write_eval(results, out)
     lines = []
     for name, table in results["protocols"].items():
+        if name == "field":
+            from metaloco.evaluation.field_report import field_summary_lines
+
+            lines += field_summary_lines(table)
+            continue
         key = {"mass": "s_m", "robust": "name"}.get(name, "speed")
         cells = [f"{r[key]:g}: " if isinstance(r[key], float) else f"{r[key]}: " for r in table["rows"]]
         cells = [c + _summary_cell(r) for c, r in zip(cells, table["rows"])]
@@ -519,7 +526,15 @@ def play_cmd(
     policy: Path | None = typer.Option(None, help="Checkpoint (default: the shipped GRU policy)."),
     vx: float = typer.Option(0.5, help="Forward speed command, m/s (-1.5..1.5)."),
     wz: float = typer.Option(0.0, help="Turning rate command, rad/s (-2..2)."),
-    duration: float = typer.Option(5.0, help="Seconds (0..60]."),
+    commands: str | None = typer.Option(None, help="A command timeline instead of --vx/--wz: 't:vx,wz' entries "
+                                                   "from t s on, e.g. '0:0,0;2:0.5,0;5:0.5,0.6;8:0,0', or a file "
+                                                   "of them (one per line)."),
+    terrain: str = typer.Option("flat", help="The floor: flat, or KIND:LEVEL of the field scenes, e.g. "
+                                             "stairs_up:0.2 (steps of 0.2 x the robot's height), slope_down:15 "
+                                             "(degrees), rough:0.1, boxes:0.2; the feature starts 0.5 m ahead."),
+    seed: int = typer.Option(0, help="Seed of a random terrain's layout (rough, boxes) and of sensor noise."),
+    duration: float | None = typer.Option(None, help="Seconds (0..60]; default 5, or 3 s past the timeline's "
+                                                     "last change."),
     video: Path | None = typer.Option(None, help="Also write a video, .mp4 or .gif (640x480, 50 fps)."),
     sensors: str = typer.Option("truth", help="What the policy sees: truth (simulator state) | ideal | realistic "
                                               "(simulated sensors through the state estimator)."),
@@ -528,17 +543,25 @@ def play_cmd(
     """Run the exported policy on one robot through the deploy loop (soft start, safety layer; plain MuJoCo)."""
     from metaloco.deploy.play import SENSOR_MODES, play
     from metaloco.learning.checkpoint import default_policy_path
+    from metaloco.motion.commands import constant, parse_timeline
+    from metaloco.terrain.scenes import parse_terrain
 
+    timeline = parse_timeline(commands) if commands is not None else constant(vx, wz)
+    if duration is None:
+        duration = 5.0 if commands is None else timeline[-1][0] + 3.0
     _check_command(vx, wz, duration)
     if sensors not in SENSOR_MODES:
         fail(f"unknown sensors '{sensors}'; known: {', '.join(SENSOR_MODES)}")
-    info = play(robot, policy or default_policy_path(), vx, wz, duration, video, sensors)
+    scene = parse_terrain(terrain)
+    info = play(robot, policy or default_policy_path(), timeline, duration, video, sensors, scene, seed)
     state = "survived" if info["survived"] else f"fell at {info['fell_at']:.2f} s ({info['fall_cause']})"
     if info["velocity_rms"] is not None:
         state += f"; estimator error {info['velocity_rms']:.3f} m/s, {info['height_rms'] * 1000:.1f} mm"
-    emit(info, as_json, f"{info['robot']}: {state}; tracking error {info['tracking_error']:.3f} m/s, "
-                        f"mean forward speed {info['mean_forward_speed']:.3f} m/s "
-                        f"(command {vx}), mean yaw rate {info['mean_yaw_rate']:.3f} rad/s (command {wz})"
+    command = f"command {vx}" if commands is None else "commands as timed"
+    emit(info, as_json, f"{info['robot']} on {info['terrain']}: {state}; tracking error {info['tracking_error']:.3f} "
+                        f"m/s and {info['yaw_rate_error']:.3f} rad/s, mean forward speed "
+                        f"{info['mean_forward_speed']:.3f} m/s ({command}), mean yaw rate "
+                        f"{info['mean_yaw_rate']:.3f} rad/s"
                         + (f"; wrote {video} ({info['frames']} frames)" if video else ""))
 
 

@@ -118,10 +118,11 @@ def test_play_imported_robot_writes_video(tmp_path, monkeypatch):
     import imageio.v2 as imageio
 
     from metaloco.deploy.play import play
+    from metaloco.motion.commands import constant
 
     monkeypatch.setenv("MUJOCO_GL", "egl")
     ckpt = _checkpoint(tmp_path / "c.pt", "gru")
-    info = play("tests/assets/anymal_like.xml", ckpt, 0.3, 0.0, 1.0, tmp_path / "play.mp4")
+    info = play("tests/assets/anymal_like.xml", ckpt, constant(0.3, 0.0), 1.0, tmp_path / "play.mp4")
     assert info["steps"] == 50 and info["frames"] == 50 and info["robot"] == "anymal_like"
     assert info["survived"] and abs(info["mean_forward_speed"]) < 0.5
     reader = imageio.get_reader(tmp_path / "play.mp4")

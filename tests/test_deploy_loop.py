@@ -21,6 +21,7 @@ from metaloco.deploy.play import EpisodeSetup, run_episode
 from metaloco.deploy.safety import Safety, SafetyConfig
 from metaloco.deploy.sensors import SENSOR_PRESETS, SensorConfig, SensorReading, quat_from_rotvec
 from metaloco.deploy.sim_robot import MujocoRobot, describe_model
+from metaloco.motion.commands import constant
 from metaloco.robots.mjcf import build_model
 from metaloco.robots.spec import load_template
 
@@ -224,7 +225,7 @@ def test_policy_walks_from_simulated_sensors(sensors, rate, every, contact):
     config = dataclasses.replace(SENSOR_PRESETS[sensors], foot_contact=contact)
     setup = EpisodeSetup(sensors=sensors, sensor_config=config, loop=LoopConfig(rate, every),
                          safety=SafetyConfig(soft_start=0.2, settle=0.2), seed=3)
-    info = run_episode(build_model(robot), POLICY, 0.4, 0.0, 2.0, setup, robot.nominal_height)
+    info = run_episode(build_model(robot), POLICY, constant(0.4, 0.0), 2.0, setup, robot.nominal_height)
     assert info["survived"] and info["steps"] == 100
     assert info["velocity_rms"] < 0.05 and info["height_rms"] < 0.01
     assert info["tracking_error"] < 0.1

@@ -10,7 +10,7 @@ from metaloco.envs.config import RandomizationConfig
 from metaloco.envs.randomization import randomize_model
 from metaloco.motion.reference import reference_joint_angles
 from metaloco.robots.mjcf import build_model
-from metaloco.sim import terrain
+from metaloco.terrain import randomized as terrain
 
 DR = RandomizationConfig(enabled=True)
 

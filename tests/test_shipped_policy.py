@@ -10,6 +10,7 @@ import torch
 
 from metaloco.deploy.play import play
 from metaloco.learning.checkpoint import default_policy_path, load_checkpoint, policy_from_checkpoint
+from metaloco.motion.commands import constant
 
 POLICIES = default_policy_path().parent.parent
 SHIPPED = [POLICIES / "gru", POLICIES / "gru_nominal"]
@@ -55,6 +56,6 @@ def test_shipped_onnx_matches_the_checkpoint(shipped):
 
 @pytest.mark.parametrize("shipped", SHIPPED, ids=lambda d: d.name)
 def test_shipped_policy_walks_a_template_it_never_trained_on(shipped):
-    result = play("go2", shipped / "checkpoint.pt", vx=0.3, wz=0.0, duration=3.0)
+    result = play("go2", shipped / "checkpoint.pt", constant(0.3, 0.0), duration=3.0)
     assert result["survived"]
     assert 0.15 < result["mean_forward_speed"] < 0.45

@@ -8,7 +8,9 @@ policy sees (``sensors``):
 - ``ideal``: exact encoders and IMU through the state estimator (base height and velocity estimated);
 - ``realistic``: noisy, biased, quantized sensors and a control latency (``SENSOR_PRESETS``) through the estimator.
 
-Starts from the ``home`` stance keyframe; the walk (``duration``) follows the soft start and settle. Falls follow
+Starts from the ``home`` stance keyframe; the walk (``duration``) follows the soft start and settle, under a command
+timeline (``metaloco.motion.commands``; its times count from the walk's start). ``terrain`` puts the robot on a
+field scene (``metaloco.terrain.scenes``: the protocol's floors, the feature 0.5 m ahead). Falls follow
 ``metaloco.envs.falls`` at every physics step; a safety stop (tilt) counts as a fall.
 """
 
@@ -31,7 +33,9 @@ from metaloco.deploy.loop import DeployLoop, LoopConfig
 from metaloco.deploy.safety import Safety, SafetyConfig
 from metaloco.deploy.sensors import SENSOR_PRESETS, SensorConfig
 from metaloco.deploy.sim_robot import MujocoRobot, describe_model
+from metaloco.motion.commands import Timeline, command_at
 from metaloco.sim.view import scene_option
+from metaloco.terrain.scenes import Terrain
 
 VIDEO_SIZE = (640, 480)
 VIDEO_FPS = 50
@@ -55,14 +59,15 @@ class EpisodeSetup:
             raise MetalocoError(f"unknown sensors '{self.sensors}'; known: {', '.join(SENSOR_MODES)}")
 
 
-def run_episode(model: mujoco.MjModel, onnx_path: Path | str, vx: float, wz: float, duration: float,
+def run_episode(model: mujoco.MjModel, onnx_path: Path | str, commands: Timeline, duration: float,
                 setup: EpisodeSetup = EpisodeSetup(), nominal_height: float | None = None,
                 on_step: Callable[[MujocoRobot], None] | None = None, warmup: float = 0.0) -> dict:
     """One walk of ``duration`` s after the soft start on a canonical model; survival, tracking, estimator error.
 
     ``on_step(robot)`` runs after each policy action is sent (video frames). Errors are over the policy steps
-    from ``warmup`` s into the walk until a fall: tracking ``|v_forward - vx|`` in the heading frame, and for the
-    estimator the RMS of the base velocity error (3-D norm) and of the height error, as the policy saw them.
+    from ``warmup`` s into the walk until a fall: tracking ``|v_forward - vx|`` in the heading frame and
+    ``|yaw rate - wz|`` against the command in force, and for the estimator the RMS of the base velocity error
+    (3-D norm) and of the height error, as the policy saw them.
     """
     desc = describe_model(model)
     truth = setup.sensors == "truth"
@@ -76,7 +81,7 @@ def run_episode(model: mujoco.MjModel, onnx_path: Path | str, vx: float, wz: flo
         raise MetalocoError(f"the loop rate {setup.loop.rate_hz:g} Hz is not a whole number of physics steps "
                             f"({model.opt.timestep:g} s)")
     loop = DeployLoop(robot, controller, Safety(desc, setup.safety), robot, setup.loop)
-    speeds, yaw_rates, vel_err, height_err = [], [], [], []
+    speeds, yaw_rates, vel_err, height_err, speed_err, yaw_err = [], [], [], [], [], []
     policy_ticks = 0
     warmup_ticks = round(warmup * setup.loop.rate_hz)
 
@@ -86,11 +91,14 @@ def run_episode(model: mujoco.MjModel, onnx_path: Path | str, vx: float, wz: flo
             return False
         if policy_ticks % setup.loop.policy_every == 0:
             d = robot.data
+            vx, wz = command_at(commands, policy_ticks / setup.loop.rate_hz)
             if robot.fell is None and policy_ticks >= warmup_ticks:
                 w, x, y, z = d.qpos[3:7]
                 yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
                 speeds.append(math.cos(yaw) * d.qvel[0] + math.sin(yaw) * d.qvel[1])
                 yaw_rates.append(float(d.qvel[5]))
+                speed_err.append(abs(speeds[-1] - vx))
+                yaw_err.append(abs(yaw_rates[-1] - wz))
                 if estimator is not None:
                     true = robot.true_state()
                     vel_err.append(float(np.sum((estimator.last.base_lin_vel - true.base_lin_vel) ** 2)))
@@ -98,15 +106,17 @@ def run_episode(model: mujoco.MjModel, onnx_path: Path | str, vx: float, wz: flo
             if on_step is not None:
                 on_step(robot)
         policy_ticks += 1
+        controller.set_command(*command_at(commands, policy_ticks / setup.loop.rate_hz))  # for the next action
         return False
 
-    result = loop.run(duration, (vx, wz), on_tick)
+    result = loop.run(duration, commands[0][1:], on_tick)
     fell_cause = robot.fell or (f"safety stop: {result.stop_reason}" if result.stop_reason else None)
     fell_at = robot.fell_at if robot.fell else (robot.now() if result.stop_reason else None)
     return {
         "sensors": setup.sensors, "steps": result.policy_steps, "duration": result.policy_steps * controller.dt,
-        "vx_cmd": vx, "wz_cmd": wz, "survived": fell_cause is None, "fell_at": fell_at, "fall_cause": fell_cause,
-        "tracking_error": float(np.mean(np.abs(np.array(speeds) - vx))) if speeds else float("nan"),
+        "commands": [list(c) for c in commands], "survived": fell_cause is None, "fell_at": fell_at,
+        "fall_cause": fell_cause, "tracking_error": float(np.mean(speed_err)) if speed_err else float("nan"),
+        "yaw_rate_error": float(np.mean(yaw_err)) if yaw_err else float("nan"),
         "mean_forward_speed": float(np.mean(speeds)) if speeds else float("nan"),
         "mean_yaw_rate": float(np.mean(yaw_rates)) if yaw_rates else float("nan"),
         "velocity_rms": float(np.sqrt(np.mean(vel_err))) if vel_err else None,
@@ -116,20 +126,29 @@ def run_episode(model: mujoco.MjModel, onnx_path: Path | str, vx: float, wz: flo
     }
 
 
-def play(robot_path: Path | str, policy_path: Path | str, vx: float, wz: float, duration: float,
-         video: Path | None = None, sensors: str = "truth") -> dict:
-    """Simulate ``duration`` seconds of walking under command (vx, wz); returns survival and speed tracking.
+def play(robot_path: Path | str, policy_path: Path | str, commands: Timeline, duration: float,
+         video: Path | None = None, sensors: str = "truth", terrain: Terrain | None = None, seed: int = 0) -> dict:
+    """Simulate ``duration`` seconds of walking under the ``commands`` timeline, on ``terrain`` (default: the flat
+    plane; ``seed`` draws a random kind's layout); returns survival and tracking.
 
     ``policy_path``: a checkpoint (exported here) or an exported ``.onnx``.
     """
-    from metaloco.robots.importer import load_robot_model
+    from metaloco.robots.importer import load_robot_model, load_robot_spec
 
     if video is not None and Path(video).suffix.lower() not in (".mp4", ".gif"):
         raise MetalocoError(f"video must be .mp4 or .gif, got {video}")
     if video is not None and not Path(video).parent.is_dir():
         raise MetalocoError(f"the folder of {video} does not exist")
-    setup = EpisodeSetup(sensors=sensors)
-    robot, model = load_robot_model(robot_path)
+    setup = EpisodeSetup(sensors=sensors, seed=seed)
+    if terrain is None or terrain.kind == "flat":
+        robot, model = load_robot_model(robot_path)
+    else:
+        from metaloco.terrain.floor import set_heights, with_field
+        from metaloco.terrain.scenes import FIELD_GRID
+
+        robot, spec = load_robot_spec(robot_path)
+        model = with_field(spec, FIELD_GRID)
+        set_heights(model, terrain.heights(robot.nominal_height, FIELD_GRID, np.random.default_rng(seed)))
     if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "home") < 0:
         raise MetalocoError(f"robot model {robot_path} has no 'home' keyframe")
     renderer, camera, frames, option = None, None, [], scene_option(model)
@@ -151,12 +170,13 @@ def play(robot_path: Path | str, policy_path: Path | str, vx: float, wz: float, 
 
             onnx_path = Path(tmp) / "policy.onnx"
             export_onnx(policy_path, onnx_path)
-        info = run_episode(model, onnx_path, vx, wz, duration, setup, robot.nominal_height,
+        info = run_episode(model, onnx_path, commands, duration, setup, robot.nominal_height,
                            frame if renderer is not None else None)
     if renderer is not None:
         renderer.close()
         _write_video(frames, Path(video))
-    return {"robot": robot.name, **info, "video": str(video) if video else None, "frames": len(frames)}
+    return {"robot": robot.name, "terrain": terrain.name if terrain else "flat", **info,
+            "video": str(video) if video else None, "frames": len(frames)}
 
 
 def _write_video(frames: list[np.ndarray], path: Path) -> None:

@@ -22,6 +22,7 @@ from metaloco.deploy.controller import RobotState
 from metaloco.deploy.description import RobotDescription
 from metaloco.deploy.sensors import SENSOR_PRESETS, SensorConfig, SensorModel, SensorReading, quat_to_matrix
 from metaloco.envs.falls import CAUSES, contacts_above_feet, fall_code
+from metaloco.terrain.floor import HeightField
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
 STAND_SECONDS = 1.0  # of holding the stance before the loaded foot radius is measured
@@ -103,6 +104,7 @@ class MujocoRobot:
         self._act = _ids(model, mujoco.mjtObj.mjOBJ_ACTUATOR, [f"{leg}_{j}" for leg in LEGS for j in JOINTS])
         self._feet = _ids(model, mujoco.mjtObj.mjOBJ_GEOM, [f"{leg}_foot" for leg in LEGS])
         self._floor = _ids(model, mujoco.mjtObj.mjOBJ_GEOM, ["floor"])[0]
+        self.ground = HeightField(model)
         key = _ids(model, mujoco.mjtObj.mjOBJ_KEY, ["home"])[0]
         mujoco.mj_resetDataKeyframe(model, self.data, key)
         mujoco.mj_forward(model, self.data)
@@ -149,8 +151,13 @@ class MujocoRobot:
         d = self.data
         rot = quat_to_matrix(d.qpos[3:7])
         return RobotState(joint_pos=d.qpos[self._qadr].copy(), joint_vel=d.qvel[self._dadr].copy(),
-                          base_height=float(d.qpos[2]), base_lin_vel=rot.T @ d.qvel[0:3],
+                          base_height=self.base_height(), base_lin_vel=rot.T @ d.qvel[0:3],
                           base_ang_vel=d.qvel[3:6].copy(), gravity=-rot[2])
+
+    def base_height(self) -> float:
+        """Height of the base above the ground under it (the floor's z = 0 on a plane)."""
+        x, y, z = self.data.qpos[:3]
+        return float(z - self.ground.height(np.array(x), np.array(y)))
 
     def foot_contact(self) -> np.ndarray:
         """Whether each foot geom touches the floor now (4,)."""
@@ -179,7 +186,7 @@ class MujocoRobot:
         self._acc_n += 1
         if self.fell is None:
             base, legs = contacts_above_feet(d.sensordata)
-            code = int(fall_code(base, legs, d.qpos[3:7], d.qpos[2], self.nominal_height))
+            code = int(fall_code(base, legs, d.qpos[3:7], self.base_height(), self.nominal_height))
             if code:
                 self.fell, self.fell_at = CAUSES[code - 1], float(d.time)
         self._apply_due()

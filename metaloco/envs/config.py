@@ -50,7 +50,7 @@ class RandomizationConfig:
       ``gravity`` (direction and magnitude), ``joint_dynamics`` (joint damping, armature and friction loss,
       motor strength: kp, kv and torque limit scaled alike), ``masses`` (every link's mass and inertia, the
       trunk's centre of mass), ``terrain`` (a height field of ``terrain_height`` m peak to peak with bumps
-      every 0.4 m, flat within 0.5 m of the start; ``metaloco.sim.terrain``);
+      every 0.4 m, flat within 0.5 m of the start; ``metaloco.terrain.randomized``);
     - per episode: ``delay``, the physics steps for which the previous targets still act;
     - per step: ``noise`` on the observation; ``pushes``: each slot's base gets a horizontal velocity change
       of ``push_velocity`` m/s in a random direction every ``push_interval_s`` s, the interval drawn anew after

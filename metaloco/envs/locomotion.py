@@ -6,6 +6,10 @@ reward, terminations, resets — is batched torch over all environments, with no
 Meta-episodes: a slot keeps its robot for ``K`` consecutive episodes (falls and time-outs both count),
 then draws another robot of the set. ``info["meta_reset"]`` marks the slots whose recurrent state the
 learner must clear before the next step.
+
+The ground: heights (the fall rule's, the base-height reward's and the observation's base height) are measured
+from the ground under the base (``metaloco.terrain.ground``), which is z = 0 on the plane floor, so flat-ground
+results are unchanged; a slot's floor may be any height field (randomized bumps, the field scenes).
 """
 
 from __future__ import annotations
@@ -34,6 +38,7 @@ from metaloco.robots.batch import RobotTensors
 from metaloco.robots.mjcf import SENSOR_LAYOUT, build_model
 from metaloco.robots.spec import RobotSpec
 from metaloco.sim.backend import PhysicsBackend, make_backend
+from metaloco.terrain.ground import Ground
 
 _FOOT_POS = slice(*SENSOR_LAYOUT["foot_pos"])
 _FOOT_VEL = slice(*SENSOR_LAYOUT["foot_vel"])
@@ -88,9 +93,11 @@ class LocomotionEnv:
         if backend is None or isinstance(backend, str):
             backend = make_backend(backend or "cpu", [self._slot_model(int(r)) for r in assignment], cfg.threads, dev)
         self.backend = backend
+        self.ground = Ground([backend.model(i) for i in range(n)], dev)
         self.params = self.robot_params.take(self.env_robot)
         self.action_offset = torch.tensor(cfg.action_offset * 4, dtype=torch.float32, device=dev)
         self.step_count = torch.zeros(n, dtype=torch.long, device=dev)
+        self.anchor_step = torch.zeros(n, dtype=torch.long, device=dev)  # the step the reference is anchored at
         self.time_limit = torch.full((n,), cfg.episode_length, dtype=torch.long, device=dev)  # steps to time-out
         self.episode_in_meta = torch.zeros(n, dtype=torch.long, device=dev)
         self.prev_action = torch.zeros(n, ACTION_DIM, device=dev)
@@ -103,6 +110,7 @@ class LocomotionEnv:
         self.episode_return = torch.zeros(n, device=dev)
         self.qpos = torch.zeros(n, self.backend.nq, device=dev)
         self.qvel = torch.zeros(n, self.backend.nv, device=dev)
+        self.feet_pos = torch.zeros(n, 4, 3, device=dev)  # world, after the last step's physics
         self.stats = EpisodeStats()
         self._obs_noise = self._noise_vector()
         self.fixed_commands: tuple[torch.Tensor, torch.Tensor] | None = None
@@ -110,6 +118,20 @@ class LocomotionEnv:
     def set_commands(self, v: torch.Tensor, w: torch.Tensor) -> None:
         """Fix each slot's command (B,) for the episodes that start from now on (evaluation)."""
         self.fixed_commands = (v.to(self.device, torch.float32, copy=True), w.to(self.device, torch.float32, copy=True))
+
+    @torch.inference_mode()
+    def change_commands(self, ids: torch.Tensor, v: torch.Tensor, w: torch.Tensor) -> None:
+        """Slots ``ids`` take command ``(v, w)`` now, inside their episodes: the reference is re-anchored where
+        its base is now (position and heading) and the gait clock runs on unbroken. The speed is limited to the
+        robot's reach as at an episode start."""
+        cfg = self.cfg
+        tau = (self.step_count[ids] - self.anchor_step[ids]).float() * cfg.policy_dt
+        ref = self.reference(self.params.take(ids), self.cmd.take(ids), tau)
+        v_max = self.reachable[self.env_robot[ids]]
+        v = torch.maximum(torch.minimum(v.to(self.device, torch.float32), v_max), -v_max)
+        self.cmd.put(ids, Command(v, w.to(self.device, torch.float32), ref.base_pos[:, :2], ref.base_yaw,
+                                  self.cmd.gait_time0[ids] + tau))
+        self.anchor_step[ids] = self.step_count[ids]
 
     # ---- robots in slots ----------------------------------------------------------------------------
     def _slot_model(self, robot: int) -> mujoco.MjModel:
@@ -126,7 +148,9 @@ class LocomotionEnv:
 
     def _load_robots(self, ids: torch.Tensor) -> None:
         if not self.pinned:  # pinned slots keep the models the backend was built with
-            self.backend.set_models(ids, [self._slot_model(r) for r in self.env_robot[ids].tolist()])
+            models = [self._slot_model(r) for r in self.env_robot[ids].tolist()]
+            self.backend.set_models(ids, models)
+            self.ground.update(ids, models)
         self.params = self.robot_params.take(self.env_robot)
         if self.cfg.randomization.acts("gravity"):
             g = torch.tensor(np.stack([self.backend.model(i).opt.gravity for i in ids.tolist()]), dtype=torch.float32,
@@ -196,8 +220,7 @@ class LocomotionEnv:
         The previous action is the one whose targets are the reference joint angles, so the observation
         and the action-rate term see a robot that was following its reference.
         """
-        for name in ("v", "w", "start_xy", "start_yaw", "gait_time0"):
-            getattr(self.cmd, name)[ids] = getattr(cmd, name)
+        self.cmd.put(ids, cmd)
         k = len(ids)
         q0, q1 = reference_joint_angles(params, start).split(k)
         ref0 = start.split((k, k))[0]
@@ -212,6 +235,7 @@ class LocomotionEnv:
         self.prev_targets[ids] = q0
         self.prev_action[ids] = (q0 - self.action_offset) / self.cfg.action_scale
         self.step_count[ids] = 0
+        self.anchor_step[ids] = 0
         self.time_limit[ids] = self.cfg.episode_length
         self.episode_return[ids] = 0.0
         if self.cfg.randomization.acts("delay"):
@@ -243,10 +267,12 @@ class LocomotionEnv:
             sensors = torch.nan_to_num(sensors, 0.0, 0.0, 0.0)
         self.qpos.copy_(qpos)
         self.qvel.copy_(qvel)
+        self.feet_pos.copy_(sensors[:, -1, _FOOT_POS].reshape(-1, 4, 3))
         self.step_count += 1
 
         base_touch, legs_touch = contacts_above_feet(sensors)  # at any of the physics steps
-        cause = fall_code(base_touch.any(1), legs_touch.any(1), qpos[:, 3:7], qpos[:, 2], self.params.nominal_height)
+        cause = fall_code(base_touch.any(1), legs_touch.any(1), qpos[:, 3:7], self.base_height(qpos),
+                          self.params.nominal_height)
         fell = (cause > 0) | diverged
         timeout = (self.step_count >= self.time_limit) & ~fell
         done = fell | timeout
@@ -264,7 +290,7 @@ class LocomotionEnv:
         k = len(restart)
         start_params = self.robot_params.take(self.env_robot[restart].repeat(2))
         cmd = self.cmd.cat(new_cmd.repeat(2))
-        tau = torch.cat((self.step_count.float() * cfg.policy_dt, self._start_times(restart)))
+        tau = torch.cat(((self.step_count - self.anchor_step).float() * cfg.policy_dt, self._start_times(restart)))
         ref, start = self.reference(self.params.cat(start_params), cmd, tau).split((self.num_envs, 2 * k))
 
         inputs = self._reward_inputs(qpos, qvel, sensors[:, -1], action, ref)
@@ -294,10 +320,10 @@ class LocomotionEnv:
         # the base velocity and the feet (relative to the base) into the heading frame in one rotation
         vel_and_feet = to_heading(torch.cat((qvel[:, None, :3], feet - base[:, None, :]), 1), yaw)
         return RewardInputs(
-            base_height=base[:, 2], ref_height=ref.base_pos[:, 2],
+            base_height=self.base_height(qpos), ref_height=ref.base_pos[:, 2],
             # the reference base moves at v along its own heading: (v, 0, 0) in its heading frame
             base_vel_heading=vel_and_feet[:, 0], ref_vel_heading=torch.stack((self.cmd.v, zero, zero), -1),
-            yaw_rate=self._world_yaw_rate(qpos[:, 3:7], qvel), ref_yaw_rate=ref.yaw_rate,
+            yaw_rate=self.world_yaw_rate(qpos[:, 3:7], qvel), ref_yaw_rate=ref.yaw_rate,
             feet_heading=vel_and_feet[:, 1:],
             ref_feet_heading=to_heading(ref.feet_pos - ref.base_pos[:, None, :], ref.base_yaw),
             action=action, prev_action=self.prev_action, feet_vel=feet_vel[..., :2], ref_contact=ref.contact,
@@ -305,12 +331,16 @@ class LocomotionEnv:
         )
 
     @staticmethod
-    def _world_yaw_rate(quat: torch.Tensor, qvel: torch.Tensor) -> torch.Tensor:
+    def world_yaw_rate(quat: torch.Tensor, qvel: torch.Tensor) -> torch.Tensor:
         """World-frame z component of the base angular velocity (MuJoCo gives it in the body frame)."""
         w, x, y, z = quat.unbind(-1)
         # Third row of R(q): the world z axis expressed against body axes.
         r20, r21, r22 = 2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)
         return r20 * qvel[:, 3] + r21 * qvel[:, 4] + r22 * qvel[:, 5]
+
+    def base_height(self, qpos: torch.Tensor) -> torch.Tensor:
+        """Height of the base (B,) above the ground under it."""
+        return qpos[:, 2] - self.ground.height(qpos[:, :2])
 
     def observe(self) -> torch.Tensor:
         """The observation (B, 56) of the current state."""
@@ -318,8 +348,8 @@ class LocomotionEnv:
         # base velocity and gravity into the base frame in one rotation
         lin_vel, gravity = quat_rotate_inverse(qpos[:, 3:7], torch.stack((qvel[:, :3], self.gravity_dir), 1)).unbind(1)
         obs = torch.cat((
-            qpos[:, 7:19], qvel[:, 6:18], qpos[:, 2:3], lin_vel, qvel[:, 3:6], gravity, self.cmd.v[:, None],
-            self.cmd.w[:, None], torch.cos(self.phase), torch.sin(self.phase), self.prev_action,
+            qpos[:, 7:19], qvel[:, 6:18], self.base_height(qpos)[:, None], lin_vel, qvel[:, 3:6], gravity,
+            self.cmd.v[:, None], self.cmd.w[:, None], torch.cos(self.phase), torch.sin(self.phase), self.prev_action,
         ), dim=-1)
         if self.cfg.randomization.acts("noise"):
             obs = obs + self._obs_noise * torch.randn(obs.shape, generator=self.torch_gen, device=self.device)

@@ -8,7 +8,7 @@ import mujoco
 import numpy as np
 
 from metaloco.envs.config import RandomizationConfig
-from metaloco.sim.terrain import random_heights
+from metaloco.terrain.randomized import random_heights
 
 
 def randomize_model(base: mujoco.MjModel, cfg: RandomizationConfig, rng: np.random.Generator) -> mujoco.MjModel:

@@ -12,7 +12,8 @@ from metaloco.evaluation.protocols import (
     BATCH_SIZE,
     DEFAULT_EPISODES,
     DEFAULT_PROTOCOLS,
-    PROTOCOLS,
+    FIELD,
+    PROTOCOL_NAMES,
     WALK_SPEEDS,
     run_protocols,
 )
@@ -62,9 +63,9 @@ def evaluate_checkpoint(policy_path: Path, protocols: tuple[str, ...] = DEFAULT_
                         walk_speeds: tuple[float, ...] = WALK_SPEEDS, backend: str = "cpu",
                         device: str = "cpu") -> dict:
     """The evaluation results of one checkpoint (JSON-able)."""
-    unknown = [p for p in protocols if p not in PROTOCOLS]
+    unknown = [p for p in protocols if p not in PROTOCOL_NAMES]
     if unknown or not protocols:
-        raise MetalocoError(f"unknown protocol '{','.join(unknown)}'; known: {', '.join(PROTOCOLS)}, all")
+        raise MetalocoError(f"unknown protocol '{','.join(unknown)}'; known: {', '.join(PROTOCOL_NAMES)}, all")
     if episodes < 1:
         raise MetalocoError(f"--episodes must be positive, got {episodes}")
     if test_robots < 1:
@@ -75,8 +76,14 @@ def evaluate_checkpoint(policy_path: Path, protocols: tuple[str, ...] = DEFAULT_
     policy, cfg = policy_from_checkpoint(data, expect_arch=arch)
     robots, models, test_set = select_robots(data["robots"], test_robots, test_templates, test_seed, robots_dir,
                                              robot_path)
+    field_models = None
+    if FIELD in protocols:
+        from metaloco.evaluation.field import scene_models
+        from metaloco.robots.importer import load_robot_spec
+
+        field_models = scene_models(robots, [load_robot_spec(robot_path)[1]] if robot_path is not None else None)
     tables = run_protocols(policy, cfg.env, robots, models, list(protocols), episodes, seed, batch_size, progress,
-                           walk_speeds, backend, device)
+                           walk_speeds, backend, device, field_models)
     return {
         "format": EVAL_FORMAT,
         "code_version": __version__,

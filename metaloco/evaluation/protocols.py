@@ -352,19 +352,30 @@ def protocol_table(walk_speeds: tuple[float, ...] = WALK_SPEEDS) -> dict[str, Pr
 
 
 PROTOCOLS = protocol_table()
+FIELD = "field"
+PROTOCOL_NAMES = (*PROTOCOLS, FIELD)
+"""Every protocol: the paper's and ours above, and the field test (``metaloco.evaluation.field``)."""
 DEFAULT_PROTOCOLS = ("walk", "mass", "roll")
-"""What ``eval`` runs by default: the paper's tests. ``speed`` and ``robust`` are asked for by name or ``all``."""
+"""What ``eval`` runs by default: the paper's tests. The others are asked for by name or ``all``."""
 
 
 def run_protocols(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec], models: list[mujoco.MjModel],
                   names: list[str], episodes: int = DEFAULT_EPISODES, seed: int = 0, batch_size: int = BATCH_SIZE,
                   progress: bool = False, walk_speeds: tuple[float, ...] = WALK_SPEEDS, backend: str = "cpu",
-                  device: str = "cpu") -> dict:
+                  device: str = "cpu", field_models: list[mujoco.MjModel] | None = None) -> dict:
     """Run the named protocols on ``robots`` (physics on ``backend``, env and policy on ``device``); returns
-    ``{protocol: tables}``."""
+    ``{protocol: tables}``. ``field_models``: the robots' models with a field floor for the field test (default:
+    built from generated robots' specs; ``field.scene_models``)."""
+    from metaloco.evaluation import field
+
+    if FIELD in names and (backend != "cpu" or device != "cpu"):
+        raise MetalocoError("the field test runs on the CPU backend (its scenes are per-slot height fields)")
     table = protocol_table(walk_speeds)
-    plans = {name: table[name].jobs(len(robots), episodes) for name in names}
+    plans = {name: table[name].jobs(len(robots), episodes) for name in names if name != FIELD}
     total = sum(len(jobs) * table[name].steps for name, jobs in plans.items())
+    if FIELD in names:
+        field_models = field_models or field.scene_models(robots)
+        total += field.total_steps(len(robots), policy_dt=env_cfg.policy_dt)
     results = {}
     with _Bar(total, progress) as bar:
         for i, (name, jobs) in enumerate(plans.items()):
@@ -381,7 +392,10 @@ def run_protocols(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpe
                 for f in res.__dataclass_fields__:
                     getattr(res, f)[index] = getattr(part, f)
             results[name] = protocol.tables(jobs, res, robots)
-    return results
+        if FIELD in names:
+            results[FIELD] = field.run_field(policy, env_cfg, robots, models, field_models, seed + 1000 * len(plans),
+                                             batch_size, bar.advance, bar.describe)
+    return {name: results[name] for name in names}
 
 
 class _Bar:

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from metaloco import MetalocoError
+from metaloco.evaluation.field_report import field_tables, plot_field_terrain
 from metaloco.evaluation.protocols import MASS_SCALES, ROLL_SPEEDS, WALK_SPEEDS
 from metaloco.evaluation.results import read_eval, write_text_atomic
 
@@ -146,6 +147,8 @@ def eval_markdown(evaluation: dict) -> str:
     for protocol in EXTRA_TABLES:
         if protocol in evaluation["protocols"]:
             lines.append(extra_table(protocol, {label: [evaluation]}))
+    if "field" in evaluation["protocols"]:
+        lines.append(field_tables({label: [evaluation]}))
     roll = evaluation["protocols"].get("roll")
     if roll is not None:
         lines += ["### Roll RMSE per test robot [deg]", "", "| robot | roll RMSE |", "|---|---|"]
@@ -221,6 +224,8 @@ def report_markdown(runs: list[Run], plots: list[str]) -> str:
     for protocol in EXTRA_TABLES:
         if any(protocol in e["protocols"] for evs in evaluations.values() for e in evs):
             lines.append(extra_table(protocol, evaluations))
+    if any("field" in e["protocols"] for evs in evaluations.values() for e in evs):
+        lines.append(field_tables(evaluations))
     lines += ["### Budgets", "", "| run | group | seed | preset | iterations | samples | wall-clock [min] |",
               "|---|---|---|---|---|---|---|"]
     for label, members in groups.items():
@@ -244,7 +249,8 @@ def write_report(run_dirs: list[Path], out: Path) -> Path:
     groups = group_runs(runs)
     plots = [name for name, draw in (("learning_curves.png", _plot_learning_curves),
                                      ("roll_per_robot.png", _plot_roll_per_robot),
-                                     ("mer_groups.png", _plot_mer_groups)) if draw(groups, out / name)]
+                                     ("mer_groups.png", _plot_mer_groups),
+                                     ("field_terrain.png", _plot_field_terrain)) if draw(groups, out / name)]
     path = out / "report.md"
     write_text_atomic(path, report_markdown(runs, plots))
     return path
@@ -332,6 +338,10 @@ def _plot_roll_per_robot(groups: dict[str, list[Run]], path: Path) -> bool:
     ax.set_xticks(np.arange(len(names)), names, rotation=90, fontsize=6)
     _finish(plt, fig, ax, path, "test robot", "roll RMSE [deg]", "Roll RMSE per test robot")
     return True
+
+
+def _plot_field_terrain(groups: dict[str, list[Run]], path: Path) -> bool:
+    return plot_field_terrain({label: [r.evaluation for r in members] for label, members in groups.items()}, path)
 
 
 def _plot_mer_groups(groups: dict[str, list[Run]], path: Path) -> bool:

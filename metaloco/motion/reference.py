@@ -39,13 +39,24 @@ class Reference:
 
 @dataclass
 class Command:
-    """A constant command per environment and the pose and gait clock at the start of the episode."""
+    """A command per environment, constant from its anchor (the episode start, or the step it last changed at:
+    ``LocomotionEnv.change_commands``), with the reference base pose and the gait clock at that anchor; ``tau``
+    counts from the anchor."""
 
     v: torch.Tensor  # (B,) forward speed, m/s
     w: torch.Tensor  # (B,) turning rate, rad/s
     start_xy: torch.Tensor  # (B, 2)
     start_yaw: torch.Tensor  # (B,)
     gait_time0: torch.Tensor  # (B,) gait clock at tau = 0
+
+    def take(self, ids: torch.Tensor) -> Command:
+        """The rows ``ids``."""
+        return Command(*(getattr(self, f.name)[ids] for f in fields(self)))
+
+    def put(self, ids: torch.Tensor, rows: Command) -> None:
+        """Overwrite rows ``ids`` with ``rows``, in place."""
+        for f in fields(self):
+            getattr(self, f.name)[ids] = getattr(rows, f.name)
 
     def cat(self, other: Command) -> Command:
         """These rows followed by ``other``'s."""

@@ -713,20 +713,40 @@ def _with_keyframe(xml: str, robot: RobotSpec, height: float) -> str:
 def load_robot_model(path: Path | str) -> tuple[RobotSpec, mujoco.MjModel]:
     """A robot for simulation: a template name, a metaloco robot .json/.xml, or any MJCF/URDF (imported)."""
     from metaloco.robots.mjcf import build_model
+
+    robot, source = _robot_source(path)
+    if isinstance(source, ImportResult):
+        return robot, source.model
+    return robot, build_model(robot) if source is None else mujoco.MjModel.from_xml_path(str(source))
+
+
+def load_robot_spec(path: Path | str) -> tuple[RobotSpec, mujoco.MjSpec]:
+    """As ``load_robot_model``, the model as an MjSpec still to compile (to edit its floor: terrain scenes)."""
+    from metaloco.robots.mjcf import robot_xml
+
+    robot, source = _robot_source(path)
+    if isinstance(source, ImportResult):
+        return robot, mujoco.MjSpec.from_string(source.xml)
+    if source is None:
+        return robot, mujoco.MjSpec.from_string(robot_xml(robot))
+    return robot, mujoco.MjSpec.from_file(str(source))
+
+
+def _robot_source(path: Path | str) -> tuple[RobotSpec, Path | ImportResult | None]:
+    """The robot at ``path`` and where its model comes from: None (the MJCF builder), an imported robot's canonical
+    MJCF file, or an import of any MJCF/URDF."""
     from metaloco.robots.spec import template_names
 
     text = str(path)
     p = Path(text)
     if text in template_names() or p.suffix == ".json":
-        robot = load_robot(text)
-        return robot, build_model(robot)
+        return load_robot(text), None
     if p.suffix == ".xml" and p.with_suffix(".json").is_file():
         robot = load_robot(p.with_suffix(".json"))
-        if robot.template == "imported":  # an imported robot: its own geometry lives in the XML
-            return robot, mujoco.MjModel.from_xml_path(str(p))
-        return robot, build_model(robot)
+        # an imported robot's own geometry lives in its XML; a generated robot's is rebuilt from its parameters
+        return robot, p if robot.template == "imported" else None
     result = import_robot(p)
-    return result.spec, result.model
+    return result.spec, result
 
 
 def write_imported(result: ImportResult, out: Path | str) -> dict:

@@ -25,7 +25,7 @@ import mujoco
 
 from metaloco import JOINTS, LEGS
 from metaloco.robots.spec import RobotSpec, leg_signs
-from metaloco.sim.terrain import hfield_xml
+from metaloco.terrain.randomized import hfield_xml
 
 SENSOR_LAYOUT = {"foot_pos": (0, 12), "foot_vel": (12, 24), "foot_contact": (24, 28), "robot_contact": (28, 29),
                  "leg_contact": (29, 33)}
@@ -74,7 +74,7 @@ def robot_xml(robot: RobotSpec, terrain_height: float = 0.0) -> str:
     """The MJCF text of ``robot`` with a floor, PD position actuators and a ``home`` keyframe.
 
     The floor is a plane, or with ``terrain_height`` > 0 a height field of that elevation (m) whose heights
-    the environment draws per slot (``metaloco.sim.terrain``)."""
+    the environment draws per slot (``metaloco.terrain.randomized``)."""
     bx, by, bz = robot.base_size
     legs = []
     for leg, (sx, sy), hip in zip(LEGS, leg_signs(), robot.hip_positions()):

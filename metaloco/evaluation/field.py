@@ -1,0 +1,424 @@
+"""The field test (``eval --protocol field``): what an operator does with a robot, beyond the paper's straight walk.
+
+Every episode runs in a batched LocomotionEnv as the paper's protocols do (a slot pinned to one robot, reference
+state at a random phase, the deterministic policy with a zero recurrent state at the start, no randomization),
+under a command timeline, on a scene of ``metaloco.terrain.scenes``; each row runs ``EPISODES_PER_ROW`` episodes
+with the robots in turn (40 unseen robots: one each; one ``--robot``: 40 with their own phases and layouts).
+Each step's state is recorded and the rows are scored from those traces by the pure functions below. Rows:
+
+- ``terrain/<kind>/<level>``: walk at ``FIELD_SPEED`` toward the scene (its feature begins 0.5 m ahead); success:
+  the base got ``TERRAIN_DISTANCE`` m ahead without a fall within ``TERRAIN_SECONDS``; score: the speed made good
+  (distance over the time to reach it, or over the time walked) over the command;
+- ``yaw/<w>`` and ``yaw/<w>/vx0.4``: turn at ``w`` rad/s standing and walking; score: mean ``|yaw rate - w|``
+  after ``YAW_SETTLE_S``; success: survived with that within ``YAW_TOLERANCE``;
+- ``lateral/<v>``: sideways at ``v`` m/s; "not supported" while the observation has no lateral command;
+- ``stand``: ``STAND_WALK_S`` of walking, then a zero command; over ``STAND_S`` after ``STAND_SETTLE_S``: the base's
+  drift (m, start to end), foot lift-offs (a foot rising more than ``LIFT_OFF`` m above the ground under it) and
+  the base height error against the nominal height; success: survived with no lift-off, drift within
+  ``STAND_DRIFT`` and height error within ``STAND_HEIGHT``;
+- ``sequence``: stand, walk, turn, walk back, stand (``SEQUENCE``); per segment the tracking and the time to
+  settle after the change; success: survived and every change settled within ``SETTLE_LIMIT_S``.
+
+The success thresholds of the yaw, stand and sequence rows are the joystick issue's targets.
+
+Settling: speeds are smoothed by a centred mean over one gait period (the trot's own oscillation cancels and no
+lag is added); a change has settled at the first moment after which, to the end of its segment, the smoothed
+forward speed stays within ``SETTLE_TOLERANCE[0]`` of the command and the yaw rate within ``SETTLE_TOLERANCE[1]``.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+
+import mujoco
+import numpy as np
+import torch
+
+from metaloco import MetalocoError
+from metaloco.envs.config import OBS_LAYOUT, EnvConfig, RandomizationConfig
+from metaloco.envs.locomotion import LocomotionEnv
+from metaloco.envs.math import roll_pitch_yaw, to_heading
+from metaloco.learning.policies import ActorCritic
+from metaloco.motion.commands import Timeline
+from metaloco.motion.gait import get_gait
+from metaloco.robots.mjcf import robot_xml
+from metaloco.robots.spec import RobotSpec
+from metaloco.sim.backend import make_backend, model_structure
+from metaloco.terrain.floor import set_heights, with_field
+from metaloco.terrain.ground import heights_above
+from metaloco.terrain.scenes import FIELD_GRID, Terrain, field_terrains
+
+FIELD_SPEED = 0.4  # m/s: the terrain rows' command
+TERRAIN_DISTANCE = 4.0  # m ahead of the start
+TERRAIN_SECONDS = 20.0
+YAW_RATES = (-1.0, -0.6, -0.3, 0.3, 0.6, 1.0)  # rad/s
+YAW_FORWARD = 0.4  # m/s: the walking yaw rows' forward command
+YAW_SECONDS = 5.0
+YAW_SETTLE_S = 1.0
+YAW_TOLERANCE = 0.1  # rad/s
+LATERAL_SPEEDS = (-0.4, -0.2, 0.2, 0.4)  # m/s
+STAND_WALK_S, STAND_SETTLE_S, STAND_S = 2.0, 1.0, 10.0
+LIFT_OFF = 0.01  # m above the ground
+STAND_DRIFT, STAND_HEIGHT = 0.02, 0.01  # m
+SEQUENCE = ((0.0, 0.0, 0.0), (2.0, 0.5, 0.0), (5.0, 0.5, 0.6), (8.0, -0.3, 0.0), (11.0, 0.0, 0.0))
+"""(from t s, vx m/s, wz rad/s): stand, walk, turn while walking, walk back, stand."""
+SEQUENCE_SECONDS = 14.0
+SETTLE_TOLERANCE = (0.1, 0.15)  # m/s, rad/s
+SETTLE_LIMIT_S = 1.0
+EPISODES_PER_ROW = 40
+BATCH_SIZE = 256
+LATERAL_SUPPORTED = any(name == "vy_cmd" for name, _ in OBS_LAYOUT)
+
+
+@dataclass(frozen=True)
+class Task:
+    """One row: a command timeline ((from t, vx, wz), ...) of ``seconds`` on a terrain."""
+
+    name: str
+    group: str  # terrain | yaw | lateral | stand | sequence
+    timeline: Timeline
+    seconds: float
+    terrain: Terrain = Terrain("flat")
+
+
+def field_tasks() -> list[Task]:
+    """Every row of the field protocol, in report order."""
+    tasks = [Task(f"terrain/{t.name}", "terrain", ((0.0, FIELD_SPEED, 0.0),), TERRAIN_SECONDS, t)
+             for t in field_terrains()]
+    for vx in (0.0, YAW_FORWARD):
+        tasks += [Task(f"yaw/{w:+g}" + (f"/vx{vx:g}" if vx else ""), "yaw", ((0.0, vx, w),), YAW_SECONDS)
+                  for w in YAW_RATES]
+    tasks += [Task(f"lateral/{v:+g}", "lateral", ((0.0, 0.0, 0.0),), 0.0) for v in LATERAL_SPEEDS]
+    tasks.append(Task("stand", "stand", ((0.0, FIELD_SPEED, 0.0), (STAND_WALK_S, 0.0, 0.0)),
+                      STAND_WALK_S + STAND_SETTLE_S + STAND_S))
+    tasks.append(Task("sequence", "sequence", SEQUENCE, SEQUENCE_SECONDS))
+    return tasks
+
+
+# ---- traces ---------------------------------------------------------------------------------------------------
+@dataclass
+class Traces:
+    """Per episode (E) and control step (T) after the step, while alive: ``alive`` (E, T) marks the samples
+    that hold (the robot had not fallen by the end of that step). Velocities in the heading frame, yaw rate in the
+    world frame, heights above the ground under the base and under each foot (clearance of the sphere's bottom).
+    ``v_cmd``/``w_cmd`` (E, T) are the commands in force (as limited to the robot's reach). ``fall_code`` (E,): 0
+    none, else 1 + index into ``protocols.FALL_NAMES``."""
+
+    dt: float
+    xy: np.ndarray  # (E, T, 2)
+    vx: np.ndarray
+    wz: np.ndarray
+    height: np.ndarray
+    feet_clearance: np.ndarray  # (E, T, 4)
+    v_cmd: np.ndarray
+    w_cmd: np.ndarray
+    alive: np.ndarray
+    fall_code: np.ndarray
+
+    @property
+    def times(self) -> np.ndarray:
+        """The time at the end of each step (s), (T,)."""
+        return self.dt * np.arange(1, self.alive.shape[1] + 1)
+
+    @property
+    def fell(self) -> np.ndarray:
+        return self.fall_code > 0
+
+
+def _fall_counts(codes: np.ndarray) -> dict[str, int]:
+    from metaloco.evaluation.protocols import FALL_NAMES
+
+    return {name: int((codes == i + 1).sum()) for i, name in enumerate(FALL_NAMES) if (codes == i + 1).any()}
+
+
+def _mean(x) -> float | None:
+    x = np.asarray(x, dtype=np.float64)
+    return float(x.mean()) if x.size else None
+
+
+# ---- scores (pure functions of traces) -------------------------------------------------------------------------
+def terrain_scores(tr: Traces, distance: float = TERRAIN_DISTANCE) -> tuple[np.ndarray, np.ndarray]:
+    """Per episode: success (reached ``distance`` m along +x without a fall) and speed made good over command."""
+    x = np.where(tr.alive, tr.xy[..., 0], -np.inf)
+    reached = (x >= distance).any(1)
+    first = np.argmax(x >= distance, axis=1)
+    last = np.maximum(tr.alive.sum(1) - 1, 0)
+    end = np.where(reached, first, last)
+    rows = np.arange(len(end))
+    made = np.where(tr.alive[rows, end], tr.xy[rows, end, 0], 0.0) / tr.times[end]
+    return reached & ~tr.fell, made / np.maximum(np.abs(tr.v_cmd[:, 0]), 1e-9)
+
+
+def yaw_errors(tr: Traces, after: float = YAW_SETTLE_S) -> np.ndarray:
+    """Per episode: mean |yaw rate - command| over the samples alive after ``after`` s (NaN if none)."""
+    mask = tr.alive & (tr.times >= after - 1e-9)
+    err = np.abs(tr.wz - tr.w_cmd)
+    with np.errstate(invalid="ignore"):
+        return np.where(mask, err, 0.0).sum(1) / mask.sum(1)
+
+
+def stand_scores(tr: Traces, nominal_height: np.ndarray, start: float = STAND_WALK_S + STAND_SETTLE_S) -> dict:
+    """Per episode over the samples from ``start`` s: drift (m, first to last alive sample), lift-offs (a foot's
+    clearance crossing above ``LIFT_OFF``, counted per foot), the share of foot samples lifted, and the mean
+    |base height - nominal|."""
+    window = tr.times >= start - 1e-9
+    drift, lifts, lifted, height = [], [], [], []
+    for e in range(len(tr.fall_code)):
+        keep = window & tr.alive[e]
+        if keep.sum() < 2:
+            drift.append(np.nan), lifts.append(0), lifted.append(np.nan), height.append(np.nan)
+            continue
+        xy = tr.xy[e, keep]
+        up = tr.feet_clearance[e, keep] > LIFT_OFF
+        drift.append(float(np.linalg.norm(xy[-1] - xy[0])))
+        lifts.append(int((up[1:] & ~up[:-1]).sum() + up[0].sum()))
+        lifted.append(float(up.mean()))
+        height.append(float(np.abs(tr.height[e, keep] - nominal_height[e]).mean()))
+    return {"drift": np.array(drift), "lift_offs": np.array(lifts), "lifted_share": np.array(lifted),
+            "height_error": np.array(height)}
+
+
+def centred_mean(x: np.ndarray, width: int) -> np.ndarray:
+    """Mean of ``x`` (T,) over a centred window of ``width`` samples (shorter at the ends)."""
+    kernel = np.ones(width)
+    pad = (width - 1) // 2
+    total = np.convolve(x, kernel, mode="full")[pad:pad + x.size]
+    return total / np.convolve(np.ones(x.size), kernel, mode="full")[pad:pad + x.size]
+
+
+def settle_times(tr: Traces, timeline: Timeline, period: float, tolerance: tuple[float, float] = SETTLE_TOLERANCE
+                 ) -> np.ndarray:
+    """(E, changes): seconds from each change of ``timeline`` (its entries after the first) until the speeds
+    settle within ``tolerance`` for the rest of the segment (module docstring; each segment smoothed on its own);
+    NaN where they never do or the robot fell in the segment."""
+    width = max(1, round(period / tr.dt))
+    t = tr.times
+    begins = [entry[0] for entry in timeline[1:]]
+    ends = begins[1:] + [t[-1] + tr.dt]
+    out = np.full((len(tr.fall_code), len(begins)), np.nan)
+    for k, (begin, end) in enumerate(zip(begins, ends)):
+        seg = np.flatnonzero((t > begin + 1e-9) & (t <= end + 1e-9))
+        for e in range(len(tr.fall_code)):
+            if not tr.alive[e, seg].all():
+                continue  # fell before the segment ended
+            vx, wz = centred_mean(tr.vx[e, seg], width), centred_mean(tr.wz[e, seg], width)
+            bad = (np.abs(vx - tr.v_cmd[e, seg]) > tolerance[0]) | (np.abs(wz - tr.w_cmd[e, seg]) > tolerance[1])
+            if bad[-1]:
+                continue  # unsettled at the segment's end
+            settled_from = np.flatnonzero(bad)[-1] + 1 if bad.any() else 0
+            out[e, k] = t[seg[settled_from]] - tr.dt - begin
+    return out
+
+
+def segment_errors(tr: Traces, timeline: Timeline, skip: float = SETTLE_LIMIT_S) -> list[dict]:
+    """Per segment of ``timeline``: mean |vx - command| and |yaw rate - command| over the samples alive from
+    ``skip`` s after the segment began to its end."""
+    t = tr.times
+    ends = [entry[0] for entry in timeline[1:]] + [t[-1] + tr.dt]
+    rows = []
+    for (begin, vx, wz), end in zip(timeline, ends):
+        mask = tr.alive & (t > begin + skip - 1e-9) & (t <= end + 1e-9)
+        rows.append({"t": begin, "vx": vx, "wz": wz, "vx_error": _mean(np.abs(tr.vx - tr.v_cmd)[mask]),
+                     "wz_error": _mean(np.abs(tr.wz - tr.w_cmd)[mask])})
+    return rows
+
+
+# ---- rows ------------------------------------------------------------------------------------------------------
+def _row(task: Task, tr: Traces, success: np.ndarray, score: np.ndarray, score_name: str, **extra) -> dict:
+    return {"name": task.name, "group": task.group, "supported": True, "episodes": int(len(tr.fall_code)),
+            "survival": float(1.0 - tr.fell.mean()), "success": float(success.mean()),
+            "score": _mean(score[np.isfinite(score)]), "score_name": score_name, "falls": _fall_counts(tr.fall_code),
+            **extra}
+
+
+def task_row(task: Task, tr: Traces, robots: list[RobotSpec], robot_of: np.ndarray, period: float) -> dict:
+    """The row of ``task`` from its episodes' traces (``robot_of``: each episode's robot index)."""
+    if task.group == "terrain":
+        success, ratio = terrain_scores(tr)
+        h0 = np.array([robots[r].nominal_height for r in robot_of])
+        return _row(task, tr, success, ratio, "speed made good / command", kind=task.terrain.kind,
+                    level=task.terrain.level, feature_height_m=_mean([task.terrain.feature_height(h) for h in h0]))
+    if task.group == "yaw":
+        err = yaw_errors(tr)
+        vx, wz = task.timeline[0][1:]
+        return _row(task, tr, ~tr.fell & (err <= YAW_TOLERANCE), err, "mean |yaw rate - command| [rad/s]",
+                    vx=vx, wz=wz)
+    if task.group == "stand":
+        s = stand_scores(tr, np.array([robots[r].nominal_height for r in robot_of]))
+        ok = (~tr.fell & (s["lift_offs"] == 0) & (s["drift"] <= STAND_DRIFT) & (s["height_error"] <= STAND_HEIGHT))
+        return _row(task, tr, ok, s["drift"], "drift [m]", lift_offs=_mean(s["lift_offs"]),
+                    lifted_share=_mean(s["lifted_share"][np.isfinite(s["lifted_share"])]),
+                    height_error=_mean(s["height_error"][np.isfinite(s["height_error"])]))
+    settle = settle_times(tr, task.timeline, period)
+    settled = np.isfinite(settle)
+    ok = ~tr.fell & settled.all(1) & (np.where(settled, settle, np.inf) <= SETTLE_LIMIT_S).all(1)
+    segments = segment_errors(tr, task.timeline)
+    for k, seg in enumerate(segments[1:]):
+        seg["settled"] = float(settled[:, k].mean())
+        seg["settle_s"] = _mean(settle[settled[:, k], k])
+    worst = np.where(settled.all(1), np.where(settled, settle, 0.0).max(1), np.nan)
+    return _row(task, tr, ok, worst, "worst settle time [s] (episodes whose every change settled)",
+                segments=segments)
+
+
+def unsupported_row(task: Task) -> dict:
+    return {"name": task.name, "group": task.group, "supported": False, "episodes": 0, "survival": None,
+            "success": None, "score": None, "score_name": "mean |v_lateral - command| [m/s]", "falls": {},
+            "note": "not supported: the policy has no lateral command"}
+
+
+# ---- running ---------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Job:
+    task: int
+    robot: int
+    seed: int
+
+
+def field_jobs(tasks: list[Task], num_robots: int, per_row: int = EPISODES_PER_ROW) -> list[Job]:
+    """``per_row`` episodes per supported row, robots in turn; each episode its own seed (phase, layout)."""
+    jobs = []
+    for i, task in enumerate(tasks):
+        if task.group == "lateral" and not LATERAL_SUPPORTED:
+            continue
+        jobs += [Job(i, e % num_robots, len(jobs) + e) for e in range(max(per_row, num_robots))]
+    return jobs
+
+
+def total_steps(num_robots: int, per_row: int = EPISODES_PER_ROW, policy_dt: float = 0.02) -> int:
+    """Environment steps of the whole protocol at most (terrain episodes end early when every robot is done)."""
+    tasks = field_tasks()
+    return sum(round(tasks[j.task].seconds / policy_dt) for j in field_jobs(tasks, num_robots, per_row))
+
+
+def scene_models(robots: list[RobotSpec], specs: list[mujoco.MjSpec] | None = None) -> list[mujoco.MjModel]:
+    """Each robot's model with a flat field floor (``metaloco.terrain.floor``), from its MjSpec (default: the MJCF
+    builder's, for generated robots)."""
+    if specs is None:
+        if any(r.template == "imported" for r in robots):
+            raise MetalocoError("the field test of an imported robot needs its model file (eval --robot FILE)")
+        specs = [mujoco.MjSpec.from_string(robot_xml(r)) for r in robots]
+    return [with_field(s, FIELD_GRID) for s in specs]
+
+
+@torch.no_grad()
+def run_field(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec], models: list[mujoco.MjModel],
+              field_models: list[mujoco.MjModel], seed: int = 0, batch_size: int = BATCH_SIZE,
+              advance: Callable[[int], None] | None = None, describe: Callable[[str], None] | None = None,
+              per_row: int = EPISODES_PER_ROW, tasks: list[Task] | None = None) -> dict:
+    """The field rows (default: every one, ``field_tasks``) on ``robots`` (``models``: plane floors,
+    ``field_models``: field floors, per robot)."""
+    tasks = tasks or field_tasks()
+    jobs = field_jobs(tasks, len(robots), per_row)
+    slot_models = [_slot_model(tasks[j.task], j, robots, models, field_models) for j in jobs]
+    # one batch: one timeline of change times, one length, one model structure
+    groups: dict[tuple, list[int]] = {}
+    for k, job in enumerate(jobs):
+        task = tasks[job.task]
+        key = (task.seconds, tuple(e[0] for e in task.timeline), model_structure(slot_models[k]))
+        groups.setdefault(key, []).append(k)
+    traces: list[Traces | None] = [None] * len(jobs)
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)  # as run_episodes: idle torch workers slow the physics threads
+    try:
+        for b, members in enumerate(m[s:s + batch_size] for m in groups.values() for s in range(0, len(m), batch_size)):
+            if describe is not None:
+                describe(f"field: {tasks[jobs[members[0]].task].group} ({len(members)} episodes)")
+            batch = [jobs[k] for k in members]
+            for k, tr in zip(members, _run_batch(policy, env_cfg, robots, models, [tasks[j.task] for j in batch],
+                                                  batch, [slot_models[k] for k in members], seed + b, advance)):
+                traces[k] = tr
+    finally:
+        torch.set_num_threads(threads)
+    period = get_gait(env_cfg.gait).period
+    rows = []
+    for i, task in enumerate(tasks):
+        index = [k for k, j in enumerate(jobs) if j.task == i]
+        if not index:
+            rows.append(unsupported_row(task))
+            continue
+        tr = _stack([traces[k] for k in index])
+        rows.append(task_row(task, tr, robots, np.array([jobs[k].robot for k in index]), period))
+    return {"speed": FIELD_SPEED, "distance": TERRAIN_DISTANCE, "terrain_seconds": TERRAIN_SECONDS,
+            "episodes_per_row": max(per_row, len(robots)), "sequence": [list(e) for e in SEQUENCE], "rows": rows}
+
+
+def _slot_model(task: Task, job: Job, robots, models, field_models) -> mujoco.MjModel:
+    if task.terrain.kind == "flat":
+        return models[job.robot]
+    model = copy.copy(field_models[job.robot])
+    set_heights(model, task.terrain.heights(robots[job.robot].nominal_height, FIELD_GRID,
+                                            np.random.default_rng(job.seed)))
+    return model
+
+
+def _stack(parts: list[Traces]) -> Traces:
+    return Traces(parts[0].dt, *(np.concatenate([getattr(p, f) for p in parts])
+                                 for f in ("xy", "vx", "wz", "height", "feet_clearance", "v_cmd", "w_cmd", "alive",
+                                           "fall_code")))
+
+
+def _run_batch(policy: ActorCritic, env_cfg: EnvConfig, robots, models, tasks: list[Task], jobs: list[Job],
+               slot_models: list[mujoco.MjModel], seed: int, advance) -> list[Traces]:
+    from metaloco.evaluation.protocols import FALL_NAMES
+
+    n = len(jobs)
+    steps = round(tasks[0].seconds / env_cfg.policy_dt)
+    # one step longer than the run: no slot times out (a time-out would restart it before its last state is read)
+    cfg = replace(env_cfg, num_envs=n, episode_length=steps + 1, seed=seed, randomization=RandomizationConfig())
+    env = LocomotionEnv(robots, cfg, models=models, backend=make_backend("cpu", slot_models, cfg.threads),
+                        robot_assignment=[j.robot for j in jobs])
+    policy = policy.to(env.device)
+    change_steps = {round(e[0] / cfg.policy_dt): k for k, e in enumerate(tasks[0].timeline)}
+    commands = torch.tensor([[e[1:] for e in t.timeline] for t in tasks], dtype=torch.float32)  # (n, segments, 2)
+    terrain = tasks[0].group == "terrain"
+    rec = {name: torch.zeros(n, steps, *shape) for name, shape in
+           (("xy", (2,)), ("vx", ()), ("wz", ()), ("height", ()), ("feet_clearance", (4,)), ("v_cmd", ()),
+            ("w_cmd", ()))}
+    alive_rec = torch.zeros(n, steps, dtype=torch.bool)
+    try:
+        env.set_commands(commands[:, 0, 0], commands[:, 0, 1])
+        obs = env.reset()
+        state = torch.zeros(n, policy.actor_state_size)
+        alive = torch.ones(n, dtype=torch.bool)
+        code = torch.zeros(n, dtype=torch.long)
+        everyone = torch.arange(n)
+        for t in range(steps):
+            if t in change_steps and t > 0:
+                k = change_steps[t]
+                env.change_commands(everyone, commands[:, k, 0], commands[:, k, 1])
+            action, state = policy.actor_step(obs, state)
+            obs, _, done, info = env.step(action)
+            new_fall = alive & info["fell"]
+            code = torch.where(new_fall, torch.where(info["diverged"], len(FALL_NAMES), info["fall_cause"]), code)
+            alive &= ~done
+            _record(env, rec, alive_rec, t, alive)
+            if advance is not None:
+                advance(n)
+            if terrain:  # a robot that got there has succeeded: what happens after does not count
+                alive &= env.qpos[:, 0] < TERRAIN_DISTANCE
+                if not alive.any():
+                    if advance is not None:
+                        advance(n * (steps - t - 1))
+                    break
+    finally:
+        env.close()
+    arrays = {k: v.numpy().astype(np.float64) for k, v in rec.items()}
+    return [Traces(cfg.policy_dt, *(arrays[f][i:i + 1] for f in ("xy", "vx", "wz", "height", "feet_clearance",
+                                                                 "v_cmd", "w_cmd")),
+                   alive_rec[i:i + 1].numpy(), code[i:i + 1].numpy()) for i in range(n)]
+
+
+def _record(env: LocomotionEnv, rec: dict, alive_rec: torch.Tensor, t: int, alive: torch.Tensor) -> None:
+    qpos, qvel = env.qpos, env.qvel
+    _, _, yaw = roll_pitch_yaw(qpos[:, 3:7])
+    rec["xy"][:, t] = qpos[:, :2]
+    rec["vx"][:, t] = to_heading(qvel[:, :3], yaw)[:, 0]
+    rec["wz"][:, t] = env.world_yaw_rate(qpos[:, 3:7], qvel)
+    rec["height"][:, t] = env.base_height(qpos)
+    rec["feet_clearance"][:, t] = heights_above(env.ground, env.feet_pos) - env.params.foot_radius[:, None]
+    rec["v_cmd"][:, t] = env.cmd.v
+    rec["w_cmd"][:, t] = env.cmd.w
+    alive_rec[:, t] = alive

@@ -1,0 +1,169 @@
+"""The field test in reports: a table per task (terrain, yaw, lateral, stand, sequence), the success against terrain
+level plot, and the terminal summary of ``eval --protocol field``. Cells are mean ± std over a group's seeds."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from metaloco.terrain.scenes import KINDS, SLOPE_KINDS
+
+Groups = dict[str, list[dict]]  # label -> evaluations (eval.json contents)
+
+
+def _cell(values: list, digits: int) -> str:
+    values = [v for v in values if v is not None]
+    if not values:
+        return "-"
+    if len(values) == 1:
+        return f"{values[0]:.{digits}f}"
+    return f"{np.mean(values):.{digits}f} ± {np.std(values):.{digits}f}"
+
+
+def _falls(rows: list[dict]) -> str:
+    total: dict[str, int] = {}
+    for r in rows:
+        for cause, n in r["falls"].items():
+            total[cause] = total.get(cause, 0) + n
+    return ", ".join(f"{n} {cause}" for cause, n in sorted(total.items(), key=lambda kv: -kv[1])) or "-"
+
+
+def _rows(groups: Groups, name: str) -> dict[str, list[dict]]:
+    """Per group, its evaluations' rows called ``name``."""
+    return {label: [r for e in evs if "field" in e["protocols"] for r in e["protocols"]["field"]["rows"]
+                    if r["name"] == name] for label, evs in groups.items()}
+
+
+def _names(groups: Groups, group: str) -> list[str]:
+    first = next(e for evs in groups.values() for e in evs if "field" in e["protocols"])
+    return [r["name"] for r in first["protocols"]["field"]["rows"] if r["group"] == group]
+
+
+def _table(title: str, header: list[str], lines: list[list[str]]) -> str:
+    out = [f"#### {title}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(cells) + " |" for cells in lines]
+    return "\n".join(out) + "\n"
+
+
+def _level_label(row: dict) -> str:
+    if row["kind"] in SLOPE_KINDS:
+        return f"{row['level']:g} deg"
+    if row["kind"] == "flat":
+        return "-"
+    return f"{row['level']:g} h0 ({100 * row['feature_height_m']:.1f} cm)"
+
+
+def field_tables(groups: Groups) -> str:
+    """Markdown: the field test's tables for every group that has one."""
+    if not any("field" in e["protocols"] for evs in groups.values() for e in evs):
+        return ""
+    first = next(e for evs in groups.values() for e in evs if "field" in e["protocols"])["protocols"]["field"]
+    parts = [f"### Field test ({first['episodes_per_row']} episodes per row)", ""]
+    header = ["row", "level (mean height)"]
+    for label in groups:
+        header += [f"{label} success", f"{label} survival", f"{label} speed / cmd", f"{label} falls"]
+    lines = []
+    for name in _names(groups, "terrain"):
+        per = _rows(groups, name)
+        any_row = next(r for rows in per.values() for r in rows)
+        cells = [name, _level_label(any_row)]
+        for rows in per.values():
+            cells += [_cell([r["success"] for r in rows], 3), _cell([r["survival"] for r in rows], 3),
+                      _cell([r["score"] for r in rows], 2), _falls(rows)]
+        lines.append(cells)
+    parts.append(_table(f"Terrain: walk {first['distance']:g} m at {first['speed']:g} m/s within "
+                        f"{first['terrain_seconds']:g} s (success: got there without a fall)", header, lines))
+    header = ["row", "vx [m/s]", "wz [rad/s]"]
+    for label in groups:
+        header += [f"{label} survival", f"{label} yaw-rate error [rad/s]", f"{label} within 0.1"]
+    lines = []
+    for name in _names(groups, "yaw"):
+        per = _rows(groups, name)
+        any_row = next(r for rows in per.values() for r in rows)
+        cells = [name, f"{any_row['vx']:g}", f"{any_row['wz']:+g}"]
+        for rows in per.values():
+            cells += [_cell([r["survival"] for r in rows], 3), _cell([r["score"] for r in rows], 3),
+                      _cell([r["success"] for r in rows], 3)]
+        lines.append(cells)
+    parts.append(_table("Turning: mean |yaw rate - command| after 1 s", header, lines))
+    notes = {r.get("note") for name in _names(groups, "lateral") for rows in _rows(groups, name).values()
+             for r in rows if not r["supported"]}
+    parts.append("#### Sideways\n\n" + (", ".join(_names(groups, "lateral")) + ": " + "; ".join(sorted(notes))
+                                        if notes else "see the rows in eval.json") + ".\n")
+    header = ["group", "survival", "drift [m]", "foot lift-offs / episode", "feet lifted [share]",
+              "base height error [m]", "success"]
+    lines = []
+    for label, rows in _rows(groups, "stand").items():
+        lines.append([label, _cell([r["survival"] for r in rows], 3), _cell([r["score"] for r in rows], 3),
+                      _cell([r["lift_offs"] for r in rows], 1), _cell([r["lifted_share"] for r in rows], 3),
+                      _cell([r["height_error"] for r in rows], 4), _cell([r["success"] for r in rows], 3)])
+    parts.append(_table("Standing: 2 s walking, then 10 s at a zero command, measured after 1 s (success: no "
+                        "lift-off, drift <= 2 cm, height within 1 cm)", header, lines))
+    header = ["segment from [s]", "command (vx, wz)"]
+    for label in groups:
+        header += [f"{label} vx error [m/s]", f"{label} wz error [rad/s]", f"{label} settled",
+                   f"{label} settle time [s]"]
+    lines = []
+    per = _rows(groups, "sequence")
+    for k, seg in enumerate(next(r for rows in per.values() for r in rows)["segments"]):
+        cells = [f"{seg['t']:g}", f"({seg['vx']:g}, {seg['wz']:g})"]
+        for rows in per.values():
+            segs = [r["segments"][k] for r in rows]
+            cells += [_cell([s["vx_error"] for s in segs], 3), _cell([s["wz_error"] for s in segs], 3),
+                      _cell([s.get("settled") for s in segs], 3), _cell([s.get("settle_s") for s in segs], 2)]
+        lines.append(cells)
+    survival = "; ".join(f"{label}: survival {_cell([r['survival'] for r in rows], 3)}, all settled within 1 s "
+                         f"{_cell([r['success'] for r in rows], 3)}" for label, rows in per.items())
+    parts.append(_table("Command sequence: stand, walk, turn while walking, walk back, stand (errors after 1 s "
+                        "of each segment)", header, lines) + f"\n{survival}.\n")
+    return "\n".join(parts)
+
+
+def plot_field_terrain(groups: Groups, path: Path) -> bool:
+    """Success against terrain level, one panel per kind, a line per group."""
+    kinds = [k for k in KINDS if k != "flat"]
+    if not any("field" in e["protocols"] for evs in groups.values() for e in evs):
+        return False
+    from metaloco.evaluation.report import _figure, _save
+
+    plt = _figure()
+    fig, axes = plt.subplots(2, 3, figsize=(12, 6.5), squeeze=False)
+    for ax, kind in zip(axes.ravel(), kinds):
+        for label, evs in groups.items():
+            rows = [[r for r in e["protocols"]["field"]["rows"] if r.get("kind") == kind]
+                    for e in evs if "field" in e["protocols"]]
+            if not rows:
+                continue
+            levels = [r["level"] for r in rows[0]]
+            success = np.mean([[r["success"] for r in seed] for seed in rows], axis=0)
+            ax.plot(levels, success, "o-", label=label)
+        ax.set_title(kind.replace("_", " "))
+        ax.set_xlabel("slope [deg]" if kind in SLOPE_KINDS else "height [fraction of h0]")
+        ax.set_ylabel("success")
+        ax.set_ylim(-0.05, 1.05)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle("Field test: success against terrain level")
+    fig.tight_layout()
+    _save(fig, path)
+    plt.close(fig)
+    return True
+
+
+def field_summary_lines(table: dict) -> list[str]:
+    """``eval``'s terminal lines for the field test: one per task group."""
+    rows = table["rows"]
+
+    def line(group: str, fmt) -> str:
+        return f"{'':>6}  {group:<8} " + " | ".join(fmt(r) for r in rows if r["group"] == group)
+
+    terrain = line("terrain", lambda r: f"{r['name'][8:]} {r['success']:.2f}")
+    yaw = line("yaw", lambda r: f"{r['name'][4:]} err {r['score']:.2f}")
+    lateral = line("lateral", lambda r: f"{r['name'][8:]} {'not supported' if not r['supported'] else r['score']}")
+    stand = next(r for r in rows if r["group"] == "stand")
+    seq = next(r for r in rows if r["group"] == "sequence")
+    return [" field  success by terrain (got 4 m without a fall):", terrain, yaw, lateral,
+            f"{'':>6}  stand    surv {stand['survival']:.2f}, drift {stand['score']:.3f} m, "
+            f"{stand['lift_offs']:.1f} lift-offs, height error {stand['height_error']:.4f} m",
+            f"{'':>6}  sequence surv {seq['survival']:.2f}, every change settled within 1 s: {seq['success']:.2f}"]

@@ -1,0 +1,216 @@
+"""The field test: its scores on constructed traces (exact values), command changes inside an episode, the
+protocol on the shipped policy (rows, JSON, report), command timelines and ``play --terrain/--commands``."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import torch
+from typer.testing import CliRunner
+
+from metaloco import MetalocoError
+from metaloco.cli import app
+from metaloco.evaluation import field
+from metaloco.evaluation.field import Task, Traces
+from metaloco.motion.commands import command_at, constant, parse_timeline
+from metaloco.terrain.scenes import Terrain
+
+DT = 0.02
+
+
+def traces(steps: int, episodes: int = 1, **arrays) -> Traces:
+    """Traces of ``steps`` samples: a robot standing at the origin, alive throughout, unless ``arrays`` say else."""
+    base = {"xy": np.zeros((episodes, steps, 2)), "vx": np.zeros((episodes, steps)), "wz": np.zeros((episodes, steps)),
+            "height": np.full((episodes, steps), 0.3), "feet_clearance": np.zeros((episodes, steps, 4)),
+            "v_cmd": np.zeros((episodes, steps)), "w_cmd": np.zeros((episodes, steps)),
+            "alive": np.ones((episodes, steps), dtype=bool), "fall_code": np.zeros(episodes, dtype=np.int64)}
+    base.update(arrays)
+    return Traces(DT, **base)
+
+
+# ---- scores on constructed traces ----------------------------------------------------------------------------
+def test_terrain_success_and_speed_made_good():
+    steps = 1000
+    t = DT * np.arange(1, steps + 1)
+    xy = np.zeros((3, steps, 2))
+    xy[0, :, 0] = 0.4 * t  # on command: 4 m at 10 s
+    xy[1, :, 0] = 0.2 * t  # half speed: 4 m at 20 s, the last sample
+    xy[2, :, 0] = 0.4 * t  # falls at 5 s, 2 m ahead
+    alive = np.ones((3, steps), dtype=bool)
+    alive[2, 250:] = False
+    tr = traces(steps, 3, xy=xy, v_cmd=np.full((3, steps), 0.4), alive=alive, fall_code=np.array([0, 0, 1]))
+    success, ratio = field.terrain_scores(tr)
+    assert success.tolist() == [True, True, False]
+    assert ratio == pytest.approx([1.0, 0.5, 1.0])
+
+
+def test_yaw_error_is_the_mean_after_one_second():
+    steps = 250
+    wz = np.full((1, steps), 0.5)
+    wz[0, :49] = 0.0  # the first second (samples at 0.02..0.98 s) is not scored
+    tr = traces(steps, wz=wz, w_cmd=np.full((1, steps), 0.6))
+    assert field.yaw_errors(tr) == pytest.approx([0.1])
+
+
+def test_stand_drift_lift_offs_and_height_error():
+    steps = 650
+    xy = np.zeros((1, steps, 2))
+    xy[0, 149:, 0] = np.linspace(0.0, 0.03, steps - 149)  # 3 cm over the measured window (from 3 s)
+    clearance = np.zeros((1, steps, 4))
+    clearance[0, 200:205, 0] = 0.02  # one lift-off of foot FR
+    clearance[0, 300:305, 2] = 0.02  # and one of RR
+    clearance[0, 400:402, 1] = 0.005  # below the 1 cm threshold: not a lift-off
+    clearance[0, 100:110, 3] = 0.05  # before the window: not counted
+    s = field.stand_scores(traces(steps, xy=xy, feet_clearance=clearance, height=np.full((1, steps), 0.31)),
+                           np.array([0.3]))
+    assert s["drift"] == pytest.approx([0.03])
+    assert s["lift_offs"].tolist() == [2]
+    assert s["height_error"] == pytest.approx([0.01])
+    assert s["lifted_share"] == pytest.approx([10 / (4 * (steps - 149))])
+
+
+def test_settle_time_of_a_step_response():
+    timeline = ((0.0, 0.0, 0.0), (2.0, 0.5, 0.0), (4.0, 0.5, 0.6))
+    steps = 300
+    t = DT * np.arange(1, steps + 1)
+    v_cmd = np.array([command_at(timeline, x - DT / 2)[0] for x in t])[None]
+    w_cmd = np.array([command_at(timeline, x - DT / 2)[1] for x in t])[None]
+    vx = np.where(t > 2.3 + 1e-9, 0.5, 0.0)[None]  # reaches the speed 0.3 s after the change
+    wz = np.where(t > 5.0 + 1e-9, 0.6, 0.0)[None]  # the turn takes 1 s
+    settle = field.settle_times(traces(steps, vx=vx, wz=wz, v_cmd=v_cmd, w_cmd=w_cmd), timeline, period=DT)
+    assert settle[0] == pytest.approx([0.3, 1.0])
+    never = field.settle_times(traces(steps, vx=np.zeros((1, steps)), v_cmd=v_cmd, w_cmd=w_cmd), timeline, DT)
+    assert np.isnan(never[0]).all()
+
+
+def test_centred_mean_cancels_an_oscillation_without_lag():
+    x = np.sin(2 * np.pi * np.arange(200) / 25)  # a period of 25 samples
+    smooth = field.centred_mean(x, 25)
+    assert np.abs(smooth[13:-13]).max() < 1e-9
+    step = field.centred_mean(np.r_[np.zeros(50), np.ones(50)], 25)
+    assert step[49] < 0.5 < step[50]
+
+
+# ---- command changes in the env -------------------------------------------------------------------------------
+def test_a_command_change_reanchors_the_reference_and_keeps_the_gait_clock():
+    from metaloco.envs.config import EnvConfig
+    from metaloco.envs.locomotion import LocomotionEnv
+    from metaloco.robots.spec import load_template
+
+    env = LocomotionEnv([load_template("go1")], EnvConfig(num_envs=2, threads=1), robot_assignment=[0, 0])
+    env.set_commands(torch.tensor([0.5, 0.3]), torch.tensor([0.0, 0.4]))
+    env.reset()
+    for _ in range(30):
+        env.step(torch.zeros(2, 12))
+    ids = torch.arange(2)
+    tau = (env.step_count - env.anchor_step).float() * env.cfg.policy_dt
+    before = env.reference(env.params, env.cmd.take(ids), tau)
+    env.change_commands(ids, torch.tensor([-0.2, 0.0]), torch.tensor([0.6, 0.0]))
+    after = env.reference(env.params, env.cmd, torch.zeros(2))
+    assert torch.allclose(after.base_pos, before.base_pos, atol=1e-6)
+    assert torch.allclose(after.base_yaw, before.base_yaw, atol=1e-6)
+    assert torch.allclose(after.phase, before.phase, atol=1e-5)
+    assert env.cmd.v.tolist() == pytest.approx([-0.2, 0.0]) and env.cmd.w.tolist() == pytest.approx([0.6, 0.0])
+    obs, *_ = env.step(torch.zeros(2, 12))
+    assert obs[:, 34].tolist() == pytest.approx([-0.2, 0.0]) and obs[:, 35].tolist() == pytest.approx([0.6, 0.0])
+
+
+# ---- the protocol on the shipped policy --------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def shipped():
+    from metaloco.evaluation.evaluate import select_robots
+    from metaloco.learning.checkpoint import default_policy_path, load_checkpoint, policy_from_checkpoint
+
+    data = load_checkpoint(default_policy_path())
+    policy, cfg = policy_from_checkpoint(data)
+    robots, models, _ = select_robots(data["robots"], 2)
+    return policy, cfg, robots, models
+
+
+def test_field_rows_on_the_shipped_policy(shipped):
+    policy, cfg, robots, models = shipped
+    names = {"terrain/flat", "terrain/stairs_up/0.5", "yaw/+0.3", "lateral/+0.2", "stand", "sequence"}
+    tasks = [t for t in field.field_tasks() if t.name in names]
+    result = field.run_field(policy, cfg.env, robots, models, field.scene_models(robots), per_row=2, tasks=tasks)
+    rows = {r["name"]: r for r in result["rows"]}
+    assert set(rows) == names
+    for row in rows.values():
+        assert {"name", "survival", "success", "score", "falls"} <= set(row)
+    assert rows["terrain/flat"]["success"] == 1.0 and rows["terrain/flat"]["score"] > 0.8
+    stairs = rows["terrain/stairs_up/0.5"]  # half the robot's height per step: the flat-ground policy falls
+    assert stairs["success"] == 0.0 and sum(stairs["falls"].values()) == 2
+    assert stairs["feature_height_m"] == pytest.approx(0.5 * np.mean([r.nominal_height for r in robots]))
+    assert rows["yaw/+0.3"]["survival"] == 1.0 and rows["yaw/+0.3"]["score"] < 0.1
+    assert rows["lateral/+0.2"]["supported"] is False and rows["lateral/+0.2"]["episodes"] == 0
+    assert rows["stand"]["lift_offs"] > 0  # the shipped policy trots in place at a zero command
+    assert len(rows["sequence"]["segments"]) == len(field.SEQUENCE)
+    json.dumps(result)  # JSON-able
+
+    from metaloco.evaluation.field_report import field_summary_lines, field_tables
+
+    evaluation = {"protocols": {"field": result}}
+    md = field_tables({"GRU": [evaluation]})
+    assert "terrain/stairs_up/0.5" in md and "not supported" in md and "Standing" in md
+    assert any("stand" in line for line in field_summary_lines(result))
+
+
+def test_field_jobs_cover_each_row_with_the_robots_in_turn():
+    tasks = field.field_tasks()
+    jobs = field.field_jobs(tasks, 3, per_row=4)
+    supported = [i for i, t in enumerate(tasks) if t.group != "lateral"]
+    assert sorted({j.task for j in jobs}) == supported
+    assert [j.robot for j in jobs if j.task == 0] == [0, 1, 2, 0]
+    assert len({j.seed for j in jobs}) == len(jobs)
+    one = field.field_jobs(tasks, 40)
+    assert all(sum(j.task == i for j in one) == 40 for i in supported)
+
+
+def test_the_field_plot(tmp_path):
+    from metaloco.evaluation.field_report import plot_field_terrain
+
+    rows = [{"name": f"terrain/{t.name}", "kind": t.kind, "level": t.level, "success": 1.0 / (1 + t.level)}
+            for t in (Terrain(k, lv) for k in ("slope_up", "slope_down", "stairs_up", "stairs_down", "rough", "boxes")
+                      for lv in ((5.0, 10.0) if k.startswith("slope") else (0.1, 0.2)))]
+    assert plot_field_terrain({"GRU": [{"protocols": {"field": {"rows": rows}}}]}, tmp_path / "f.png")
+    assert (tmp_path / "f.png").stat().st_size > 10_000
+    assert not plot_field_terrain({"GRU": [{"protocols": {}}]}, tmp_path / "none.png")
+
+
+# ---- timelines and play --------------------------------------------------------------------------------------
+def test_parse_timeline_text_and_file(tmp_path):
+    assert parse_timeline("0:0,0;2:0.5,0;5:0.5,0.6") == ((0, 0, 0), (2, 0.5, 0), (5, 0.5, 0.6))
+    path = tmp_path / "drive.txt"
+    path.write_text("# stand, then walk\n0:0,0\n2:0.5,0  # walk\n")
+    assert parse_timeline(str(path)) == ((0, 0, 0), (2, 0.5, 0))
+    assert command_at(parse_timeline("0:0,0;2:0.5,0.1"), 1.99) == (0, 0) and command_at(constant(1, 2), 9) == (1, 2)
+    for text, message in (("1:0,0", "must start at 0"), ("0:0,0;2:1,0;2:0,0", "must increase"),
+                          ("0:0", "is not t:vx,wz"), ("0:2,0", "out of range"), ("", "no commands")):
+        with pytest.raises(MetalocoError, match=message):
+            parse_timeline(text)
+
+
+def test_play_on_terrain_with_a_timeline(tmp_path):
+    result = CliRunner().invoke(app, ["play", "--robot", "go1", "--terrain", "boxes:0.05", "--commands",
+                                      "0:0,0;0.5:0.3,0", "--duration", "1.5", "--json"])
+    assert result.exit_code == 0, result.output
+    info = json.loads(result.stdout)
+    assert info["terrain"] == "boxes/0.05" and info["commands"] == [[0, 0, 0], [0.5, 0.3, 0]]
+    assert info["survived"] and info["mean_forward_speed"] > 0.05
+    bad = CliRunner().invoke(app, ["play", "--robot", "go1", "--terrain", "steps:0.1"])
+    assert isinstance(bad.exception, MetalocoError) and "unknown terrain 'steps'" in str(bad.exception)
+
+
+def test_field_protocol_refuses_the_warp_backend(shipped):
+    from metaloco.evaluation.protocols import run_protocols
+
+    policy, cfg, robots, models = shipped
+    with pytest.raises(MetalocoError, match="CPU backend"):
+        run_protocols(policy, cfg.env, robots, models, ["field"], backend="warp")
+
+
+def test_field_task_names_are_unique():
+    names = [t.name for t in field.field_tasks()]
+    assert len(names) == len(set(names))
+    assert Task("x", "stand", constant(0, 0), 1.0).terrain == Terrain("flat")
