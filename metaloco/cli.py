@@ -312,7 +312,7 @@ def eval_cmd(
                                                  "0.1,0.2,0.3,0.4)."),
     test_robots: int = typer.Option(40, help="Robots in the generated test set."),
     episodes: int = typer.Option(2000, help="Episodes per protocol, spread over the robots (roll: one per robot "
-                                            "and speed)."),
+                                            "and speed; field: up to 40 per row, one per robot at least)."),
     test_templates: str | None = typer.Option(None, help="Templates of the generated test set (default go1,aliengo;"
                                                          " e.g. go2,a1,b1 for templates never trained on)."),
     test_seed: int | None = typer.Option(None, help="Seed of the generated test set (default 1000; must differ "

@@ -214,3 +214,18 @@ def test_field_task_names_are_unique():
     names = [t.name for t in field.field_tasks()]
     assert len(names) == len(set(names))
     assert Task("x", "stand", constant(0, 0), 1.0).terrain == Terrain("flat")
+
+
+def test_cli_field_test_of_one_robot_file(tmp_path):
+    """The whole protocol on a corpus model through the importer, one episode per row."""
+    out = tmp_path / "eval"
+    result = CliRunner().invoke(app, ["eval", "--robot", "tests/assets/corpus/tq_go_style.xml", "--protocol", "field",
+                                      "--episodes", "1", "--out", str(out), "--no-progress", "--json"])
+    assert result.exit_code == 0, result.output
+    rows = json.loads((out / "eval.json").read_text())["protocols"]["field"]["rows"]
+    assert [r["name"] for r in rows] == [t.name for t in field.field_tasks()]
+    supported = [r for r in rows if r["supported"]]
+    assert all(r["episodes"] == 1 for r in supported) and len(supported) == len(rows) - len(field.LATERAL_SPEEDS)
+    assert rows[0]["name"] == "terrain/flat" and rows[0]["success"] == 1.0
+    assert (out / "field_terrain.png").exists() and "field_terrain.png" in (out / "eval.md").read_text()
+    assert json.loads(result.stdout)["protocols"]["field"]["rows"] == rows

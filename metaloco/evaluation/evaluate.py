@@ -8,6 +8,7 @@ from pathlib import Path
 import mujoco
 
 from metaloco import MetalocoError, __version__
+from metaloco.evaluation.field_report import FIELD_PLOT, plot_field_terrain
 from metaloco.evaluation.protocols import (
     BATCH_SIZE,
     DEFAULT_EPISODES,
@@ -17,7 +18,7 @@ from metaloco.evaluation.protocols import (
     WALK_SPEEDS,
     run_protocols,
 )
-from metaloco.evaluation.report import eval_markdown
+from metaloco.evaluation.report import ARCH_LABELS, eval_markdown
 from metaloco.evaluation.results import EVAL_FORMAT, write_text_atomic
 from metaloco.evaluation.robots import TEST_COUNT, TEST_SEED, TEST_TEMPLATES, seen_in_training, unseen_robot_set
 from metaloco.learning.checkpoint import load_checkpoint, policy_from_checkpoint
@@ -99,14 +100,18 @@ def evaluate_checkpoint(policy_path: Path, protocols: tuple[str, ...] = DEFAULT_
 
 
 def write_eval(results: dict, out: Path) -> tuple[Path, Path]:
-    """``out/eval.json`` and ``out/eval.md``, each written whole or not at all."""
+    """``out/eval.json`` and ``out/eval.md``, each written whole or not at all; with the field test also its plot
+    ``out/field_terrain.png`` (success against terrain level), which eval.md shows."""
     out = Path(out)
     if not out.parent.exists():
         raise MetalocoError(f"the parent folder of {out} does not exist")
     out.mkdir(exist_ok=True)
     json_path, md_path = out / "eval.json", out / "eval.md"
     write_text_atomic(json_path, json.dumps(results, indent=2) + "\n")
-    write_text_atomic(md_path, eval_markdown(results))
+    label = ARCH_LABELS.get(results["arch"], results["arch"])
+    plot = FIELD in results["protocols"] and plot_field_terrain({label: [results]}, out / FIELD_PLOT)
+    write_text_atomic(md_path, eval_markdown(results) + (f"\n![success against terrain level]({FIELD_PLOT})\n"
+                                                         if plot else ""))
     return json_path, md_path
 
 

@@ -3,7 +3,8 @@
 Every episode runs in a batched LocomotionEnv as the paper's protocols do (a slot pinned to one robot, reference
 state at a random phase, the deterministic policy with a zero recurrent state at the start, no randomization),
 under a command timeline, on a scene of ``metaloco.terrain.scenes``; each row runs ``EPISODES_PER_ROW`` episodes
-with the robots in turn (40 unseen robots: one each; one ``--robot``: 40 with their own phases and layouts).
+(fewer when ``eval --episodes`` says so, but one per robot at least) with the robots in turn (40 unseen robots: one
+each; one ``--robot``: 40 with their own phases and layouts).
 Each step's state is recorded and the rows are scored from those traces by the pure functions below. Rows:
 
 - ``terrain/<kind>/<level>``: walk at ``FIELD_SPEED`` toward the scene (its feature begins 0.5 m ahead); success:
@@ -275,6 +276,12 @@ class Job:
     task: int
     robot: int
     seed: int
+
+
+def episodes_per_row(episodes: int) -> int:
+    """The field rows' episodes for ``eval --episodes``: at most ``EPISODES_PER_ROW`` (``field_jobs`` gives every
+    robot one at least)."""
+    return max(1, min(episodes, EPISODES_PER_ROW))
 
 
 def field_jobs(tasks: list[Task], num_robots: int, per_row: int = EPISODES_PER_ROW) -> list[Job]:

@@ -10,6 +10,7 @@ import numpy as np
 from metaloco.terrain.scenes import KINDS, SLOPE_KINDS
 
 Groups = dict[str, list[dict]]  # label -> evaluations (eval.json contents)
+FIELD_PLOT = "field_terrain.png"
 
 
 def _cell(values: list, digits: int) -> str:

@@ -375,7 +375,7 @@ def run_protocols(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpe
     total = sum(len(jobs) * table[name].steps for name, jobs in plans.items())
     if FIELD in names:
         field_models = field_models or field.scene_models(robots)
-        total += field.total_steps(len(robots), policy_dt=env_cfg.policy_dt)
+        total += field.total_steps(len(robots), field.episodes_per_row(episodes), env_cfg.policy_dt)
     results = {}
     with _Bar(total, progress) as bar:
         for i, (name, jobs) in enumerate(plans.items()):
@@ -394,7 +394,7 @@ def run_protocols(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpe
             results[name] = protocol.tables(jobs, res, robots)
         if FIELD in names:
             results[FIELD] = field.run_field(policy, env_cfg, robots, models, field_models, seed + 1000 * len(plans),
-                                             batch_size, bar.advance, bar.describe)
+                                             batch_size, bar.advance, bar.describe, field.episodes_per_row(episodes))
     return {name: results[name] for name in names}
 
 

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from metaloco import MetalocoError
-from metaloco.evaluation.field_report import field_tables, plot_field_terrain
+from metaloco.evaluation.field_report import FIELD_PLOT, field_tables, plot_field_terrain
 from metaloco.evaluation.protocols import MASS_SCALES, ROLL_SPEEDS, WALK_SPEEDS
 from metaloco.evaluation.results import read_eval, write_text_atomic
 
@@ -138,7 +138,8 @@ def eval_markdown(evaluation: dict) -> str:
              f"- test set: {test_set['source']}, {len(test_set['robots'])} robots"
              + (f" (templates {', '.join(test_set['templates'])}, seed {test_set['seed']})"
                 if test_set["source"] == "generated" else f" ({test_set['path']})"),
-             f"- episodes: {evaluation['settings']['episodes']} per protocol (roll: one per robot and speed)", ""]
+             f"- episodes: {evaluation['settings']['episodes']} per protocol (roll: one per robot and speed; field: "
+             "40 per row, the robots in turn)", ""]
     if test_set.get("seen_in_training"):
         lines += [f"**{len(test_set['seen_in_training'])} of these robots were training robots.**", ""]
     for protocol in TABLES:
@@ -250,7 +251,7 @@ def write_report(run_dirs: list[Path], out: Path) -> Path:
     plots = [name for name, draw in (("learning_curves.png", _plot_learning_curves),
                                      ("roll_per_robot.png", _plot_roll_per_robot),
                                      ("mer_groups.png", _plot_mer_groups),
-                                     ("field_terrain.png", _plot_field_terrain)) if draw(groups, out / name)]
+                                     (FIELD_PLOT, _plot_field_terrain)) if draw(groups, out / name)]
     path = out / "report.md"
     write_text_atomic(path, report_markdown(runs, plots))
     return path
