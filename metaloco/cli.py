@@ -163,7 +163,8 @@ def _check_physics(backend: str, device: str) -> None:
 # ---- train ------------------------------------------------------------------------------------------
 @app.command("train")
 def train(
-    preset_name: str = typer.Option("laptop", "--preset", help="smoke | laptop | laptop_sim2real | paper | sim2real"),
+    preset_name: str = typer.Option("laptop", "--preset",
+                                    help="smoke | laptop | laptop_sim2real | laptop_terrain | paper | sim2real"),
     arch: str = typer.Option("gru", help="gru | mlp | mlp_hist"),
     robots: int | None = typer.Option(None, help="Number of training robots (preset: 32; smoke: 4)."),
     envs: int | None = typer.Option(None, help="Environments (per process under torchrun; preset: 256; smoke: 64)."),
@@ -175,6 +176,8 @@ def train(
     seed: int = typer.Option(0, help="Seed of initialization and sampling."),
     out: Path | None = typer.Option(None, help="Run directory (default runs/<arch>_<preset>_s<seed>)."),
     resume: bool = typer.Option(False, help="Continue the run in --out from its last checkpoint."),
+    init_from: Path | None = typer.Option(None, help="Start from this checkpoint's policy (a warm start; default "
+                                                     "for --preset laptop_terrain: the shipped default)."),
     checkpoint_minutes: float | None = typer.Option(None, help="Minutes between checkpoints (preset: 3)."),
     snapshot_minutes: str | None = typer.Option(None, help="Training minutes at which a copy of the checkpoint "
                                                 "is kept in RUN/snapshots/, comma-separated (default 30)."),
@@ -211,6 +214,14 @@ def train(
         cfg.env.meta_episode_length = k
     if samples is not None:
         cfg.total_samples = samples
+    if init_from is None and preset_name == "laptop_terrain" and not resume:
+        from metaloco.learning.checkpoint import default_policy_path
+
+        init_from = default_policy_path()
+    if init_from is not None:
+        if not init_from.is_file():
+            fail(f"--init-from {init_from}: no such checkpoint")
+        cfg.init_from = str(init_from)
     cfg.seed = seed
     if threads is not None:
         if threads <= 0:
@@ -406,7 +417,8 @@ def report_cmd(
 def study_cmd(
     study: str = typer.Argument(..., help="arch (gru, mlp, mlp_hist) | robots (gru_32, gru_8, mlp_8) | k (k1, k2, k5)"),
     seeds: int = typer.Option(3, help="Seeds per variant."),
-    preset_name: str = typer.Option("laptop", "--preset", help="smoke | laptop | laptop_sim2real | paper | sim2real"),
+    preset_name: str = typer.Option("laptop", "--preset",
+                                    help="smoke | laptop | laptop_sim2real | laptop_terrain | paper | sim2real"),
     samples: int | None = typer.Option(None, help="Total samples per run (overrides the preset)."),
     variants: str | None = typer.Option(None, help="Comma-separated variants to run (default: all of the study)."),
     out: Path | None = typer.Option(None, help="Study folder (default studies/<study>)."),

@@ -8,7 +8,7 @@ import typing
 from dataclasses import dataclass, field
 
 from metaloco import MetalocoError
-from metaloco.envs.config import EnvConfig, RandomizationConfig
+from metaloco.envs.config import RANDOMIZATION_FAMILIES, EnvConfig, RandomizationConfig, TerrainConfig
 from metaloco.learning.policies import ARCHS, PolicyConfig
 from metaloco.learning.ppo import PPOConfig
 
@@ -33,6 +33,9 @@ class TrainConfig:
     policy: PolicyConfig = field(default_factory=PolicyConfig)
     ppo: PPOConfig = field(default_factory=PPOConfig)
     torch_threads: int = 2
+    # A checkpoint whose policy (weights, log-std, observation statistics) the run starts from instead of a fresh
+    # initialization (a warm start; the optimizer starts fresh). Recorded, so the run says where it began.
+    init_from: str | None = None
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -95,6 +98,14 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
         env = EnvConfig(randomization=RandomizationConfig(enabled=name == "laptop_sim2real"))
         return TrainConfig(preset=name, total_samples=10_000_000 if name == "laptop_sim2real" else 16_000_000,
                            env=env, policy=PolicyConfig(arch=arch))
+    if name == "laptop_terrain":
+        # laptop_sim2real on the terrain curriculum (its scenes replace the randomized bumps), warm-started from
+        # the shipped default by the CLI (`train --init-from`): the default already walks, the curriculum teaches
+        # it the ground.
+        families = tuple(f for f in RANDOMIZATION_FAMILIES if f != "terrain")
+        env = EnvConfig(randomization=RandomizationConfig(enabled=True, families=families),
+                        terrain=TerrainConfig(enabled=True))
+        return TrainConfig(preset=name, total_samples=12_000_000, env=env, policy=PolicyConfig(arch=arch))
     if name in ("paper", "sim2real"):
         # The paper's budget and hyperparameters; minibatches are 512 sequences of 16 steps (SPEC 8 leaves
         # sequences or transitions open; 512 sequences keeps whole sequences together). Meant for a GPU.
@@ -105,4 +116,4 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
     raise MetalocoError(f"unknown preset '{name}'; known: {', '.join(PRESETS)}")
 
 
-PRESETS = ("smoke", "laptop", "laptop_sim2real", "paper", "sim2real")
+PRESETS = ("smoke", "laptop", "laptop_sim2real", "laptop_terrain", "paper", "sim2real")

@@ -20,8 +20,8 @@ from metaloco.terrain.ground import Ground
 from metaloco.terrain.scenes import (
     BOX_SIZE,
     FIELD_GRID,
-    START,
     STAIR_STEPS,
+    START,
     TREAD,
     Terrain,
     field_terrains,
@@ -145,7 +145,7 @@ def test_torch_ground_matches_numpy_per_slot_and_a_plane_reads_zero_exactly():
     assert flat.flat and (flat.height(xy[:2]) == 0).all()
 
 
-def test_env_heights_are_above_the_ground_under_the_base():
+def test_env_heights_are_above_the_ground_under_the_feet():
     from metaloco.envs.config import EnvConfig
     from metaloco.envs.locomotion import LocomotionEnv
     from metaloco.sim.backend import make_backend
@@ -156,12 +156,16 @@ def test_env_heights_are_above_the_ground_under_the_base():
                         robot_assignment=[0, 0])
     env.reset()
     qpos = env.qpos.clone()
-    qpos[:, 0] = START + 1.5 * TREAD  # over the second tread
+    qpos[:, 0] = START + 1.5 * TREAD  # the base over the second tread ...
     qpos[:, 2] = 2 * h + 0.3
-    assert env.base_height(qpos).tolist() == pytest.approx([0.3, 2 * h + 0.3], abs=1e-5)
+    feet = torch.zeros(2, 4, 3)
+    feet[:, :2, 0] = START + 1.5 * TREAD  # ... the front feet on it, the hind feet on the first (height h)
+    feet[:, 2:, 0] = START + 0.5 * TREAD
+    assert env.base_height(qpos, feet).tolist() == pytest.approx([2 * h + 0.3 - 1.5 * h, 2 * h + 0.3], abs=1e-5)
     env.qpos.copy_(qpos)
+    env.feet_pos.copy_(feet)
     height_index = 24
-    assert env.observe()[:, height_index].tolist() == pytest.approx([0.3, 2 * h + 0.3], abs=1e-5)
+    assert env.observe()[:, height_index].tolist() == pytest.approx([0.5 * h + 0.3, 2 * h + 0.3], abs=1e-5)
 
 
 def test_parse_terrain_and_bad_levels():

@@ -22,6 +22,7 @@ from metaloco.deploy.controller import RobotState
 from metaloco.deploy.description import RobotDescription
 from metaloco.deploy.sensors import SENSOR_PRESETS, SensorConfig, SensorModel, SensorReading, quat_to_matrix
 from metaloco.envs.falls import CAUSES, contacts_above_feet, fall_code
+from metaloco.robots.mjcf import SENSOR_LAYOUT
 from metaloco.terrain.floor import HeightField
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
@@ -155,9 +156,12 @@ class MujocoRobot:
                           base_ang_vel=d.qvel[3:6].copy(), gravity=-rot[2])
 
     def base_height(self) -> float:
-        """Height of the base above the ground under it (the floor's z = 0 on a plane)."""
-        x, y, z = self.data.qpos[:3]
-        return float(z - self.ground.height(np.array(x), np.array(y)))
+        """Height of the base above the ground it stands on, the mean under its feet (the floor's z = 0 on a plane;
+        as ``LocomotionEnv.base_height``)."""
+        if self.ground.flat:
+            return float(self.data.qpos[2])
+        feet = self.data.sensordata[slice(*SENSOR_LAYOUT["foot_pos"])].reshape(4, 3)
+        return float(self.data.qpos[2] - self.ground.height(feet[:, 0], feet[:, 1]).mean())
 
     def foot_contact(self) -> np.ndarray:
         """Whether each foot geom touches the floor now (4,)."""

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from metaloco.terrain.scenes import KINDS
+
 OBS_LAYOUT: tuple[tuple[str, int], ...] = (
     ("joint_pos", 12),
     ("joint_vel", 12),
@@ -94,6 +96,27 @@ class RandomizationConfig:
 
 
 @dataclass
+class TerrainConfig:
+    """The terrain curriculum of training (``metaloco.terrain.curriculum``; off by default, on in the
+    ``laptop_terrain`` preset). Scenes are the field test's kinds and levels, mirrored both ways from a flat
+    landing of ``2 * start`` m around the start (``scenes.TRAIN_GRID``)."""
+
+    enabled: bool = False
+    kinds: tuple[str, ...] = KINDS  # slots take them in turn
+    start_level: int = 0  # level index every slot starts at
+    up_fraction: float = 0.8  # of the reference's distance, without a fall: one level up
+    down_fraction: float = 0.5  # below it, or a fall: one level down
+    start: float = 0.3  # m from the start to the feature, each way
+    min_speed: float = 0.3  # m/s: terrain slots' |forward command| at least this, so they reach the feature
+
+    def __post_init__(self) -> None:
+        unknown = set(self.kinds) - set(KINDS)
+        if unknown or not self.kinds:
+            raise ValueError(f"unknown terrain kinds: {', '.join(sorted(unknown)) or 'none given'}; "
+                             f"known: {', '.join(KINDS)}")
+
+
+@dataclass
 class EnvConfig:
     num_envs: int = 256
     episode_length: int = 128  # policy steps
@@ -108,6 +131,7 @@ class EnvConfig:
     action_clip: float = 10.0
     sigmas: RewardSigmas = field(default_factory=RewardSigmas)
     randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
+    terrain: TerrainConfig = field(default_factory=TerrainConfig)
     divergence_velocity: float = 100.0  # |qvel| above this counts as a physics divergence
     seed: int = 0
     threads: int | None = None  # physics threads; default: all cores

@@ -8,12 +8,15 @@ then draws another robot of the set. ``info["meta_reset"]`` marks the slots whos
 learner must clear before the next step.
 
 The ground: heights (the fall rule's, the base-height reward's and the observation's base height) are measured
-from the ground under the base (``metaloco.terrain.ground``), which is z = 0 on the plane floor, so flat-ground
-results are unchanged; a slot's floor may be any height field (randomized bumps, the field scenes).
+from the ground the robot stands on, the mean ground height under its four feet (``Ground.support``), and the
+reference follows the ground (``ReferenceGenerator``: footholds on the surface, the base at its nominal height
+above the reference feet's ground). On the plane floor all of it is z = 0 and flat-ground results are what they
+were; a slot's floor may be any height field (randomized bumps, the field scenes, the terrain curriculum).
 """
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass, field
 
@@ -35,10 +38,13 @@ from metaloco.motion.reference import (
     reference_joint_angles,
 )
 from metaloco.robots.batch import RobotTensors
-from metaloco.robots.mjcf import SENSOR_LAYOUT, build_model
+from metaloco.robots.mjcf import SENSOR_LAYOUT, build_model, robot_xml
 from metaloco.robots.spec import RobotSpec
 from metaloco.sim.backend import PhysicsBackend, make_backend
+from metaloco.terrain.curriculum import TerrainCurriculum, progress_along
+from metaloco.terrain.floor import set_heights, with_field
 from metaloco.terrain.ground import Ground
+from metaloco.terrain.scenes import TRAIN_GRID
 
 _FOOT_POS = slice(*SENSOR_LAYOUT["foot_pos"])
 _FOOT_VEL = slice(*SENSOR_LAYOUT["foot_vel"])
@@ -77,6 +83,12 @@ class LocomotionEnv:
         self.num_envs = n = cfg.num_envs
         self.num_robots = len(robots)
         terrain = cfg.randomization.terrain
+        self.curriculum = None
+        if cfg.terrain.enabled:
+            if terrain > 0:
+                raise ValueError("the terrain curriculum and randomized bumps both draw the floor; switch one off")
+            self.curriculum = TerrainCurriculum(cfg.terrain.kinds, n, cfg.terrain.start_level, dev)
+            models = models or [with_field(mujoco.MjSpec.from_string(robot_xml(r)), TRAIN_GRID) for r in robots]
         self.base_models = models or [build_model(r, terrain) for r in robots]
         if terrain > 0 and not all(m.nhfield for m in self.base_models):
             raise ValueError("terrain randomization needs models built with a height-field floor "
@@ -91,7 +103,8 @@ class LocomotionEnv:
         assignment = robot_assignment if self.pinned else [i % self.num_robots for i in range(n)]
         self.env_robot = torch.tensor(assignment, dtype=torch.long, device=dev)
         if backend is None or isinstance(backend, str):
-            backend = make_backend(backend or "cpu", [self._slot_model(int(r)) for r in assignment], cfg.threads, dev)
+            backend = make_backend(backend or "cpu", [self._slot_model(int(r), i) for i, r in enumerate(assignment)],
+                                   cfg.threads, dev)
         self.backend = backend
         self.ground = Ground([backend.model(i) for i in range(n)], dev)
         self.params = self.robot_params.take(self.env_robot)
@@ -126,7 +139,7 @@ class LocomotionEnv:
         robot's reach as at an episode start."""
         cfg = self.cfg
         tau = (self.step_count[ids] - self.anchor_step[ids]).float() * cfg.policy_dt
-        ref = self.reference(self.params.take(ids), self.cmd.take(ids), tau)
+        ref = self.reference(self.params.take(ids), self.cmd.take(ids), tau, self._ground_query(ids))
         v_max = self.reachable[self.env_robot[ids]]
         v = torch.maximum(torch.minimum(v.to(self.device, torch.float32), v_max), -v_max)
         self.cmd.put(ids, Command(v, w.to(self.device, torch.float32), ref.base_pos[:, :2], ref.base_yaw,
@@ -134,11 +147,39 @@ class LocomotionEnv:
         self.anchor_step[ids] = self.step_count[ids]
 
     # ---- robots in slots ----------------------------------------------------------------------------
-    def _slot_model(self, robot: int) -> mujoco.MjModel:
+    def _slot_model(self, robot: int, slot: int) -> mujoco.MjModel:
+        """The model slot ``slot`` runs ``robot`` with: randomized, and on the slot's terrain, as configured."""
         base = self.base_models[robot]
-        if self.cfg.randomization.enabled:
-            return randomize_model(base, self.cfg.randomization, self.np_rng)
-        return base
+        model = randomize_model(base, self.cfg.randomization, self.np_rng) if self.cfg.randomization.enabled else base
+        if self.curriculum is not None:
+            model = copy.copy(base) if model is base else model
+            set_heights(model, self._scene(slot, robot))
+        return model
+
+    def _scene(self, slot: int, robot: int):
+        """The heights of slot ``slot``'s terrain at its level, for ``robot``'s height (curriculum)."""
+        return self.curriculum.terrain(slot).heights(self.robots[robot].nominal_height, TRAIN_GRID, self.np_rng,
+                                                     both_ways=True, start=self.cfg.terrain.start)
+
+    def _advance_curriculum(self, ids: torch.Tensor, switch: torch.Tensor, fell: torch.Tensor, qpos: torch.Tensor,
+                            ref: Reference) -> None:
+        """Slots ``ids`` ended their episodes: move their levels by how far they got, and redraw the floors of
+        those whose level changed (slots switching robots, ``switch``, get theirs with the new robot)."""
+        start = self.cmd.start_xy[ids]
+        progress = progress_along(qpos[ids, :2] - start, ref.base_pos[ids, :2] - start)
+        t = self.cfg.terrain
+        changed = self.curriculum.update(ids, fell[ids], progress, t.up_fraction, t.down_fraction)
+        changed = changed[~torch.isin(changed, switch)]
+        if len(changed):
+            models = [self.backend.model(i) for i in changed.tolist()]
+            for i, m in zip(changed.tolist(), models):
+                set_heights(m, self._scene(i, int(self.env_robot[i])))
+            self.backend.set_models(changed, models)
+            self.ground.update(changed, models)
+
+    def terrain_stats(self) -> dict[str, float]:
+        """The curriculum's levels for the logs (empty without one)."""
+        return {} if self.curriculum is None else self.curriculum.stats()
 
     def _draw_robots(self, ids: torch.Tensor) -> None:
         """The robots slots ``ids`` move to (pinned slots keep theirs); ``_load_robots`` puts them in."""
@@ -148,7 +189,7 @@ class LocomotionEnv:
 
     def _load_robots(self, ids: torch.Tensor) -> None:
         if not self.pinned:  # pinned slots keep the models the backend was built with
-            models = [self._slot_model(r) for r in self.env_robot[ids].tolist()]
+            models = [self._slot_model(r, i) for i, r in zip(ids.tolist(), self.env_robot[ids].tolist())]
             self.backend.set_models(ids, models)
             self.ground.update(ids, models)
         self.params = self.robot_params.take(self.env_robot)
@@ -187,7 +228,8 @@ class LocomotionEnv:
         """New episodes in slots ``ids``, on the robots they hold."""
         cmd = self._draw_commands(ids)
         params = self.params.take(ids.repeat(2))
-        self._start_episodes(ids, cmd, params, self.reference(params, cmd.repeat(2), self._start_times(ids)))
+        self._start_episodes(ids, cmd, params, self.reference(params, cmd.repeat(2), self._start_times(ids),
+                                                              self._ground_query(ids.repeat(2))))
 
     def _uniform(self, n: int, low: float, high: float) -> torch.Tensor:
         return low + (high - low) * torch.rand(n, generator=self.torch_gen, device=self.device)
@@ -197,6 +239,9 @@ class LocomotionEnv:
         k = len(ids)
         if self.fixed_commands is None:
             v, w = self._uniform(k, *self.cfg.v_cmd_range), self._uniform(k, *self.cfg.w_cmd_range)
+            if self.curriculum is not None:  # terrain slots walk fast enough to reach their feature
+                slow = ~self.curriculum.on_flat(ids) & (v.abs() < self.cfg.terrain.min_speed)
+                v = torch.where(slow, self.cfg.terrain.min_speed * torch.where(v < 0, -1.0, 1.0), v)
         else:
             v, w = self.fixed_commands[0][ids], self.fixed_commands[1][ids]
         # a speed the robot's legs cannot reach at this gait is limited to the one they can (reachable_speed)
@@ -232,6 +277,7 @@ class LocomotionEnv:
         self.qpos[ids] = qpos
         self.qvel[ids] = qvel
         self.phase[ids] = ref0.phase
+        self.feet_pos[ids] = ref0.feet_pos
         self.prev_targets[ids] = q0
         self.prev_action[ids] = (q0 - self.action_offset) / self.cfg.action_scale
         self.step_count[ids] = 0
@@ -271,14 +317,14 @@ class LocomotionEnv:
         self.step_count += 1
 
         base_touch, legs_touch = contacts_above_feet(sensors)  # at any of the physics steps
-        cause = fall_code(base_touch.any(1), legs_touch.any(1), qpos[:, 3:7], self.base_height(qpos),
+        cause = fall_code(base_touch.any(1), legs_touch.any(1), qpos[:, 3:7], self.base_height(qpos, self.feet_pos),
                           self.params.nominal_height)
         fell = (cause > 0) | diverged
         timeout = (self.step_count >= self.time_limit) & ~fell
         done = fell | timeout
         # Episodes that end here restart at once: their robots and commands are drawn now, so that one
         # reference evaluation serves this step's rewards and the restarts' initial states (the reference
-        # is the largest part of the env math).
+        # is the largest part of the env math), unless the restarts' floors change first (the curriculum).
         restart = done.nonzero().squeeze(-1)
         self.episode_in_meta[restart] += 1
         switch = restart[self.episode_in_meta[restart] >= cfg.meta_episode_length]
@@ -289,9 +335,16 @@ class LocomotionEnv:
         new_cmd = self._draw_commands(restart)
         k = len(restart)
         start_params = self.robot_params.take(self.env_robot[restart].repeat(2))
-        cmd = self.cmd.cat(new_cmd.repeat(2))
-        tau = torch.cat(((self.step_count - self.anchor_step).float() * cfg.policy_dt, self._start_times(restart)))
-        ref, start = self.reference(self.params.cat(start_params), cmd, tau).split((self.num_envs, 2 * k))
+        tau = (self.step_count - self.anchor_step).float() * cfg.policy_dt
+        everyone = torch.arange(self.num_envs, device=self.device)
+        if self.curriculum is None:
+            cmd = self.cmd.cat(new_cmd.repeat(2))
+            rows = torch.cat((everyone, restart, restart))
+            taus = torch.cat((tau, self._start_times(restart)))
+            ref, start = self.reference(self.params.cat(start_params), cmd, taus, self._ground_query(rows)).split(
+                (self.num_envs, 2 * k))
+        else:
+            ref, start = self.reference(self.params, self.cmd, tau, self._ground_query(everyone)), None
 
         inputs = self._reward_inputs(qpos, qvel, sensors[:, -1], action, ref)
         terms = reward_terms(inputs, cfg.sigmas)
@@ -305,8 +358,13 @@ class LocomotionEnv:
         info = {"fell": fell, "fall_cause": cause, "timeout": timeout, "diverged": diverged, "terms": terms,
                 "meta_reset": meta_reset, "terminal_obs": obs}
         if k:
+            if self.curriculum is not None:
+                self._advance_curriculum(restart, switch, fell, qpos, ref)
             if len(switch):
                 self._load_robots(switch)
+            if start is None:
+                start = self.reference(start_params, new_cmd.repeat(2), self._start_times(restart),
+                                       self._ground_query(restart.repeat(2)))
             self._start_episodes(restart, new_cmd, start_params, start)
             obs = torch.where(done[:, None], self.observe(), obs)  # a new tensor: info keeps the terminal one
         return obs, reward, done, info
@@ -320,7 +378,7 @@ class LocomotionEnv:
         # the base velocity and the feet (relative to the base) into the heading frame in one rotation
         vel_and_feet = to_heading(torch.cat((qvel[:, None, :3], feet - base[:, None, :]), 1), yaw)
         return RewardInputs(
-            base_height=self.base_height(qpos), ref_height=ref.base_pos[:, 2],
+            base_height=self.base_height(qpos, feet), ref_height=ref.base_pos[:, 2] - ref.support,
             # the reference base moves at v along its own heading: (v, 0, 0) in its heading frame
             base_vel_heading=vel_and_feet[:, 0], ref_vel_heading=torch.stack((self.cmd.v, zero, zero), -1),
             yaw_rate=self.world_yaw_rate(qpos[:, 3:7], qvel), ref_yaw_rate=ref.yaw_rate,
@@ -338,9 +396,15 @@ class LocomotionEnv:
         r20, r21, r22 = 2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)
         return r20 * qvel[:, 3] + r21 * qvel[:, 4] + r22 * qvel[:, 5]
 
-    def base_height(self, qpos: torch.Tensor) -> torch.Tensor:
-        """Height of the base (B,) above the ground under it."""
-        return qpos[:, 2] - self.ground.height(qpos[:, :2])
+    def base_height(self, qpos: torch.Tensor, feet: torch.Tensor) -> torch.Tensor:
+        """Height of the base (B,) above the ground it stands on (the mean under its ``feet``, (B, 4, 3))."""
+        return qpos[:, 2] - self.ground.support(feet)
+
+    def _ground_query(self, slots: torch.Tensor):
+        """The reference's ground height query for rows in ``slots`` (None on flat ground: the flat reference)."""
+        if self.ground.flat:
+            return None
+        return lambda xy: self.ground.height(xy, slots)
 
     def observe(self) -> torch.Tensor:
         """The observation (B, 56) of the current state."""
@@ -348,8 +412,9 @@ class LocomotionEnv:
         # base velocity and gravity into the base frame in one rotation
         lin_vel, gravity = quat_rotate_inverse(qpos[:, 3:7], torch.stack((qvel[:, :3], self.gravity_dir), 1)).unbind(1)
         obs = torch.cat((
-            qpos[:, 7:19], qvel[:, 6:18], self.base_height(qpos)[:, None], lin_vel, qvel[:, 3:6], gravity,
-            self.cmd.v[:, None], self.cmd.w[:, None], torch.cos(self.phase), torch.sin(self.phase), self.prev_action,
+            qpos[:, 7:19], qvel[:, 6:18], self.base_height(qpos, self.feet_pos)[:, None], lin_vel, qvel[:, 3:6],
+            gravity, self.cmd.v[:, None], self.cmd.w[:, None], torch.cos(self.phase), torch.sin(self.phase),
+            self.prev_action,
         ), dim=-1)
         if self.cfg.randomization.acts("noise"):
             obs = obs + self._obs_noise * torch.randn(obs.shape, generator=self.torch_gen, device=self.device)

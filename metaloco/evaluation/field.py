@@ -38,7 +38,7 @@ import numpy as np
 import torch
 
 from metaloco import MetalocoError
-from metaloco.envs.config import OBS_LAYOUT, EnvConfig, RandomizationConfig
+from metaloco.envs.config import OBS_LAYOUT, EnvConfig, RandomizationConfig, TerrainConfig
 from metaloco.envs.locomotion import LocomotionEnv
 from metaloco.envs.math import roll_pitch_yaw, to_heading
 from metaloco.learning.policies import ActorCritic
@@ -374,7 +374,8 @@ def _run_batch(policy: ActorCritic, env_cfg: EnvConfig, robots, models, tasks: l
     n = len(jobs)
     steps = round(tasks[0].seconds / env_cfg.policy_dt)
     # one step longer than the run: no slot times out (a time-out would restart it before its last state is read)
-    cfg = replace(env_cfg, num_envs=n, episode_length=steps + 1, seed=seed, randomization=RandomizationConfig())
+    cfg = replace(env_cfg, num_envs=n, episode_length=steps + 1, seed=seed, randomization=RandomizationConfig(),
+                  terrain=TerrainConfig())
     env = LocomotionEnv(robots, cfg, models=models, backend=make_backend("cpu", slot_models, cfg.threads),
                         robot_assignment=[j.robot for j in jobs])
     policy = policy.to(env.device)
@@ -424,7 +425,7 @@ def _record(env: LocomotionEnv, rec: dict, alive_rec: torch.Tensor, t: int, aliv
     rec["xy"][:, t] = qpos[:, :2]
     rec["vx"][:, t] = to_heading(qvel[:, :3], yaw)[:, 0]
     rec["wz"][:, t] = env.world_yaw_rate(qpos[:, 3:7], qvel)
-    rec["height"][:, t] = env.base_height(qpos)
+    rec["height"][:, t] = env.base_height(qpos, env.feet_pos)
     rec["feet_clearance"][:, t] = heights_above(env.ground, env.feet_pos) - env.params.foot_radius[:, None]
     rec["v_cmd"][:, t] = env.cmd.v
     rec["w_cmd"][:, t] = env.cmd.w

@@ -34,7 +34,7 @@ import numpy as np
 import torch
 
 from metaloco import MetalocoError
-from metaloco.envs.config import RANDOMIZATION_FAMILIES, EnvConfig, RandomizationConfig
+from metaloco.envs.config import RANDOMIZATION_FAMILIES, EnvConfig, RandomizationConfig, TerrainConfig
 from metaloco.envs.falls import CAUSES
 from metaloco.envs.locomotion import LocomotionEnv
 from metaloco.envs.math import roll_pitch_yaw, to_heading
@@ -168,7 +168,8 @@ def _run_batch(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec],
         slot_models = [copy.copy(models[r]) if curriculum else models[r] for r in assignment]
     nominal = slot_models if randomization.enabled else [models[r] for r in assignment]
     nominal = [copy.copy(m) for m in nominal] if curriculum else nominal
-    cfg = replace(env_cfg, num_envs=n, episode_length=steps, seed=seed, randomization=randomization)
+    cfg = replace(env_cfg, num_envs=n, episode_length=steps, seed=seed, randomization=randomization,
+                  terrain=TerrainConfig())
     env = LocomotionEnv(robots, cfg, models=models, backend=make_backend(backend, slot_models, cfg.threads, device),
                         robot_assignment=assignment, device=device)
     policy = policy.to(env.device)

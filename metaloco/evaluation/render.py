@@ -17,7 +17,7 @@ import numpy as np
 import torch
 
 from metaloco import MetalocoError
-from metaloco.envs.config import EnvConfig, RandomizationConfig
+from metaloco.envs.config import EnvConfig, RandomizationConfig, TerrainConfig
 from metaloco.envs.locomotion import LocomotionEnv
 from metaloco.evaluation.protocols import trunk_body
 from metaloco.learning.policies import ActorCritic
@@ -58,7 +58,8 @@ def render_video(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec
         raise MetalocoError(f"--vx {vx} is out of range (-1.5..1.5 m/s)")
     n = len(robots)
     steps = round(duration / env_cfg.policy_dt)
-    cfg = replace(env_cfg, num_envs=n, episode_length=steps, seed=0, randomization=RandomizationConfig())
+    cfg = replace(env_cfg, num_envs=n, episode_length=steps, seed=0, randomization=RandomizationConfig(),
+                  terrain=TerrainConfig())
     env = LocomotionEnv(robots, cfg, models=models, backend=MujocoCpuBackend(models, cfg.threads),
                         robot_assignment=list(range(n)))
     renderers = [mujoco.Renderer(m, TILE_H, TILE_W) for m in models]

@@ -116,6 +116,8 @@ class Trainer:
         self.ppo = PPO(self.policy, cfg.ppo, self.world)
         self.storage = RolloutStorage(cfg.ppo.rollout_steps, cfg.env.num_envs, OBS_DIM, ACTION_DIM,
                                       self.policy.state_size, self.device)
+        if cfg.init_from is not None and not resume:
+            self._warm_start(Path(cfg.init_from))
         if resume:
             self.policy.load_state_dict(data["policy"])
             self.ppo.optimizer.load_state_dict(data["optimizer"])
@@ -200,6 +202,17 @@ class Trainer:
         self.close()
         return record
 
+    def _warm_start(self, path: Path) -> None:
+        """Start from the policy of checkpoint ``path`` (same architecture and observation)."""
+        source = load_checkpoint(path)
+        arch = source["config"]["policy"]["arch"]
+        if arch != self.cfg.policy.arch:
+            raise MetalocoError(f"--init-from {path}: a {arch} policy cannot start a {self.cfg.policy.arch} run")
+        try:
+            self.policy.load_state_dict(source["policy"])
+        except RuntimeError as err:
+            raise MetalocoError(f"--init-from {path}: its policy does not fit this run's ({err})") from None
+
     def save(self, path: Path | None = None) -> None:
         if not self.world.main:
             return
@@ -232,6 +245,7 @@ class Trainer:
             "action_std": float(torch.exp(self.policy.log_std.detach()).mean()),
             **{k: v / steps for k, v in totals.items() if k.startswith("term/")},
             **{k: v for k, v in totals.items() if k.startswith("loss/")},
+            **self.env.terrain_stats(),  # this rank's slots
         }
         if not self.world.main:
             return record

@@ -7,11 +7,18 @@ middle of its stance, projected to the ground (a Raibert-style rule), and stays 
 in swing it moves linearly in the horizontal plane from lift-off to touch-down and rises with the smooth
 bump ``h (1 - cos 2 pi s) / 2`` whose apex ``h`` is proportional to leg length. Everything is closed form in
 ``tau``, so the reference needs no state and any time can be queried (reference state initialization).
+
+On ground that is not flat (a ``ground`` height query given): footholds lie on the ground surface, a swing
+rises from its lift-off height to its touch-down height linearly under the same bump, and the base keeps its
+nominal height above ``support``, the mean ground height of the four feet (each swing foot's taken along the
+same line), so it climbs a step as the feet do rather than when its centre passes the edge. Without a query
+the ground is z = 0 and the reference is exactly the flat one.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, fields
 
 import torch
@@ -30,6 +37,7 @@ class Reference:
     feet_pos: torch.Tensor  # (B, 4, 3) world
     contact: torch.Tensor  # (B, 4) 1 in stance
     phase: torch.Tensor  # (B, 4) in [-pi, pi)
+    support: torch.Tensor  # (B,) the ground height the base's nominal height is measured from (0 on flat ground)
 
     def split(self, sizes: tuple[int, ...]) -> list[Reference]:
         """Consecutive row blocks of ``sizes`` rows (one evaluation serving several callers)."""
@@ -116,7 +124,10 @@ class ReferenceGenerator:
         wz = robots.foot_radius[:, None].expand_as(wx)
         return torch.stack((wx, wy, wz), dim=-1)
 
-    def __call__(self, robots: RobotTensors, cmd: Command, tau: torch.Tensor) -> Reference:
+    def __call__(self, robots: RobotTensors, cmd: Command, tau: torch.Tensor,
+                 ground: Callable[[torch.Tensor], torch.Tensor] | None = None) -> Reference:
+        """The reference at ``tau`` (B,); ``ground(xy)`` gives the ground height under points (B, ..., 2) of these
+        rows (None: flat ground at z = 0)."""
         gait = self.gait
         period, duty = gait.period, gait.duty
         g = cmd.gait_time0 + tau
@@ -130,19 +141,30 @@ class ReferenceGenerator:
         # mid-stance (columns 1-4 and 5-8): the reference runs on every step, so its op count matters.
         xy, yaw = base_pose(cmd, torch.cat((tau[:, None], tau_land - period, tau_land), dim=-1))
         land = self.footholds(robots, xy[:, 5:], yaw[:, 5:])
+        land_ground = None if ground is None else ground(land[..., :2])
+        if land_ground is not None:
+            land = torch.cat((land[..., :2], (land[..., 2] + land_ground)[..., None]), dim=-1)
+        foot_ground = land_ground
         if swing_frac > 0:
             lift = self.footholds(robots, xy[:, 1:5], yaw[:, 1:5])
             s = torch.clamp(cycle / swing_frac, 0.0, 1.0)[..., None]
             swing = lift + (land - lift) * s
             bump = robots.swing_height[:, None] * 0.5 * (1.0 - torch.cos(2 * math.pi * s[..., 0]))
-            swing = torch.cat((swing[..., :2], (robots.foot_radius[:, None] + bump)[..., None]), dim=-1)
+            if ground is None:
+                swing = torch.cat((swing[..., :2], (robots.foot_radius[:, None] + bump)[..., None]), dim=-1)
+            else:
+                lift_ground = ground(lift[..., :2])
+                swing_ground = lift_ground + (land_ground - lift_ground) * s[..., 0]
+                swing = torch.cat((swing[..., :2], (robots.foot_radius[:, None] + swing_ground + bump)[..., None]), -1)
+                foot_ground = torch.where(in_swing, swing_ground, land_ground)
             feet = torch.where(in_swing[..., None], swing, land)
         else:
             feet = land
         yaw = yaw[:, 0]
-        base_pos = torch.cat((xy[:, 0], robots.nominal_height[:, None]), dim=-1)
+        support = torch.zeros_like(yaw) if foot_ground is None else foot_ground.mean(-1)
+        base_pos = torch.cat((xy[:, 0], (robots.nominal_height + support)[:, None]), dim=-1)
         base_vel = torch.stack((cmd.v * torch.cos(yaw), cmd.v * torch.sin(yaw), torch.zeros_like(yaw)), dim=-1)
-        return Reference(base_pos, yaw, base_vel, cmd.w.clone(), feet, (~in_swing).float(), phase)
+        return Reference(base_pos, yaw, base_vel, cmd.w.clone(), feet, (~in_swing).float(), phase, support)
 
 
 def feet_in_base(ref: Reference) -> torch.Tensor:

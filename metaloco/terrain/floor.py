@@ -90,19 +90,23 @@ class HeightField:
                              np.asarray(y)[None])[0]
 
 
-def ground_height(heights, origin, cell, x, y):
-    """Bilinear ground height of ``B`` height maps ``heights`` (B, rows, cols) at points ``x``, ``y`` (B, ...),
-    the maps starting at ``origin`` (B, 2) and sampled ``cell`` (B, 2) apart; points beyond a map take its edge.
-    Works on numpy arrays and torch tensors alike (one expression for the env's batch and a single robot)."""
+def ground_height(heights, origin, cell, x, y, maps=None):
+    """Bilinear ground height of height maps ``heights`` (M, rows, cols) at points ``x``, ``y`` (B, ...): point row
+    b on map ``maps[b]`` (default: map b, with B = M). The maps start at ``origin`` (M, 2) and are sampled ``cell``
+    (M, 2) apart; points beyond a map take its edge. Works on numpy arrays and torch tensors alike (one expression
+    for the env's batch and a single robot)."""
     rows, cols = heights.shape[-2:]
     extra = (1,) * (x.ndim - 1)
+    if maps is None:
+        maps = _arange_like(x)
+    origin, cell = origin[maps], cell[maps]
     u = (x - origin[:, 0].reshape(-1, *extra)) / cell[:, 0].reshape(-1, *extra)
     v = (y - origin[:, 1].reshape(-1, *extra)) / cell[:, 1].reshape(-1, *extra)
     u, v = u.clip(0, cols - 1), v.clip(0, rows - 1)
     c0, r0 = (u // 1).clip(0, cols - 2), (v // 1).clip(0, rows - 2)
     fu, fv = u - c0, v - r0
     c0, r0 = _index(c0), _index(r0)
-    b = _index(0 * c0 + _arange_like(c0).reshape(-1, *extra))
+    b = _index(0 * c0 + maps.reshape(-1, *extra))
     h00, h01 = heights[b, r0, c0], heights[b, r0, c0 + 1]
     h10, h11 = heights[b, r0 + 1, c0], heights[b, r0 + 1, c0 + 1]
     return (1 - fv) * ((1 - fu) * h00 + fu * h01) + fv * ((1 - fu) * h10 + fu * h11)

@@ -50,11 +50,18 @@ class Ground:
                 self.origin[i] = torch.as_tensor(f.origin, dtype=torch.float32, device=self.device)
                 self.cell[i] = torch.as_tensor(f.cell, dtype=torch.float32, device=self.device)
 
-    def height(self, xy: torch.Tensor) -> torch.Tensor:
-        """Ground height under each slot's points ``xy`` (B, ..., 2), (B, ...)."""
+    def height(self, xy: torch.Tensor, slots: torch.Tensor | None = None) -> torch.Tensor:
+        """Ground height under points ``xy`` (R, ..., 2), (R, ...): row r in slot ``slots[r]`` (default: row r in
+        slot r)."""
         if self.flat:
             return torch.zeros(xy.shape[:-1], device=xy.device)
-        return ground_height(self.heights, self.origin, self.cell, xy[..., 0], xy[..., 1])
+        return ground_height(self.heights, self.origin, self.cell, xy[..., 0], xy[..., 1], slots)
+
+    def support(self, feet: torch.Tensor) -> torch.Tensor:
+        """The ground a robot stands on: the mean ground height under its four feet ``feet`` (B, 4, >= 2), (B,)."""
+        if self.flat:
+            return torch.zeros(feet.shape[0], device=feet.device)
+        return self.height(feet[..., :2]).mean(-1)
 
 
 def heights_above(ground: Ground, points: torch.Tensor) -> torch.Tensor:

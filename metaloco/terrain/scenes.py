@@ -3,6 +3,8 @@
 A scene is a height map on a ``Grid`` (x forward, the robot starting at the origin facing +x). The ground within
 ``START`` m ahead of the origin (and everywhere behind it) is the flat floor ``z = 0``, so every robot starts from
 its reference stance on flat ground; the scene's feature begins ``START`` m ahead and runs to the end of the grid.
+``both_ways`` mirrors it behind the origin (training, whose commands walk backward too: stairs up then climb both
+ways, from a flat landing in the middle).
 
 Levels: a step, box or bump height is a fraction of the robot's nominal base height ``h0`` (``HEIGHT_LEVELS``:
 0.05-0.5 h0, about 1.7-17 cm for Go1's 0.33 m), a slope is in degrees (``SLOPE_LEVELS``). By kind:
@@ -63,6 +65,8 @@ class Grid:
 
 FIELD_GRID = Grid(-1.5, 6.5, -2.0, 2.0, 0.025)
 """The field protocol's scene: 8 x 4 m at 2.5 cm, room for a 4 m walk from the origin and its drift sideways."""
+TRAIN_GRID = Grid(-3.5, 3.5, -2.0, 2.0, 0.025)
+"""A training episode's scene (``both_ways``): 2.56 s at up to 1 m/s either way, turning, at the field's resolution."""
 
 
 @dataclass(frozen=True)
@@ -93,37 +97,42 @@ class Terrain:
         """The step, box or bump height (m) of this level for a robot of nominal height ``h0``; 0 for slopes."""
         return 0.0 if self.kind in ("flat", *SLOPE_KINDS) else self.level * h0
 
-    def heights(self, h0: float, grid: Grid = FIELD_GRID, rng: np.random.Generator | None = None) -> np.ndarray:
-        """The ground height (m) at every grid sample, (rows, cols); ``rng`` draws the random kinds' layout."""
+    def heights(self, h0: float, grid: Grid = FIELD_GRID, rng: np.random.Generator | None = None,
+                both_ways: bool = False, start: float = START) -> np.ndarray:
+        """The ground height (m) at every grid sample, (rows, cols); ``rng`` draws the random kinds' layout; the
+        feature begins ``start`` m ahead (and behind, ``both_ways``)."""
         x, y = grid.coordinates()
-        ahead = np.maximum(x - START, 0.0)  # distance into the feature, 0 before it
+        if both_ways:
+            x = np.abs(x)
+        ahead = np.maximum(x - start, 0.0)  # distance into the feature, 0 before it
         h = self.feature_height(h0)
         if self.kind == "flat":
             profile = np.zeros_like(x)
         elif self.kind in SLOPE_KINDS:
             profile = math.tan(math.radians(self.level)) * ahead
         elif self.kind in ("stairs_up", "stairs_down"):
-            profile = h * np.minimum(np.floor(ahead / TREAD) + 1, STAIR_STEPS) * (x >= START)
+            profile = h * np.minimum(np.floor(ahead / TREAD) + 1, STAIR_STEPS) * (x >= start)
         else:
-            return self._random_heights(h, grid, rng or np.random.default_rng(0))
+            return self._random_heights(h, x, y, grid, rng or np.random.default_rng(0), start)
         if self.kind.endswith("_down"):
             profile = -profile
         return np.broadcast_to(profile, grid.shape).copy()
 
-    def _random_heights(self, h: float, grid: Grid, rng: np.random.Generator) -> np.ndarray:
-        x, y = grid.coordinates()
+    def _random_heights(self, h: float, x: np.ndarray, y: np.ndarray, grid: Grid,
+                        rng: np.random.Generator, start: float) -> np.ndarray:
+        """``x``: the grid's columns, or their distance from the origin (both ways)."""
         if self.kind == "boxes":
-            col = np.floor((x - START) / BOX_SIZE).astype(int)
+            col = np.floor((x - start) / BOX_SIZE).astype(int)
             row = np.floor((y - grid.y0) / BOX_SIZE).astype(int)
             raised = rng.random((row.max() + 1, col.max() + 1)) < BOX_FILL
             field = h * raised[row][:, np.maximum(col, 0)]
-            return field * (x >= START)
-        xs = np.arange(START, grid.x1 + ROUGH_SPACING, ROUGH_SPACING)
+            return field * (x >= start)
+        xs = np.arange(start, x.max() + ROUGH_SPACING, ROUGH_SPACING)
         ys = np.arange(grid.y0, grid.y1 + ROUGH_SPACING, ROUGH_SPACING)
         coarse = rng.uniform(0.0, h, size=(len(ys), len(xs)))
         along_x = np.stack([np.interp(x, xs, row) for row in coarse])  # (len(ys), cols)
         field = np.stack([np.interp(y, ys, column) for column in along_x.T], axis=1)  # (rows, cols)
-        return field * np.clip((x - START) / ROUGH_SPACING, 0.0, 1.0)
+        return field * np.clip((x - start) / ROUGH_SPACING, 0.0, 1.0)
 
 
 def levels(kind: str) -> tuple[float, ...]:
