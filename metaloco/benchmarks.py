@@ -103,7 +103,7 @@ _BLOCK_STEPS = 25
 
 
 def bench_env(robots: int = 32, envs: int = 256, steps: int = 500, threads: int | None = None, backend: str = "cpu",
-              device: str = "cpu") -> dict:
+              device: str = "cpu", terrain: bool = False) -> dict:
     """Env steps/s with actions from a fixed random linear policy (robots walk, stumble and reset as in
     early training), and the same batch's physics alone: every step's physics call again, from the state
     that step started from, in alternating blocks; then the physics of a primitive quadruped
@@ -114,14 +114,18 @@ def bench_env(robots: int = 32, envs: int = 256, steps: int = 500, threads: int 
     policy step over environments that did not diverge, ``median_state_error_vs_cpu`` the median over
     environments and steps of each one's largest difference, ``max_qpos_error_vs_cpu`` the largest in qpos.
     The largest come from contacts that one engine makes a physics step before the other (a foot grazing
-    the floor), the median from float32 arithmetic."""
+    the floor), the median from float32 arithmetic.
+
+    ``terrain``: on the training curriculum's scenes (every kind, at the first level: height fields of 281 x 161
+    samples per slot) instead of the plane floor."""
     from metaloco.envs import EnvConfig, LocomotionEnv
+    from metaloco.envs.config import TerrainConfig
     from metaloco.robots.generator import generate_robots
     from metaloco.sim.backend import MujocoCpuBackend
 
     torch.set_num_threads(1)
-    env = LocomotionEnv(generate_robots(["go1", "aliengo"], robots, 1), EnvConfig(num_envs=envs, threads=threads),
-                        backend=backend, device=device)
+    cfg = EnvConfig(num_envs=envs, threads=threads, terrain=TerrainConfig(enabled=terrain))
+    env = LocomotionEnv(generate_robots(["go1", "aliengo"], robots, 1), cfg, backend=backend, device=device)
     gen = torch.Generator().manual_seed(0)
     weights = (0.05 * torch.randn(env.obs_dim, env.action_dim, generator=gen)).to(device)
     obs = env.reset()
@@ -165,7 +169,7 @@ def bench_env(robots: int = 32, envs: int = 256, steps: int = 500, threads: int 
     env_rate = steps * envs / env_time
     physics_rate = steps * envs / physics_time
     primitive_rate = primitive_physics_rate(envs, steps, nsub, threads, backend, device)
-    result = {"envs": envs, "robots": robots, "steps": steps, "backend": backend, "device": device,
+    result = {"envs": envs, "robots": robots, "steps": steps, "backend": backend, "device": device, "terrain": terrain,
               "env_steps_per_s": round(env_rate), "physics_only_steps_per_s": round(physics_rate),
               "ratio": round(env_rate / physics_rate, 3), "primitive_model_physics_steps_per_s": round(primitive_rate)}
     if reference is not None:

@@ -267,6 +267,8 @@ def bench_env_cmd(
     threads: int | None = typer.Option(None, help="Physics threads (default: all cores)."),
     backend: str = typer.Option("cpu", help=_BACKEND_HELP),
     device: str = typer.Option("cpu", help=_DEVICE_HELP),
+    terrain: bool = typer.Option(False, help="On the terrain curriculum's scenes (height fields) instead of the "
+                                             "plane floor."),
     as_json: bool = typer.Option(False, "--json"),
 ) -> None:
     """Environment steps/s (observations, rewards, resets included) vs the same batch's physics alone; with
@@ -274,7 +276,7 @@ def bench_env_cmd(
     from metaloco.benchmarks import bench_env
 
     _check_physics(backend, device)
-    result = bench_env(robots, envs, steps, threads, backend, device)
+    result = bench_env(robots, envs, steps, threads, backend, device, terrain)
     emit(result, as_json, "\n".join(f"{k:>28}: {v}" for k, v in result.items()))
 
 

@@ -35,3 +35,11 @@ def test_cli_bench_env_json():
                                    "--json"])
     assert out.exit_code == 0, out.output
     assert json.loads(out.output)["envs"] == 4
+
+
+def test_bench_env_on_terrain():
+    out = CliRunner().invoke(app, ["bench", "env", "--robots", "2", "--envs", "7", "--steps", "3", "--threads", "1",
+                                   "--terrain", "--json"])
+    assert out.exit_code == 0, out.output
+    result = json.loads(out.output)
+    assert result["terrain"] is True and result["env_steps_per_s"] > 0

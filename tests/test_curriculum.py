@@ -1,0 +1,152 @@
+"""The terrain curriculum and the ground-following reference: level moves by the rule on constructed episodes,
+slots' floors redrawn at their new levels, terrain slots' commands, a reference foothold on a constructed step,
+the flat reference unchanged, warm starts, and evaluation on plane floors whatever the training terrain."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+import torch
+
+from metaloco import MetalocoError
+from metaloco.config import preset
+from metaloco.envs.config import EnvConfig, TerrainConfig
+from metaloco.envs.locomotion import LocomotionEnv
+from metaloco.motion.gait import get_gait
+from metaloco.motion.reference import Command, ReferenceGenerator
+from metaloco.robots.batch import RobotTensors
+from metaloco.robots.spec import load_template
+from metaloco.terrain.curriculum import TerrainCurriculum, next_levels, progress_along
+from metaloco.terrain.scenes import KINDS, TRAIN_GRID, TREAD, Terrain
+
+GO1 = load_template("go1")
+
+
+def test_levels_move_by_the_rule():
+    level = torch.tensor([0, 2, 2, 2, 5, 3])
+    top = torch.tensor([5, 5, 5, 5, 5, 3])
+    fell = torch.tensor([False, False, True, False, False, False])
+    progress = torch.tensor([0.9, 0.6, 0.95, 0.3, 1.2, 0.85])
+    # up (0.9 >= 0.8), stays (0.5 <= 0.6 < 0.8), down (fell), down (0.3 < 0.5), top stays, top stays
+    assert next_levels(level, top, fell, progress, 0.8, 0.5).tolist() == [1, 2, 1, 1, 5, 3]
+    assert next_levels(torch.tensor([0]), torch.tensor([5]), torch.tensor([True]), torch.tensor([0.0]), 0.8,
+                       0.5).tolist() == [0]
+
+
+def test_progress_is_the_displacement_along_the_reference():
+    actual = torch.tensor([[1.0, 0.0], [0.5, 0.5], [-1.0, 0.0]])
+    reference = torch.tensor([[2.0, 0.0], [0.0, 1.0], [2.0, 0.0]])
+    assert progress_along(actual, reference).tolist() == pytest.approx([0.5, 0.5, -0.5])
+
+
+def test_slots_take_the_kinds_in_turn_and_report_their_levels():
+    cur = TerrainCurriculum(KINDS, 16, 0, torch.device("cpu"))
+    assert [cur.terrain(i).kind for i in range(8)] == [*KINDS, KINDS[0]]
+    assert cur.top[:7].tolist() == [0, 4, 4, 5, 5, 5, 5]
+    changed = cur.update(torch.arange(16), torch.zeros(16, dtype=torch.bool), torch.ones(16), 0.8, 0.5)
+    assert sorted(changed.tolist()) == [i for i in range(16) if i % 7 != 0]  # flat has one level
+    stats = cur.stats()
+    assert stats["terrain/stairs_up/mean_level"] == 1.0 and "terrain/flat/mean_level" not in stats
+    assert stats["terrain/share_level_1"] == pytest.approx(13 / 16)
+
+
+def step_ground(edge: float, height: float):
+    return lambda xy: torch.where(xy[..., 0] > edge, height, 0.0)
+
+
+def test_a_reference_foothold_lies_on_the_surface_of_a_constructed_step():
+    params = RobotTensors.from_specs([GO1] * 2)
+    gen = ReferenceGenerator(get_gait("trot"))
+    cmd = Command(torch.full((2,), 0.5), torch.zeros(2), torch.zeros(2, 2), torch.zeros(2), torch.tensor([0.0, 0.1]))
+    height = 0.1
+    ground = step_ground(0.3, height)
+    for tau in torch.linspace(0.0, 2.0, 41):
+        ref = gen(params, cmd, tau.expand(2), ground)
+        feet = ref.feet_pos
+        stance = ref.contact > 0.5
+        expect = params.foot_radius[:, None] + ground(feet[..., :2])
+        assert torch.allclose(feet[..., 2][stance], expect[stance], atol=1e-6)  # stance feet on the surface
+        assert (feet[..., 2][~stance] >= params.foot_radius[:, None].expand_as(stance)[~stance] - 1e-6).all()
+        assert torch.allclose(ref.base_pos[:, 2], params.nominal_height + ref.support)
+    late = gen(params, cmd, torch.full((2,), 2.0), ground)  # every foot past the edge: the base a step higher
+    assert torch.allclose(late.support, torch.full((2,), height)) and (late.feet_pos[..., 0] > 0.3).all()
+
+
+def test_the_flat_reference_is_unchanged_by_a_ground_of_zeros():
+    params = RobotTensors.from_specs([GO1, load_template("aliengo")])
+    gen = ReferenceGenerator(get_gait("trot"))
+    cmd = Command(torch.tensor([0.4, -0.3]), torch.tensor([0.2, 0.0]), torch.zeros(2, 2), torch.zeros(2),
+                  torch.tensor([0.0, 0.3]))
+    tau = torch.tensor([0.37, 1.21])
+    flat, zeros = gen(params, cmd, tau), gen(params, cmd, tau, lambda xy: torch.zeros(xy.shape[:-1]))
+    for name in ("base_pos", "feet_pos", "base_yaw", "phase", "contact", "support"):
+        assert torch.equal(getattr(flat, name), getattr(zeros, name)), name
+
+
+def terrain_env(num_envs: int = 7) -> LocomotionEnv:
+    cfg = EnvConfig(num_envs=num_envs, threads=1, terrain=TerrainConfig(enabled=True))
+    return LocomotionEnv([GO1], cfg)
+
+
+def test_a_slot_that_got_there_moves_up_and_its_floor_is_redrawn():
+    env = terrain_env()
+    env.reset()
+    ids = torch.arange(7)
+    tau = torch.full((7,), 2.0)
+    ref = env.reference(env.params, env.cmd, tau, env._ground_query(ids))
+    qpos = env.qpos.clone()
+    qpos[:, :2] = ref.base_pos[:, :2]  # every robot exactly where its reference went
+    env._advance_curriculum(ids, torch.zeros(0, dtype=torch.long), torch.zeros(7, dtype=torch.bool), qpos, ref)
+    assert env.curriculum.level.tolist() == [0, 1, 1, 1, 1, 1, 1]
+    stairs = KINDS.index("stairs_up")
+    x = env.cfg.terrain.start + 0.5 * TREAD  # the middle of the first tread, either way
+    h = env.ground.height(torch.tensor([[[x, 0.0], [-x, 0.0]]] * 7))[stairs]
+    assert h.tolist() == pytest.approx([0.1 * GO1.nominal_height] * 2, abs=1e-5)  # level 1 of stairs: 0.1 h0
+    scene = Terrain("stairs_up", 0.1).heights(GO1.nominal_height, TRAIN_GRID, both_ways=True,
+                                              start=env.cfg.terrain.start)
+    assert torch.allclose(env.ground.heights[stairs], torch.as_tensor(scene, dtype=torch.float32), atol=1e-5)
+
+
+def test_terrain_slots_walk_fast_enough_to_reach_their_feature():
+    env = terrain_env(70)
+    env.reset()
+    on_terrain = ~env.curriculum.on_flat(torch.arange(70))
+    assert (env.cmd.v[on_terrain].abs() >= env.cfg.terrain.min_speed - 1e-6).all()
+    assert (env.cmd.v[~on_terrain].abs() < env.cfg.terrain.min_speed).any()
+
+
+def test_the_curriculum_and_randomized_bumps_are_exclusive():
+    cfg = preset("laptop_sim2real").env
+    with pytest.raises(ValueError, match="both draw the floor"):
+        LocomotionEnv([GO1], dataclasses.replace(cfg, num_envs=2, terrain=TerrainConfig(enabled=True)))
+    with pytest.raises(ValueError, match="unknown terrain kinds: lava"):
+        TerrainConfig(kinds=("flat", "lava"))
+
+
+def test_a_warm_start_takes_the_source_policy(tmp_path):
+    from metaloco.learning.checkpoint import default_policy_path, load_checkpoint
+    from metaloco.learning.runner import Trainer
+
+    cfg = preset("smoke")
+    cfg.init_from = str(default_policy_path())
+    trainer = Trainer(cfg, tmp_path / "run", log_tensorboard=False)
+    source = load_checkpoint(default_policy_path())["policy"]
+    assert all(torch.equal(v, source[k]) for k, v in trainer.policy.state_dict().items())
+    trainer.close()
+    cfg.policy.arch = "mlp"
+    with pytest.raises(MetalocoError, match="a gru policy cannot start a mlp run"):
+        Trainer(cfg, tmp_path / "run_mlp", log_tensorboard=False)
+
+
+def test_evaluation_runs_on_plane_floors_whatever_the_training_terrain():
+    from metaloco.evaluation.protocols import Job, run_episodes
+    from metaloco.learning.checkpoint import default_policy_path, load_checkpoint, policy_from_checkpoint
+    from metaloco.robots.mjcf import build_model
+
+    policy, cfg = policy_from_checkpoint(load_checkpoint(default_policy_path()))
+    jobs = [Job(0, 0.3), Job(0, -0.2)]
+    plain = run_episodes(policy, cfg.env, [GO1], [build_model(GO1)], jobs, 30)
+    terrain_cfg = dataclasses.replace(cfg.env, terrain=TerrainConfig(enabled=True))
+    same = run_episodes(policy, terrain_cfg, [GO1], [build_model(GO1)], jobs, 30)
+    assert (plain.returns == same.returns).all()
