@@ -65,6 +65,27 @@ def test_fk_of_ik_returns_the_feet():
     assert torch.allclose(leg_ik(feet, offset, l1, l2)[below], q[below], atol=1e-7)
 
 
+def test_fk_of_ik_on_the_knees_forward_branch_and_the_mirrored_stance():
+    gen = torch.Generator().manual_seed(1)
+    d = torch.float64
+    q = torch.stack([torch.empty(500, dtype=d).uniform_(-0.5, 0.5, generator=gen),
+                     torch.empty(500, dtype=d).uniform_(-1.5, 0.5, generator=gen),
+                     torch.empty(500, dtype=d).uniform_(0.5, 2.5, generator=gen)], -1)  # knees forward: calf > 0
+    offset = torch.full((500,), 0.08, dtype=d)
+    l1, l2 = torch.full((500,), 0.25, dtype=d), torch.full((500,), 0.3, dtype=d)
+    feet = leg_fk(q, offset, l1, l2)
+    forward = leg_ik(feet, offset, l1, l2, knee=1.0)
+    assert torch.allclose(leg_fk(forward, offset, l1, l2), feet, atol=1e-9)
+    assert (forward[:, 2] >= 0).all()
+    below = (-l1 * torch.cos(q[:, 1]) - l2 * torch.cos(q[:, 1] + q[:, 2])) < 0
+    assert torch.allclose(forward[below], q[below], atol=1e-7)
+    # A foot under the thigh joint: the knees-forward leg is the knees-back one mirrored front to back.
+    under = torch.tensor([[0.0, 0.08, -0.4]], dtype=d)
+    back = leg_ik(under, offset[:1], l1[:1], l2[:1])
+    front = leg_ik(under, offset[:1], l1[:1], l2[:1], knee=torch.ones(1, dtype=d))
+    assert torch.allclose(front, back * torch.tensor([1.0, -1.0, -1.0], dtype=d), atol=1e-12)
+
+
 def test_fk_conventions():
     zero = torch.zeros(1, 3)
     one = torch.ones(1)

@@ -21,8 +21,10 @@ def leg_fk(q: torch.Tensor, offset: torch.Tensor, l1: torch.Tensor, l2: torch.Te
     return torch.stack((x, y, z), dim=-1)
 
 
-def leg_ik(p: torch.Tensor, offset: torch.Tensor, l1: torch.Tensor, l2: torch.Tensor) -> torch.Tensor:
-    """Joint angles (knee bent backward, calf < 0) that put the foot at ``p`` relative to the hip joint.
+def leg_ik(p: torch.Tensor, offset: torch.Tensor, l1: torch.Tensor, l2: torch.Tensor,
+           knee: torch.Tensor | float = -1.0) -> torch.Tensor:
+    """Joint angles that put the foot at ``p`` relative to the hip joint, on the knee branch ``knee``: -1 the knee
+    bent backward (calf < 0, the canonical layout), +1 forward (calf > 0); broadcast like ``l1``.
 
     The solution has the foot below the thigh joint in the leg's plane (the locomotion workspace; a folded
     leg with the foot above the hip has a second solution this never returns). Unreachable targets are
@@ -35,7 +37,7 @@ def leg_ik(p: torch.Tensor, offset: torch.Tensor, l1: torch.Tensor, l2: torch.Te
     qh = torch.atan2(torch.sin(qh), torch.cos(qh))
     r2 = px * px + z_leg * z_leg
     cos_knee = torch.clamp((r2 - l1 * l1 - l2 * l2) / (2 * l1 * l2), -1.0, 1.0)
-    qc = -torch.acos(cos_knee)
+    qc = torch.sign(torch.as_tensor(knee, dtype=cos_knee.dtype)) * torch.acos(cos_knee)
     # Foot in the thigh frame before the thigh rotation is (a, b) = (-l2 sin qc, -(l1 + l2 cos qc)); the thigh
     # rotation turns the (x, z) plane by -qt.
     a = -l2 * torch.sin(qc)
