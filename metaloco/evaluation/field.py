@@ -103,7 +103,8 @@ def field_tasks() -> list[Task]:
 class Traces:
     """Per episode (E) and control step (T) after the step, while alive: ``alive`` (E, T) marks the samples
     that hold (the robot had not fallen by the end of that step). Velocities in the heading frame, yaw rate in the
-    world frame, heights above the ground under the base and under each foot (clearance of the sphere's bottom).
+    world frame, the base's height above the ground under its feet and each foot's clearance (its sphere's bottom
+above the ground under it).
     ``v_cmd``/``w_cmd`` (E, T) are the commands in force (as limited to the robot's reach). ``fall_code`` (E,): 0
     none, else 1 + index into ``protocols.FALL_NAMES``."""
 
@@ -234,24 +235,27 @@ def _row(task: Task, tr: Traces, success: np.ndarray, score: np.ndarray, score_n
             **extra}
 
 
-def task_row(task: Task, tr: Traces, robots: list[RobotSpec], robot_of: np.ndarray, period: float) -> dict:
-    """The row of ``task`` from its episodes' traces (``robot_of``: each episode's robot index)."""
-    if task.group == "terrain":
-        success, ratio = terrain_scores(tr)
-        h0 = np.array([robots[r].nominal_height for r in robot_of])
-        return _row(task, tr, success, ratio, "speed made good / command", kind=task.terrain.kind,
-                    level=task.terrain.level, feature_height_m=_mean([task.terrain.feature_height(h) for h in h0]))
-    if task.group == "yaw":
-        err = yaw_errors(tr)
-        vx, wz = task.timeline[0][1:]
-        return _row(task, tr, ~tr.fell & (err <= YAW_TOLERANCE), err, "mean |yaw rate - command| [rad/s]",
-                    vx=vx, wz=wz)
-    if task.group == "stand":
-        s = stand_scores(tr, np.array([robots[r].nominal_height for r in robot_of]))
-        ok = (~tr.fell & (s["lift_offs"] == 0) & (s["drift"] <= STAND_DRIFT) & (s["height_error"] <= STAND_HEIGHT))
-        return _row(task, tr, ok, s["drift"], "drift [m]", lift_offs=_mean(s["lift_offs"]),
-                    lifted_share=_mean(s["lifted_share"][np.isfinite(s["lifted_share"])]),
-                    height_error=_mean(s["height_error"][np.isfinite(s["height_error"])]))
+def terrain_row(task: Task, tr: Traces, h0: np.ndarray, period: float) -> dict:
+    success, ratio = terrain_scores(tr)
+    return _row(task, tr, success, ratio, "speed made good / command", kind=task.terrain.kind,
+                level=task.terrain.level, feature_height_m=_mean([task.terrain.feature_height(h) for h in h0]))
+
+
+def yaw_row(task: Task, tr: Traces, h0: np.ndarray, period: float) -> dict:
+    err = yaw_errors(tr)
+    vx, wz = task.timeline[0][1:]
+    return _row(task, tr, ~tr.fell & (err <= YAW_TOLERANCE), err, "mean |yaw rate - command| [rad/s]", vx=vx, wz=wz)
+
+
+def stand_row(task: Task, tr: Traces, h0: np.ndarray, period: float) -> dict:
+    s = stand_scores(tr, h0)
+    ok = ~tr.fell & (s["lift_offs"] == 0) & (s["drift"] <= STAND_DRIFT) & (s["height_error"] <= STAND_HEIGHT)
+    return _row(task, tr, ok, s["drift"], "drift [m]", lift_offs=_mean(s["lift_offs"]),
+                lifted_share=_mean(s["lifted_share"][np.isfinite(s["lifted_share"])]),
+                height_error=_mean(s["height_error"][np.isfinite(s["height_error"])]))
+
+
+def sequence_row(task: Task, tr: Traces, h0: np.ndarray, period: float) -> dict:
     settle = settle_times(tr, task.timeline, period)
     settled = np.isfinite(settle)
     ok = ~tr.fell & settled.all(1) & (np.where(settled, settle, np.inf) <= SETTLE_LIMIT_S).all(1)
@@ -262,6 +266,10 @@ def task_row(task: Task, tr: Traces, robots: list[RobotSpec], robot_of: np.ndarr
     worst = np.where(settled.all(1), np.where(settled, settle, 0.0).max(1), np.nan)
     return _row(task, tr, ok, worst, "worst settle time [s] (episodes whose every change settled)",
                 segments=segments)
+
+
+ROWS = {"terrain": terrain_row, "yaw": yaw_row, "stand": stand_row, "sequence": sequence_row}
+"""A task group's row from its episodes' traces, its robots' nominal heights ``h0`` and the gait period."""
 
 
 def unsupported_row(task: Task) -> dict:
@@ -347,7 +355,8 @@ def run_field(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec], 
             rows.append(unsupported_row(task))
             continue
         tr = _stack([traces[k] for k in index])
-        rows.append(task_row(task, tr, robots, np.array([jobs[k].robot for k in index]), period))
+        h0 = np.array([robots[jobs[k].robot].nominal_height for k in index])
+        rows.append(ROWS[task.group](task, tr, h0, period))
     return {"speed": FIELD_SPEED, "distance": TERRAIN_DISTANCE, "terrain_seconds": TERRAIN_SECONDS,
             "episodes_per_row": max(per_row, len(robots)), "sequence": [list(e) for e in SEQUENCE], "rows": rows}
 
