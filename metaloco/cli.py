@@ -338,14 +338,20 @@ def eval_cmd(
     device: str = typer.Option("cpu", help=_DEVICE_HELP),
     out: Path | None = typer.Option(None, help="Output folder for eval.json and eval.md (default: beside the "
                                                "checkpoint in eval/, or ./eval for the shipped policy)."),
+    sensors: str = typer.Option("truth", help="With --protocol field: also run its terrain rows through the "
+                                              "deployment path, the policy seeing ideal | realistic sensors "
+                                              "through the state estimator (one episode at a time: slow)."),
     progress: bool = typer.Option(True, help="Show the progress bar (on stderr)."),
     as_json: bool = typer.Option(False, "--json"),
 ) -> None:
     """Evaluate a policy with the paper's protocols: walk test, mass curriculum, roll quality (SPEC 10)."""
+    from metaloco.deploy.play import SENSOR_MODES
     from metaloco.evaluation.evaluate import evaluate_checkpoint, write_eval
     from metaloco.evaluation.protocols import DEFAULT_PROTOCOLS, WALK_SPEEDS
     from metaloco.learning.checkpoint import default_policy_path
 
+    if sensors not in SENSOR_MODES:
+        fail(f"unknown sensors '{sensors}'; known: {', '.join(SENSOR_MODES)}")
     path = policy or default_policy_path()
     out = out or (path.parent / "eval" if policy is not None else Path("eval"))
     _check_out_dir(out)
@@ -360,7 +366,7 @@ def eval_cmd(
         episodes=episodes, test_robots=test_robots,
         test_templates=tuple(_split(test_templates)) if test_templates else None, test_seed=test_seed,
         robots_dir=robots_dir, robot_path=robot, seed=seed, progress=progress and not as_json,
-        walk_speeds=walk_speeds, backend=backend, device=device)
+        walk_speeds=walk_speeds, backend=backend, device=device, sensors=sensors)
     json_path, md_path = write_eval(results, out)
     lines = []
     for name, table in results["protocols"].items():

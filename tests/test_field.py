@@ -229,3 +229,27 @@ def test_cli_field_test_of_one_robot_file(tmp_path):
     assert rows[0]["name"] == "terrain/flat" and rows[0]["success"] == 1.0
     assert (out / "field_terrain.png").exists() and "field_terrain.png" in (out / "eval.md").read_text()
     assert json.loads(result.stdout)["protocols"]["field"]["rows"] == rows
+
+
+def test_terrain_rows_through_the_deployment_path():
+    from metaloco.deploy.field import deployed_terrain_rows
+    from metaloco.learning.checkpoint import default_policy_path
+    from metaloco.robots.mjcf import build_model
+    from metaloco.robots.spec import load_template
+
+    robots = [load_template("go1")]
+    tasks = [t for t in field.field_tasks() if t.name in ("terrain/flat", "terrain/stairs_up/0.5")]
+    result = deployed_terrain_rows(default_policy_path(), robots, [build_model(robots[0])], field.scene_models(robots),
+                                   "ideal", 1, tasks=tasks)
+    rows = {r["name"]: r for r in result["rows"]}
+    assert result["sensors"] == "ideal" and set(rows) == {"terrain/flat", "terrain/stairs_up/0.5"}
+    assert rows["terrain/flat"]["success"] == 1.0 and rows["terrain/flat"]["score"] > 0.7
+    assert rows["terrain/stairs_up/0.5"]["success"] == 0.0 and sum(rows["terrain/stairs_up/0.5"]["falls"].values()) == 1
+
+
+def test_eval_sensors_need_the_field_test():
+    result = CliRunner().invoke(app, ["eval", "--protocol", "walk", "--sensors", "realistic", "--test-robots", "1",
+                                      "--episodes", "2", "--no-progress"])
+    assert isinstance(result.exception, MetalocoError) and "add --protocol field" in str(result.exception)
+    bad = CliRunner().invoke(app, ["eval", "--protocol", "field", "--sensors", "perfect"])
+    assert bad.exit_code == 2 and "unknown sensors 'perfect'" in bad.output

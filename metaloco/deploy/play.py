@@ -61,10 +61,11 @@ class EpisodeSetup:
 
 def run_episode(model: mujoco.MjModel, onnx_path: Path | str, commands: Timeline, duration: float,
                 setup: EpisodeSetup = EpisodeSetup(), nominal_height: float | None = None,
-                on_step: Callable[[MujocoRobot], None] | None = None, warmup: float = 0.0) -> dict:
+                on_step: Callable[[MujocoRobot], bool | None] | None = None, warmup: float = 0.0) -> dict:
     """One walk of ``duration`` s after the soft start on a canonical model; survival, tracking, estimator error.
 
-    ``on_step(robot)`` runs after each policy action is sent (video frames). Errors are over the policy steps
+    ``on_step(robot)`` runs after each policy action is sent (video frames); when it returns True the walk ends
+    there (the robot got where it was going). Errors are over the policy steps
     from ``warmup`` s into the walk until a fall: tracking ``|v_forward - vx|`` in the heading frame and
     ``|yaw rate - wz|`` against the command in force, and for the estimator the RMS of the base velocity error
     (3-D norm) and of the height error, as the policy saw them.
@@ -84,9 +85,10 @@ def run_episode(model: mujoco.MjModel, onnx_path: Path | str, commands: Timeline
     speeds, yaw_rates, vel_err, height_err, speed_err, yaw_err = [], [], [], [], [], []
     policy_ticks = 0
     warmup_ticks = round(warmup * setup.loop.rate_hz)
+    ended = False
 
     def on_tick(phase: str, reading) -> bool:
-        nonlocal policy_ticks
+        nonlocal policy_ticks, ended
         if phase != "policy":
             return False
         if policy_ticks % setup.loop.policy_every == 0:
@@ -103,15 +105,17 @@ def run_episode(model: mujoco.MjModel, onnx_path: Path | str, commands: Timeline
                     true = robot.true_state()
                     vel_err.append(float(np.sum((estimator.last.base_lin_vel - true.base_lin_vel) ** 2)))
                     height_err.append((estimator.last.base_height - true.base_height) ** 2)
-            if on_step is not None:
-                on_step(robot)
+            if on_step is not None and on_step(robot):
+                ended = True
+                return True
         policy_ticks += 1
         controller.set_command(*command_at(commands, policy_ticks / setup.loop.rate_hz))  # for the next action
         return False
 
     result = loop.run(duration, commands[0][1:], on_tick)
-    fell_cause = robot.fell or (f"safety stop: {result.stop_reason}" if result.stop_reason else None)
-    fell_at = robot.fell_at if robot.fell else (robot.now() if result.stop_reason else None)
+    stopped = result.stop_reason if not ended else None
+    fell_cause = robot.fell or (f"safety stop: {stopped}" if stopped else None)
+    fell_at = robot.fell_at if robot.fell else (robot.now() if stopped else None)
     return {
         "sensors": setup.sensors, "steps": result.policy_steps, "duration": result.policy_steps * controller.dt,
         "commands": [list(c) for c in commands], "survived": fell_cause is None, "fell_at": fell_at,

@@ -62,8 +62,9 @@ def evaluate_checkpoint(policy_path: Path, protocols: tuple[str, ...] = DEFAULT_
                         robots_dir: Path | None = None, robot_path: Path | None = None, seed: int = 0,
                         batch_size: int = BATCH_SIZE, progress: bool = False,
                         walk_speeds: tuple[float, ...] = WALK_SPEEDS, backend: str = "cpu",
-                        device: str = "cpu") -> dict:
-    """The evaluation results of one checkpoint (JSON-able)."""
+                        device: str = "cpu", sensors: str = "truth") -> dict:
+    """The evaluation results of one checkpoint (JSON-able). ``sensors`` other than ``truth`` also runs the field
+    test's terrain rows through the deployment path with those sensors (``deploy.field``)."""
     unknown = [p for p in protocols if p not in PROTOCOL_NAMES]
     if unknown or not protocols:
         raise MetalocoError(f"unknown protocol '{','.join(unknown)}'; known: {', '.join(PROTOCOL_NAMES)}, all")
@@ -73,6 +74,8 @@ def evaluate_checkpoint(policy_path: Path, protocols: tuple[str, ...] = DEFAULT_
         raise MetalocoError(f"--test-robots must be positive, got {test_robots}")
     if batch_size < 1:
         raise MetalocoError(f"batch size must be positive, got {batch_size}")
+    if sensors != "truth" and FIELD not in protocols:
+        raise MetalocoError("--sensors applies to the field test: add --protocol field")
     data = load_checkpoint(policy_path)
     policy, cfg = policy_from_checkpoint(data, expect_arch=arch)
     robots, models, test_set = select_robots(data["robots"], test_robots, test_templates, test_seed, robots_dir,
@@ -85,6 +88,12 @@ def evaluate_checkpoint(policy_path: Path, protocols: tuple[str, ...] = DEFAULT_
         field_models = scene_models(robots, [load_robot_spec(robot_path)[1]] if robot_path is not None else None)
     tables = run_protocols(policy, cfg.env, robots, models, list(protocols), episodes, seed, batch_size, progress,
                            walk_speeds, backend, device, field_models)
+    if sensors != "truth":
+        from metaloco.deploy.field import deployed_terrain_rows
+        from metaloco.evaluation.field import episodes_per_row
+
+        tables[FIELD]["deployed"] = deployed_terrain_rows(policy_path, robots, models, field_models, sensors,
+                                                          episodes_per_row(episodes), seed)
     return {
         "format": EVAL_FORMAT,
         "code_version": __version__,
@@ -94,7 +103,7 @@ def evaluate_checkpoint(policy_path: Path, protocols: tuple[str, ...] = DEFAULT_
                      "meta_episode_length": cfg.env.meta_episode_length, **data["progress"]},
         "test_set": test_set,
         "settings": {"episodes": episodes, "seed": seed, "batch_size": batch_size, "walk_speeds": list(walk_speeds),
-                     "backend": backend, "device": device},
+                     "backend": backend, "device": device, "sensors": sensors},
         "protocols": tables,
     }
 

@@ -61,17 +61,25 @@ def field_tables(groups: Groups) -> str:
         return ""
     first = next(e for evs in groups.values() for e in evs if "field" in e["protocols"])["protocols"]["field"]
     parts = [f"### Field test ({first['episodes_per_row']} episodes per row)", ""]
+    deployed = {label: [r for e in evs if "deployed" in e["protocols"].get("field", {})
+                        for r in e["protocols"]["field"]["deployed"]["rows"]] for label, evs in groups.items()}
+    sensors = {e["protocols"]["field"]["deployed"]["sensors"] for evs in groups.values() for e in evs
+               if "deployed" in e["protocols"].get("field", {})}
     header = ["row", "level (mean height)"]
     for label in groups:
         header += [f"{label} success", f"{label} survival", f"{label} speed / cmd", f"{label} falls"]
+        if deployed[label]:
+            header.append(f"{label} success deployed ({', '.join(sorted(sensors))} sensors)")
     lines = []
     for name in _names(groups, "terrain"):
         per = _rows(groups, name)
         any_row = next(r for rows in per.values() for r in rows)
         cells = [name, _level_label(any_row)]
-        for rows in per.values():
+        for label, rows in per.items():
             cells += [_cell([r["success"] for r in rows], 3), _cell([r["survival"] for r in rows], 3),
                       _cell([r["score"] for r in rows], 2), _falls(rows)]
+            if deployed[label]:
+                cells.append(_cell([r["success"] for r in deployed[label] if r["name"] == name], 3))
         lines.append(cells)
     parts.append(_table(f"Terrain: walk {first['distance']:g} m at {first['speed']:g} m/s within "
                         f"{first['terrain_seconds']:g} s (success: got there without a fall)", header, lines))
@@ -164,7 +172,11 @@ def field_summary_lines(table: dict) -> list[str]:
     lateral = line("lateral", lambda r: f"{r['name'][8:]} {'not supported' if not r['supported'] else r['score']}")
     stand = next(r for r in rows if r["group"] == "stand")
     seq = next(r for r in rows if r["group"] == "sequence")
-    return [" field  success by terrain (got 4 m without a fall):", terrain, yaw, lateral,
+    lines = [" field  success by terrain (got 4 m without a fall):", terrain]
+    if "deployed" in table:
+        lines.append(f"{'':>6}  deployed ({table['deployed']['sensors']} sensors) "
+                     + " | ".join(f"{r['name'][8:]} {r['success']:.2f}" for r in table["deployed"]["rows"]))
+    return [*lines, yaw, lateral,
             f"{'':>6}  stand    surv {stand['survival']:.2f}, drift {stand['score']:.3f} m, "
             f"{stand['lift_offs']:.1f} lift-offs, height error {stand['height_error']:.4f} m",
             f"{'':>6}  sequence surv {seq['survival']:.2f}, every change settled within 1 s: {seq['success']:.2f}"]
