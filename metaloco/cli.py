@@ -178,6 +178,8 @@ def train(
     resume: bool = typer.Option(False, help="Continue the run in --out from its last checkpoint."),
     init_from: Path | None = typer.Option(None, help="Start from this checkpoint's policy (a warm start; default "
                                                      "for --preset laptop_terrain: the shipped default)."),
+    init_std: float | None = typer.Option(None, help="With a warm start: reset the action std to this (default: "
+                                                     "keep the source policy's)."),
     checkpoint_minutes: float | None = typer.Option(None, help="Minutes between checkpoints (preset: 3)."),
     snapshot_minutes: str | None = typer.Option(None, help="Training minutes at which a copy of the checkpoint "
                                                 "is kept in RUN/snapshots/, comma-separated (default 30)."),
@@ -222,6 +224,10 @@ def train(
         if not init_from.is_file():
             fail(f"--init-from {init_from}: no such checkpoint")
         cfg.init_from = str(init_from)
+    if init_std is not None:
+        if init_from is None or not init_std > 0:
+            fail("--init-std needs --init-from (or --preset laptop_terrain) and a positive std")
+        cfg.init_std = init_std
     cfg.seed = seed
     if threads is not None:
         if threads <= 0:

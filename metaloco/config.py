@@ -36,6 +36,9 @@ class TrainConfig:
     # A checkpoint whose policy (weights, log-std, observation statistics) the run starts from instead of a fresh
     # initialization (a warm start; the optimizer starts fresh). Recorded, so the run says where it began.
     init_from: str | None = None
+    # The warm start's action std (every joint alike); None keeps the source policy's. A trained policy's std is
+    # small (the shipped default's about 0.06), and a new task (terrain) may need it to explore again.
+    init_std: float | None = None
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)

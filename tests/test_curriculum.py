@@ -134,6 +134,12 @@ def test_a_warm_start_takes_the_source_policy(tmp_path):
     source = load_checkpoint(default_policy_path())["policy"]
     assert all(torch.equal(v, source[k]) for k, v in trainer.policy.state_dict().items())
     trainer.close()
+    cfg.init_std = 0.2
+    reset = Trainer(cfg, tmp_path / "run_std", log_tensorboard=False)
+    assert torch.allclose(torch.exp(reset.policy.log_std), torch.full((12,), 0.2))
+    assert all(torch.equal(v, source[k]) for k, v in reset.policy.state_dict().items() if k != "log_std")
+    reset.close()
+    cfg.init_std = None
     cfg.policy.arch = "mlp"
     with pytest.raises(MetalocoError, match="a gru policy cannot start a mlp run"):
         Trainer(cfg, tmp_path / "run_mlp", log_tensorboard=False)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import os
 import signal
 import time
@@ -212,6 +213,9 @@ class Trainer:
             self.policy.load_state_dict(source["policy"])
         except RuntimeError as err:
             raise MetalocoError(f"--init-from {path}: its policy does not fit this run's ({err})") from None
+        if self.cfg.init_std is not None:
+            with torch.no_grad():
+                self.policy.log_std.fill_(math.log(self.cfg.init_std))
 
     def save(self, path: Path | None = None) -> None:
         if not self.world.main:
