@@ -69,10 +69,7 @@ def deployed_terrain_rows(policy_path: Path | str, robots: list[RobotSpec], mode
                 heights.append(robots[r].nominal_height)
                 if advance is not None:
                     advance(1)
-            tr = Traces(POLICY_DT, *(np.concatenate([getattr(p, f) for p in parts]) for f in
-                                     ("xy", "vx", "wz", "height", "feet_clearance", "v_cmd", "w_cmd", "alive",
-                                      "fall_code")))
-            rows.append(terrain_row(task, tr, np.array(heights), 0.0))
+            rows.append(terrain_row(task, Traces.concat(parts), np.array(heights), 0.0))
     return {"sensors": sensors, "rows": rows}
 
 

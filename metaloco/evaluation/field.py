@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 
 import mujoco
 import numpy as np
@@ -127,6 +127,15 @@ above the ground under it).
     @property
     def fell(self) -> np.ndarray:
         return self.fall_code > 0
+
+    @classmethod
+    def concat(cls, parts: list[Traces]) -> Traces:
+        """The episodes of ``parts`` (same dt and length), one after another."""
+        return cls(parts[0].dt, *(np.concatenate([getattr(p, f.name) for p in parts]) for f in fields(cls)[1:]))
+
+    def episode(self, e: int) -> Traces:
+        """Episode ``e`` alone."""
+        return Traces(self.dt, *(getattr(self, f.name)[e:e + 1] for f in fields(self)[1:]))
 
 
 def _fall_counts(codes: np.ndarray) -> dict[str, int]:
@@ -354,7 +363,7 @@ def run_field(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec], 
         if not index:
             rows.append(unsupported_row(task))
             continue
-        tr = _stack([traces[k] for k in index])
+        tr = Traces.concat([traces[k] for k in index])
         h0 = np.array([robots[jobs[k].robot].nominal_height for k in index])
         rows.append(ROWS[task.group](task, tr, h0, period))
     return {"speed": FIELD_SPEED, "distance": TERRAIN_DISTANCE, "terrain_seconds": TERRAIN_SECONDS,
@@ -368,12 +377,6 @@ def _slot_model(task: Task, job: Job, robots, models, field_models) -> mujoco.Mj
     set_heights(model, task.terrain.heights(robots[job.robot].nominal_height, FIELD_GRID,
                                             np.random.default_rng(job.seed)))
     return model
-
-
-def _stack(parts: list[Traces]) -> Traces:
-    return Traces(parts[0].dt, *(np.concatenate([getattr(p, f) for p in parts])
-                                 for f in ("xy", "vx", "wz", "height", "feet_clearance", "v_cmd", "w_cmd", "alive",
-                                           "fall_code")))
 
 
 def _run_batch(policy: ActorCritic, env_cfg: EnvConfig, robots, models, tasks: list[Task], jobs: list[Job],
@@ -423,9 +426,8 @@ def _run_batch(policy: ActorCritic, env_cfg: EnvConfig, robots, models, tasks: l
     finally:
         env.close()
     arrays = {k: v.numpy().astype(np.float64) for k, v in rec.items()}
-    return [Traces(cfg.policy_dt, *(arrays[f][i:i + 1] for f in ("xy", "vx", "wz", "height", "feet_clearance",
-                                                                 "v_cmd", "w_cmd")),
-                   alive_rec[i:i + 1].numpy(), code[i:i + 1].numpy()) for i in range(n)]
+    batch = Traces(cfg.policy_dt, **arrays, alive=alive_rec.numpy(), fall_code=code.numpy())
+    return [batch.episode(i) for i in range(n)]
 
 
 def _record(env: LocomotionEnv, rec: dict, alive_rec: torch.Tensor, t: int, alive: torch.Tensor) -> None:

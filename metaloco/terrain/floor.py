@@ -48,13 +48,13 @@ def with_field(spec: mujoco.MjSpec, grid: Grid) -> mujoco.MjModel:
 
 def set_heights(model: mujoco.MjModel, heights: np.ndarray) -> None:
     """Write ``heights`` (m, (rows, cols)) into the field floor of ``model`` (built by ``with_field``)."""
-    field = HeightField(model)
-    if heights.shape != field.shape:
-        raise MetalocoError(f"terrain of {heights.shape} samples for a height field of {field.shape}")
+    shape = (int(model.hfield_nrow[0]), int(model.hfield_ncol[0]))
+    if heights.shape != shape:
+        raise MetalocoError(f"terrain of {heights.shape} samples for a height field of {shape}")
     if np.abs(heights).max(initial=0.0) > FIELD_ELEVATION / 2:
         raise MetalocoError(f"terrain heights beyond +-{FIELD_ELEVATION / 2:g} m")
-    size = model.hfield_size[0]
-    model.hfield_data[:] = ((heights - field.bottom) / size[2]).ravel()
+    bottom = model.geom_pos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor"), 2]
+    model.hfield_data[:] = ((heights - bottom) / model.hfield_size[0, 2]).ravel()
 
 
 class HeightField:
