@@ -164,7 +164,8 @@ def _check_physics(backend: str, device: str) -> None:
 @app.command("train")
 def train(
     preset_name: str = typer.Option("laptop", "--preset",
-                                    help="smoke | laptop | laptop_sim2real | laptop_terrain | paper | sim2real"),
+                                    help="smoke | laptop | laptop_sim2real | laptop_terrain | laptop_joystick "
+                                         "| paper | sim2real"),
     arch: str = typer.Option("gru", help="gru | mlp | mlp_hist"),
     robots: int | None = typer.Option(None, help="Number of training robots (preset: 32; smoke: 4)."),
     envs: int | None = typer.Option(None, help="Environments (per process under torchrun; preset: 256; smoke: 64)."),
@@ -177,7 +178,8 @@ def train(
     out: Path | None = typer.Option(None, help="Run directory (default runs/<arch>_<preset>_s<seed>)."),
     resume: bool = typer.Option(False, help="Continue the run in --out from its last checkpoint."),
     init_from: Path | None = typer.Option(None, help="Start from this checkpoint's policy (a warm start; default "
-                                                     "for --preset laptop_terrain: the shipped default)."),
+                                                     "for --preset laptop_terrain and laptop_joystick: the "
+                                                     "shipped default)."),
     init_std: float | None = typer.Option(None, help="With a warm start: reset the action std to this (default: "
                                                      "keep the source policy's)."),
     checkpoint_minutes: float | None = typer.Option(None, help="Minutes between checkpoints (preset: 3)."),
@@ -194,7 +196,7 @@ def train(
 
     Data-parallel on several processes or GPUs: `torchrun --nproc-per-node N -m metaloco.cli train ...`
     (each process runs the preset's environments on its share of the robots)."""
-    from metaloco.config import preset
+    from metaloco.config import WARM_STARTED, preset
     from metaloco.learning.runner import Trainer
 
     _check_physics(backend, device)
@@ -216,7 +218,7 @@ def train(
         cfg.env.meta_episode_length = k
     if samples is not None:
         cfg.total_samples = samples
-    if init_from is None and preset_name == "laptop_terrain" and not resume:
+    if init_from is None and preset_name in WARM_STARTED and not resume:
         from metaloco.learning.checkpoint import default_policy_path
 
         init_from = default_policy_path()
@@ -226,7 +228,7 @@ def train(
         cfg.init_from = str(init_from)
     if init_std is not None:
         if init_from is None or not init_std > 0:
-            fail("--init-std needs --init-from (or --preset laptop_terrain) and a positive std")
+            fail("--init-std needs --init-from (or a preset that warm-starts) and a positive std")
         cfg.init_std = init_std
     cfg.seed = seed
     if threads is not None:
@@ -432,7 +434,8 @@ def study_cmd(
     study: str = typer.Argument(..., help="arch (gru, mlp, mlp_hist) | robots (gru_32, gru_8, mlp_8) | k (k1, k2, k5)"),
     seeds: int = typer.Option(3, help="Seeds per variant."),
     preset_name: str = typer.Option("laptop", "--preset",
-                                    help="smoke | laptop | laptop_sim2real | laptop_terrain | paper | sim2real"),
+                                    help="smoke | laptop | laptop_sim2real | laptop_terrain | laptop_joystick "
+                                         "| paper | sim2real"),
     samples: int | None = typer.Option(None, help="Total samples per run (overrides the preset)."),
     variants: str | None = typer.Option(None, help="Comma-separated variants to run (default: all of the study)."),
     out: Path | None = typer.Option(None, help="Study folder (default studies/<study>)."),

@@ -8,7 +8,7 @@ import typing
 from dataclasses import dataclass, field
 
 from metaloco import MetalocoError
-from metaloco.envs.config import RANDOMIZATION_FAMILIES, EnvConfig, RandomizationConfig, TerrainConfig
+from metaloco.envs.config import RANDOMIZATION_FAMILIES, EnvConfig, JoystickConfig, RandomizationConfig, TerrainConfig
 from metaloco.learning.policies import ARCHS, PolicyConfig
 from metaloco.learning.ppo import PPOConfig
 
@@ -109,6 +109,18 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
         env = EnvConfig(randomization=RandomizationConfig(enabled=True, families=families),
                         terrain=TerrainConfig(enabled=True))
         return TrainConfig(preset=name, total_samples=12_000_000, env=env, policy=PolicyConfig(arch=arch))
+    if name == "laptop_joystick":
+        # laptop_sim2real with the full command space (forward, lateral, turning over peers' ranges, standing, the
+        # planner's gaits, commands that change inside episodes), warm-started from the shipped default by the
+        # CLI: its inputs keep their weights, the lateral command starts at zero weight. The action std is reset
+        # to 0.12 (the default's is about 0.06) so that the new commands are explored.
+        joystick = JoystickConfig(vy_range=(-0.6, 0.6), zero_share=(0.2, 0.5, 0.4), stand_share=0.1,
+                                  stand_below=0.05, gaits=("walk", "pace", "bound", "pronk"), gait_share=0.4,
+                                  change_share=0.5)
+        env = EnvConfig(v_cmd_range=(-1.0, 1.5), w_cmd_range=(-1.2, 1.2), observation="joystick",
+                        joystick=joystick, randomization=RandomizationConfig(enabled=True))
+        return TrainConfig(preset=name, total_samples=40_000_000, env=env, policy=PolicyConfig(arch=arch),
+                           init_std=0.12)
     if name in ("paper", "sim2real"):
         # The paper's budget and hyperparameters; minibatches are 512 sequences of 16 steps (SPEC 8 leaves
         # sequences or transitions open; 512 sequences keeps whole sequences together). Meant for a GPU.
@@ -119,4 +131,7 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
     raise MetalocoError(f"unknown preset '{name}'; known: {', '.join(PRESETS)}")
 
 
-PRESETS = ("smoke", "laptop", "laptop_sim2real", "laptop_terrain", "paper", "sim2real")
+PRESETS = ("smoke", "laptop", "laptop_sim2real", "laptop_terrain", "laptop_joystick", "paper", "sim2real")
+
+WARM_STARTED = ("laptop_terrain", "laptop_joystick")
+"""Presets that extend the shipped default: `metaloco train` starts them from it unless told otherwise."""

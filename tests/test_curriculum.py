@@ -13,7 +13,6 @@ from metaloco import MetalocoError
 from metaloco.config import preset
 from metaloco.envs.config import EnvConfig, TerrainConfig
 from metaloco.envs.locomotion import LocomotionEnv
-from metaloco.motion.gait import get_gait
 from metaloco.motion.reference import Command, ReferenceGenerator
 from metaloco.robots.batch import RobotTensors
 from metaloco.robots.spec import load_template
@@ -57,8 +56,8 @@ def step_ground(edge: float, height: float):
 
 def test_a_reference_foothold_lies_on_the_surface_of_a_constructed_step():
     params = RobotTensors.from_specs([GO1] * 2)
-    gen = ReferenceGenerator(get_gait("trot"))
-    cmd = Command(torch.full((2,), 0.5), torch.zeros(2), torch.zeros(2, 2), torch.zeros(2), torch.tensor([0.0, 0.1]))
+    gen = ReferenceGenerator()
+    cmd = Command.at_origin(torch.full((2,), 0.5), torch.zeros(2), gait_time0=torch.tensor([0.0, 0.1]))
     height = 0.1
     ground = step_ground(0.3, height)
     for tau in torch.linspace(0.0, 2.0, 41):
@@ -75,9 +74,8 @@ def test_a_reference_foothold_lies_on_the_surface_of_a_constructed_step():
 
 def test_the_flat_reference_is_unchanged_by_a_ground_of_zeros():
     params = RobotTensors.from_specs([GO1, load_template("aliengo")])
-    gen = ReferenceGenerator(get_gait("trot"))
-    cmd = Command(torch.tensor([0.4, -0.3]), torch.tensor([0.2, 0.0]), torch.zeros(2, 2), torch.zeros(2),
-                  torch.tensor([0.0, 0.3]))
+    gen = ReferenceGenerator()
+    cmd = Command.at_origin(torch.tensor([0.4, -0.3]), torch.tensor([0.2, 0.0]), gait_time0=torch.tensor([0.0, 0.3]))
     tau = torch.tensor([0.37, 1.21])
     flat, zeros = gen(params, cmd, tau), gen(params, cmd, tau, lambda xy: torch.zeros(xy.shape[:-1]))
     for name in ("base_pos", "feet_pos", "base_yaw", "phase", "contact", "support"):
@@ -112,8 +110,8 @@ def test_terrain_slots_walk_fast_enough_to_reach_their_feature():
     env = terrain_env(70)
     env.reset()
     on_terrain = ~env.curriculum.on_flat(torch.arange(70))
-    assert (env.cmd.v[on_terrain].abs() >= env.cfg.terrain.min_speed - 1e-6).all()
-    assert (env.cmd.v[~on_terrain].abs() < env.cfg.terrain.min_speed).any()
+    assert (env.cmd.vx[on_terrain].abs() >= env.cfg.terrain.min_speed - 1e-6).all()
+    assert (env.cmd.vx[~on_terrain].abs() < env.cfg.terrain.min_speed).any()
 
 
 def test_the_curriculum_and_randomized_bumps_are_exclusive():

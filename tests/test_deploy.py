@@ -14,7 +14,7 @@ from metaloco import MetalocoError
 from metaloco.config import preset
 from metaloco.deploy.controller import Controller, state_from_qpos_qvel
 from metaloco.deploy.export import export_onnx
-from metaloco.envs.config import OBS_LAYOUT, EnvConfig
+from metaloco.envs.config import EnvConfig, obs_layout
 from metaloco.envs.locomotion import LocomotionEnv
 from metaloco.learning.checkpoint import load_checkpoint, policy_from_checkpoint, save_checkpoint
 from metaloco.learning.policies import ActorCritic
@@ -45,7 +45,7 @@ def test_onnx_matches_torch_over_rollout(tmp_path, arch):
     info = export_onnx(_checkpoint(tmp_path / "c.pt", arch), tmp_path / "policy.onnx")
     sidecar = json.loads((tmp_path / "policy.json").read_text())
     assert sidecar["arch"] == arch and sidecar["legs"] == ["FR", "FL", "RR", "RL"]
-    assert [(e["name"], e["size"]) for e in sidecar["observation"]] == list(OBS_LAYOUT)
+    assert [(e["name"], e["size"]) for e in sidecar["observation"]] == list(obs_layout("forward"))
     assert sidecar["state_size"] == {"gru": 16, "mlp": 0, "mlp_hist": 16 * 56}[arch] == info["state_size"]
     assert sidecar["control_rate_hz"] == 50 and sidecar["physics_rate_hz"] == 200
     assert sidecar["gait"]["name"] == "trot" and sidecar["action_offset"] == [0.0, 0.75, -1.5]

@@ -7,8 +7,9 @@ import pytest
 import torch
 
 from metaloco.envs import EnvConfig, LocomotionEnv
-from metaloco.envs.config import OBS_DIM, RewardSigmas
+from metaloco.envs.config import RewardSigmas, obs_dim
 from metaloco.envs.rewards import RewardInputs, reward_terms, total_reward
+from metaloco.motion.gait import get_gait
 from metaloco.motion.reference import reference_joint_angles
 
 
@@ -34,13 +35,13 @@ def test_observation_layout_and_frames(train_robots):
     env.qvel[1, 3:6] = torch.tensor([0.1, -0.2, 0.3])
     env.qpos[1, 2] = 0.31
     obs = env.observe()
-    assert obs.shape == (8, OBS_DIM) == (8, 56)
+    assert obs.shape == (8, obs_dim("forward")) == (8, 56)
     assert obs[0, 31:34] == pytest.approx([0.0, -math.sin(roll), -math.cos(roll)], abs=1e-6)
     assert obs[1, 24] == pytest.approx(0.31)
     assert obs[1, 25:28] == pytest.approx([0.0, -1.0, 0.2], abs=1e-6)  # world +x seen from a base facing +y
     assert obs[1, 28:31] == pytest.approx([0.1, -0.2, 0.3], abs=1e-6)
-    assert obs[:, 34] == pytest.approx(env.cmd.v.tolist()) and obs[:, 35] == pytest.approx(env.cmd.w.tolist())
-    phase = env.gait.phase(env.cmd.gait_time0 + env.step_count.float() * env.cfg.policy_dt)
+    assert obs[:, 34] == pytest.approx(env.cmd.vx.tolist()) and obs[:, 35] == pytest.approx(env.cmd.wz.tolist())
+    phase = get_gait("trot").phase(env.cmd.gait_time0 + env.step_count.float() * env.cfg.policy_dt)
     assert torch.allclose(obs[:, 36:40], torch.cos(phase)) and torch.allclose(obs[:, 40:44], torch.sin(phase))
     assert torch.equal(obs[:, :12], env.qpos[:, 7:19]) and torch.equal(obs[:, 44:], env.prev_action)
 

@@ -321,8 +321,8 @@ def test_env_limits_a_command_beyond_reach():
     env = LocomotionEnv([short], EnvConfig(num_envs=2, threads=1))
     env.set_commands(torch.tensor([1.0, -1.0]), torch.zeros(2))
     env.reset()
-    limit = float(env.reachable[0])
-    assert env.cmd.v.tolist() == pytest.approx([limit, -limit])
+    limit = float(env.reachable[0, 0])  # robot 0 at the trot
+    assert env.cmd.vx.tolist() == pytest.approx([limit, -limit])
     env.close()
 
 

@@ -112,7 +112,7 @@ def test_a_command_change_reanchors_the_reference_and_keeps_the_gait_clock():
     assert torch.allclose(after.base_pos, before.base_pos, atol=1e-6)
     assert torch.allclose(after.base_yaw, before.base_yaw, atol=1e-6)
     assert torch.allclose(after.phase, before.phase, atol=1e-5)
-    assert env.cmd.v.tolist() == pytest.approx([-0.2, 0.0]) and env.cmd.w.tolist() == pytest.approx([0.6, 0.0])
+    assert env.cmd.vx.tolist() == pytest.approx([-0.2, 0.0]) and env.cmd.wz.tolist() == pytest.approx([0.6, 0.0])
     obs, *_ = env.step(torch.zeros(2, 12))
     assert obs[:, 34].tolist() == pytest.approx([-0.2, 0.0]) and obs[:, 35].tolist() == pytest.approx([0.6, 0.0])
 

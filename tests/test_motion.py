@@ -99,8 +99,8 @@ def test_fk_conventions():
 def _reference(robots, v, w, n_steps, dt=0.02):
     params = RobotTensors.from_specs(robots)
     b = len(robots)
-    cmd = Command(torch.full((b,), v), torch.full((b,), w), torch.zeros(b, 2), torch.zeros(b), torch.zeros(b))
-    gen = ReferenceGenerator(get_gait("trot"))
+    cmd = Command.at_origin(torch.full((b,), v), torch.full((b,), w))
+    gen = ReferenceGenerator()
     return params, cmd, [gen(params, cmd, torch.full((b,), k * dt)) for k in range(n_steps)]
 
 
@@ -112,8 +112,7 @@ def test_base_covers_v_t_and_turns_w_t():
     radius = 0.4 / 0.6
     xy = refs[-1].base_pos[0, :2]
     assert torch.allclose(xy, torch.tensor([radius * math.sin(1.2), radius * (1 - math.cos(1.2))]), atol=1e-5)
-    xy_small, _ = base_pose(Command(torch.tensor([0.4]), torch.tensor([1e-9]), torch.zeros(1, 2), torch.zeros(1),
-                                    torch.zeros(1)), torch.tensor([2.0]))
+    xy_small, _ = base_pose(Command.at_origin(torch.tensor([0.4]), torch.tensor([1e-9])), torch.tensor([2.0]))
     assert torch.allclose(xy_small, torch.tensor([[0.8, 0.0]]), atol=1e-6)
 
 
@@ -134,7 +133,7 @@ def test_stance_feet_stay_fixed_and_swing_lifts():
 def test_at_mid_stance_a_foot_is_under_its_thigh_joint():
     robot = load_template("go1")
     params, cmd, _ = _reference([robot], 0.5, 0.4, 1)
-    gen = ReferenceGenerator(get_gait("trot"))
+    gen = ReferenceGenerator()
     # FR stance is [0.25, 0.5) of the cycle: mid-stance at t = 0.375 s.
     ref = gen(params, cmd, torch.tensor([0.375]))
     feet = feet_in_base(ref)

@@ -1,6 +1,7 @@
 """Export a checkpoint's actor to ONNX (normalizer, memory and action mapping inside) plus a JSON sidecar.
 
-Graph inputs: ``obs`` (batch, 56) and, for recurrent or history policies, ``state`` (batch, S). Outputs:
+Graph inputs: ``obs`` (batch, D: 56 or 57 values, the policy's observation layout) and, for recurrent or history
+policies, ``state`` (batch, S). Outputs:
 ``joint_targets`` (batch, 12) = offset + scale * action, ``action`` (batch, 12) = the clipped action mean
 (what the next observation's ``prev_action`` holds) and, with a state, ``next_state`` (batch, S). The
 sidecar (and the ONNX metadata key ``metaloco``) describes the observation layout, gait and rates.
@@ -19,7 +20,7 @@ from torch import nn
 
 from metaloco import LEGS, MetalocoError
 from metaloco.config import TrainConfig
-from metaloco.envs.config import ACTION_DIM, OBS_DIM, OBS_LAYOUT
+from metaloco.envs.config import ACTION_DIM
 from metaloco.learning.checkpoint import load_checkpoint, policy_from_checkpoint
 from metaloco.learning.policies import ActorCritic
 from metaloco.motion.gait import get_gait
@@ -59,8 +60,8 @@ def policy_metadata(cfg: TrainConfig, state_size: int, source: str) -> dict:
         "format": "metaloco-onnx-1",
         "arch": cfg.policy.arch,
         "source_checkpoint": source,
-        "observation": [{"name": name, "size": size} for name, size in OBS_LAYOUT],
-        "obs_dim": OBS_DIM,
+        "observation": [{"name": name, "size": size} for name, size in env.layout],
+        "obs_dim": env.obs_dim,
         "action_dim": ACTION_DIM,
         "legs": list(LEGS),
         "joints": ["hip", "thigh", "calf"],
@@ -70,11 +71,29 @@ def policy_metadata(cfg: TrainConfig, state_size: int, source: str) -> dict:
         "action_clip": env.action_clip,
         "targets": "joint_targets = action_offset (per leg) + action_scale * clip(action, -action_clip, action_clip)",
         "gait": get_gait(env.gait).to_dict(),
+        "commands": command_metadata(env),
         "control_rate_hz": round(1.0 / env.policy_dt, 6),
         "physics_rate_hz": round(env.physics_steps / env.policy_dt, 6),
         "state_size": state_size,
         "inputs": ["obs", "state"] if state_size else ["obs"],
         "outputs": ["joint_targets", "action", "next_state"] if state_size else ["joint_targets", "action"],
+    }
+
+
+def command_metadata(env) -> dict:
+    """The commands a policy was trained on (the runtime's set_command checks against them): ranges, gaits and
+    the stand threshold, each gait's planner parameters."""
+    from metaloco.motion.gait import GAITS
+
+    j = env.joystick
+    moving = (env.gait, *[g for g in j.gaits if g != env.gait])
+    gaits = moving + (("stand",) if j.stand_below > 0 or j.stand_share > 0 else ())
+    return {
+        "vx_range": list(env.v_cmd_range), "vy_range": list(j.vy_range), "wz_range": list(env.w_cmd_range),
+        "stand_below": j.stand_below, "default_gait": env.gait,
+        "gaits": {name: GAITS[name].to_dict() for name in gaits},
+        "gait_switch": "a new gait takes effect at the running gait's next instant with every foot on the ground "
+                       "and starts from its own such instant nearest the clock",
     }
 
 
@@ -95,7 +114,7 @@ def export_onnx(checkpoint_path: Path | str, out_path: Path | str) -> dict:
     s = policy.actor_state_size
     meta = policy_metadata(cfg, s, str(checkpoint_path))
     actor = _Actor(policy, cfg.env.action_offset, cfg.env.action_scale, cfg.env.action_clip).eval()
-    obs = torch.zeros(2, OBS_DIM)
+    obs = torch.zeros(2, cfg.env.obs_dim)
     args = (obs, torch.zeros(2, s)) if s else (obs,)
     axes = {name: {0: "batch"} for name in meta["inputs"] + meta["outputs"]}
     tmp = out_path.with_name(f".{out_path.name}.tmp")
@@ -110,7 +129,7 @@ def export_onnx(checkpoint_path: Path | str, out_path: Path | str) -> dict:
         entry = model.metadata_props.add()
         entry.key, entry.value = "metaloco", json.dumps(meta)
         onnx.save(model, str(tmp))
-        meta["max_abs_error"] = _verify(actor, str(tmp), s, ort)
+        meta["max_abs_error"] = _verify(actor, str(tmp), s, cfg.env.obs_dim, ort)
         if not meta["max_abs_error"] <= EXPORT_TOLERANCE:
             raise MetalocoError(f"exported ONNX differs from the torch policy by {meta['max_abs_error']:.3g}")
         os.replace(tmp, out_path)
@@ -124,14 +143,14 @@ def export_onnx(checkpoint_path: Path | str, out_path: Path | str) -> dict:
 
 
 @torch.no_grad()
-def _verify(actor: _Actor, path: str, state_size: int, ort) -> float:
+def _verify(actor: _Actor, path: str, state_size: int, obs_dim: int, ort) -> float:
     """Largest difference between torch and onnxruntime over a short random rollout (batch 3, state carried)."""
     session = ort.InferenceSession(path, providers=["CPUExecutionProvider"])
     gen = torch.Generator().manual_seed(0)
     state = torch.zeros(3, state_size)
     worst = 0.0
     for _ in range(5):
-        obs = torch.randn(3, OBS_DIM, generator=gen)
+        obs = torch.randn(3, obs_dim, generator=gen)
         feed = {"obs": obs.numpy()}
         if state_size:
             feed["state"] = state.numpy()

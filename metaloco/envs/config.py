@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from metaloco.motion.gait import GAITS
 from metaloco.terrain.scenes import KINDS
 
-OBS_LAYOUT: tuple[tuple[str, int], ...] = (
+_FORWARD_LAYOUT: tuple[tuple[str, int], ...] = (
     ("joint_pos", 12),
     ("joint_vel", 12),
     ("base_height", 1),
@@ -19,9 +20,29 @@ OBS_LAYOUT: tuple[tuple[str, int], ...] = (
     ("sin_phase", 4),
     ("prev_action", 12),
 )
-"""The 56-value observation, in order; vectors in the base frame, legs FR, FL, RR, RL."""
 
-OBS_DIM = sum(n for _, n in OBS_LAYOUT)
+OBS_LAYOUTS: dict[str, tuple[tuple[str, int], ...]] = {
+    # SPEC 7's 56 values: the policies trained on forward speed and turning only.
+    "forward": _FORWARD_LAYOUT,
+    # 57 values: the lateral speed command after the forward one. The gait needs no input of its own: the
+    # planner's phases already say which feet the reference puts down and for how long (the stand gait holds
+    # every phase at mid-stance), and the period shows as the phases' rate.
+    "joystick": _FORWARD_LAYOUT[:7] + (("vy_cmd", 1),) + _FORWARD_LAYOUT[7:],
+}
+"""Observation layouts by name, in order; vectors in the base frame, legs FR, FL, RR, RL. ``EnvConfig.observation``
+names the one a policy uses; a checkpoint's config says which, so policies of either layout load and run."""
+
+
+def obs_layout(name: str) -> tuple[tuple[str, int], ...]:
+    if name not in OBS_LAYOUTS:
+        raise ValueError(f"unknown observation layout '{name}'; known: {', '.join(OBS_LAYOUTS)}")
+    return OBS_LAYOUTS[name]
+
+
+def obs_dim(name: str) -> int:
+    return sum(n for _, n in obs_layout(name))
+
+
 ACTION_DIM = 12
 
 
@@ -117,6 +138,33 @@ class TerrainConfig:
 
 
 @dataclass
+class JoystickConfig:
+    """Training commands beyond a forward speed and turning rate (``EnvConfig.v_cmd_range``, ``w_cmd_range``):
+    lateral speed, standing, gaits, commands that change inside an episode (``metaloco.envs.joystick``). The
+    defaults add none of it: the policies trained before it."""
+
+    vy_range: tuple[float, float] = (0.0, 0.0)  # m/s, to the left
+    zero_share: tuple[float, float, float] = (0.0, 0.0, 0.0)  # vx, vy, wz: each drawn as exactly 0 this often
+    stand_share: float = 0.0  # commands drawn as zero (the robot stands)
+    stand_below: float = 0.0  # |(vx, vy)| (m/s) and |wz| (rad/s) both below this: the stand gait; 0: never
+    gaits: tuple[str, ...] = ()  # moving gaits drawn, besides EnvConfig.gait, for gait_share of the commands
+    gait_share: float = 0.0
+    change_share: float = 0.0  # episodes whose command is drawn anew once, at a uniform step inside them
+
+    def __post_init__(self) -> None:
+        unknown = [g for g in self.gaits if g not in GAITS or g == "stand"]
+        if unknown:
+            moving = ", ".join(g for g in GAITS if g != "stand")
+            raise ValueError(f"gaits to draw must be moving gaits of the planner ({moving}), not {', '.join(unknown)}")
+        for name in ("stand_share", "gait_share", "change_share"):
+            value = getattr(self, name)
+            if not 0.0 <= value <= 1.0:
+                raise ValueError(f"{name} must be a share in [0, 1], got {value}")
+        if self.gait_share > 0 and not self.gaits:
+            raise ValueError("gait_share > 0 needs gaits to draw")
+
+
+@dataclass
 class EnvConfig:
     num_envs: int = 256
     episode_length: int = 128  # policy steps
@@ -132,6 +180,22 @@ class EnvConfig:
     sigmas: RewardSigmas = field(default_factory=RewardSigmas)
     randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
     terrain: TerrainConfig = field(default_factory=TerrainConfig)
+    joystick: JoystickConfig = field(default_factory=JoystickConfig)
+    observation: str = "forward"  # OBS_LAYOUTS key
     divergence_velocity: float = 100.0  # |qvel| above this counts as a physics divergence
     seed: int = 0
     threads: int | None = None  # physics threads; default: all cores
+
+    def __post_init__(self) -> None:
+        obs_layout(self.observation)
+        if self.joystick.vy_range != (0.0, 0.0) and not any(n == "vy_cmd" for n, _ in obs_layout(self.observation)):
+            raise ValueError(f"lateral commands need an observation with vy_cmd (observation 'joystick'), "
+                             f"not '{self.observation}'")
+
+    @property
+    def layout(self) -> tuple[tuple[str, int], ...]:
+        return obs_layout(self.observation)
+
+    @property
+    def obs_dim(self) -> int:
+        return obs_dim(self.observation)

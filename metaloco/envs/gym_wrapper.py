@@ -6,7 +6,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from metaloco.envs.config import ACTION_DIM, OBS_DIM, EnvConfig
+from metaloco.envs.config import ACTION_DIM, EnvConfig
 from metaloco.envs.locomotion import LocomotionEnv
 from metaloco.robots.spec import RobotSpec, load_template
 
@@ -17,7 +17,7 @@ class LocomotionGymEnv(gym.Env):
     def __init__(self, robot: RobotSpec | None = None, cfg: EnvConfig | None = None):
         self.robot = robot or load_template("go1")
         self.base_cfg = cfg or EnvConfig()
-        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (OBS_DIM,), np.float32)
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (self.base_cfg.obs_dim,), np.float32)
         limit = self.base_cfg.action_clip
         self.action_space = gym.spaces.Box(-limit, limit, (ACTION_DIM,), np.float32)
         self._env: LocomotionEnv | None = None

@@ -24,17 +24,20 @@ import mujoco
 import numpy as np
 import torch
 
-from metaloco.envs.config import ACTION_DIM, OBS_DIM, OBS_LAYOUT, EnvConfig
+from metaloco.envs.config import ACTION_DIM, EnvConfig
 from metaloco.envs.falls import contacts_above_feet, fall_code
+from metaloco.envs.joystick import STAND, draw_change_steps, draw_commands, standing_gait, zero_if_standing
 from metaloco.envs.math import quat_rotate_inverse, roll_pitch_yaw, to_heading, yaw_quat
 from metaloco.envs.randomization import randomize_model
 from metaloco.envs.rewards import RewardInputs, reward_terms, total_reward
-from metaloco.motion.gait import get_gait
+from metaloco.motion.gait import GAIT_NAMES, GAITS, start_clock, switch_due
 from metaloco.motion.reference import (
     Command,
     Reference,
     ReferenceGenerator,
-    reachable_speed,
+    gait_index,
+    limit_to_reach,
+    reachable_speeds,
     reference_joint_angles,
 )
 from metaloco.robots.batch import RobotTensors
@@ -66,7 +69,6 @@ class EpisodeStats:
 
 
 class LocomotionEnv:
-    obs_dim = OBS_DIM
     action_dim = ACTION_DIM
 
     def __init__(self, robots: list[RobotSpec], cfg: EnvConfig | None = None,
@@ -94,9 +96,10 @@ class LocomotionEnv:
             raise ValueError("terrain randomization needs models built with a height-field floor "
                              "(build_model(robot, terrain_height))")
         self.robot_params = RobotTensors.from_specs(robots, dev)
-        self.gait = get_gait(cfg.gait)
-        self.reference = ReferenceGenerator(self.gait)
-        self.reachable = reachable_speed(self.robot_params, self.gait)  # per robot, m/s
+        self.layout, self.obs_dim = cfg.layout, cfg.obs_dim
+        self.default_gait = gait_index(cfg.gait)
+        self.reference = ReferenceGenerator(dev)
+        self.reachable = reachable_speeds(self.robot_params)  # (robots, gaits), m/s
         self.torch_gen = torch.Generator(dev).manual_seed(cfg.seed)
         self.np_rng = np.random.default_rng(cfg.seed)
         self.pinned = robot_assignment is not None
@@ -115,7 +118,9 @@ class LocomotionEnv:
         self.episode_in_meta = torch.zeros(n, dtype=torch.long, device=dev)
         self.prev_action = torch.zeros(n, ACTION_DIM, device=dev)
         self.prev_targets = self.action_offset.expand(n, ACTION_DIM).clone()
-        self.cmd = Command(*(torch.zeros(n, *shape, device=dev) for shape in ((), (), (2,), (), ())))
+        self.cmd = Command.zeros(n, dev)
+        self.pending_gait = torch.full((n,), -1, dtype=torch.long, device=dev)  # a gait waiting for a switch point
+        self.change_step = torch.full((n,), -1, dtype=torch.long, device=dev)  # when each episode's command changes
         self.gravity_dir = torch.tensor([0.0, 0.0, -1.0], device=dev).expand(n, 3).clone()
         self.phase = torch.zeros(n, 4, device=dev)  # each leg's gait phase now (the reference's, for the observation)
         self.delay = torch.zeros(n, dtype=torch.long, device=dev)
@@ -126,25 +131,104 @@ class LocomotionEnv:
         self.feet_pos = torch.zeros(n, 4, 3, device=dev)  # world, after the last step's physics
         self.stats = EpisodeStats()
         self._obs_noise = self._noise_vector()
-        self.fixed_commands: tuple[torch.Tensor, torch.Tensor] | None = None
+        self.fixed_commands: tuple[torch.Tensor, ...] | None = None
 
-    def set_commands(self, v: torch.Tensor, w: torch.Tensor) -> None:
-        """Fix each slot's command (B,) for the episodes that start from now on (evaluation)."""
-        self.fixed_commands = (v.to(self.device, torch.float32, copy=True), w.to(self.device, torch.float32, copy=True))
+    def set_commands(self, vx: torch.Tensor, wz: torch.Tensor, vy: torch.Tensor | None = None,
+                     gait: torch.Tensor | None = None) -> None:
+        """Fix each slot's command (B,) for the episodes that start from now on (evaluation); ``gait``: indices
+        into ``GAIT_NAMES`` (default ``EnvConfig.gait``, or stand below ``stand_below``)."""
+        vx = vx.to(self.device, torch.float32, copy=True)
+        vy = torch.zeros_like(vx) if vy is None else vy.to(self.device, torch.float32, copy=True)
+        wz = wz.to(self.device, torch.float32, copy=True)
+        gait = self._resolve_gait(vx, vy, wz, gait)
+        self.fixed_commands = (*zero_if_standing(gait, vx, vy, wz), gait)
+
+    def _resolve_gait(self, vx, vy, wz, gait: torch.Tensor | None, current: torch.Tensor | None = None) -> torch.Tensor:
+        """The gait a command asks for: the one given; else the current moving gait (``EnvConfig.gait`` when there is
+        none); and stand below ``stand_below``."""
+        if gait is None:
+            gait = torch.full_like(vx, self.default_gait, dtype=torch.long)
+            if current is not None:
+                gait = torch.where(current == STAND, gait, current)
+            return standing_gait(self.cfg, vx, vy, wz, gait)
+        return gait.to(self.device, torch.long)
 
     @torch.inference_mode()
-    def change_commands(self, ids: torch.Tensor, v: torch.Tensor, w: torch.Tensor) -> None:
-        """Slots ``ids`` take command ``(v, w)`` now, inside their episodes: the reference is re-anchored where
-        its base is now (position and heading) and the gait clock runs on unbroken. The speed is limited to the
-        robot's reach as at an episode start."""
-        cfg = self.cfg
-        tau = (self.step_count[ids] - self.anchor_step[ids]).float() * cfg.policy_dt
-        ref = self.reference(self.params.take(ids), self.cmd.take(ids), tau, self._ground_query(ids))
-        v_max = self.reachable[self.env_robot[ids]]
-        v = torch.maximum(torch.minimum(v.to(self.device, torch.float32), v_max), -v_max)
-        self.cmd.put(ids, Command(v, w.to(self.device, torch.float32), ref.base_pos[:, :2], ref.base_yaw,
-                                  self.cmd.gait_time0[ids] + tau))
+    def change_commands(self, ids: torch.Tensor, vx: torch.Tensor, wz: torch.Tensor, vy: torch.Tensor | None = None,
+                        gait: torch.Tensor | None = None) -> None:
+        """Slots ``ids`` take command ``(vx, vy, wz, gait)`` inside their episodes (``gait`` as in ``set_commands``,
+        default: keep the moving gait). The reference is re-anchored where its base is now (position and heading)
+        and the gait clock runs on unbroken.
+
+        A new speed acts now; a new gait waits for the running gait's next switch point, an instant when every
+        foot is on the ground (``Gait.switch_points``: a foot in swing finishes its swing, none starts one midway),
+        and starts from its own switch point nearest the clock, so a standing robot starts on the pair the clock
+        says. From the stand gait, whose every instant is such a point, the whole change acts at once. Speeds are
+        limited to the robot's reach at the gait they will walk with."""
+        vx = vx.to(self.device, torch.float32)
+        vy = torch.zeros_like(vx) if vy is None else vy.to(self.device, torch.float32)
+        wz = wz.to(self.device, torch.float32)
+        current = self.cmd.gait[ids]
+        target = self._resolve_gait(vx, vy, wz, gait, current)
+        vx, vy, wz = zero_if_standing(target, vx, vy, wz)
+        now = (current == STAND) | (target == current)
+        walking = torch.where(now, target, current)
+        reach = self.reachable[self.env_robot[ids], torch.where(target == STAND, walking, target)]
+        vx, vy = limit_to_reach(vx, vy, reach)
+        self._reanchor(ids, vx, vy, wz, walking)
+        self.pending_gait[ids] = torch.where(now, -1, target)
+
+    def _reanchor(self, ids: torch.Tensor, vx, vy, wz, gait: torch.Tensor) -> None:
+        """Slots ``ids`` take ``(vx, vy, wz, gait)`` from the reference's base pose now; the gait clock runs on (a
+        changed gait starts from its switch point nearest it)."""
+        tau = (self.step_count[ids] - self.anchor_step[ids]).float() * self.cfg.policy_dt
+        cmd = self.cmd.take(ids)
+        ref = self.reference(self.params.take(ids), cmd, tau, self._ground_query(ids))
+        clock = cmd.gait_time0 + tau
+        period = self.reference.gaits.period
+        changed = gait != cmd.gait
+        if changed.any():
+            cycles = clock / period[cmd.gait]
+            for g, name in enumerate(GAIT_NAMES):
+                rows = changed & (gait == g)
+                clock = torch.where(rows, start_clock(GAITS[name], cycles) * period[g], clock)
+        self.cmd.put(ids, Command(vx, vy, wz, gait, ref.base_pos[:, :2], ref.base_yaw, clock))
         self.anchor_step[ids] = self.step_count[ids]
+
+    def _joystick(self) -> torch.Tensor:
+        """Commands that change now: drawn changes due at this step, and waiting gait changes whose switch point
+        the clock passed during it. Returns the slots that changed."""
+        cfg = self.cfg
+        due = (self.step_count == self.change_step).nonzero().squeeze(-1)
+        if len(due):
+            vx, vy, wz, gait = draw_commands(cfg, len(due), self._uniform)
+            self.change_commands(due, vx, wz, vy, self._reachable_gait(due, vx, vy, gait))
+        waiting = (self.pending_gait >= 0).nonzero().squeeze(-1)
+        switched = waiting[:0]
+        if len(waiting):
+            cmd = self.cmd.take(waiting)
+            period = self.reference.gaits.period[cmd.gait]
+            tau = (self.step_count[waiting] - self.anchor_step[waiting]).float() * cfg.policy_dt
+            now = (cmd.gait_time0 + tau) / period
+            before = now - cfg.policy_dt / period
+            ready = torch.zeros_like(now, dtype=torch.bool)
+            for g, name in enumerate(GAIT_NAMES):
+                ready |= (cmd.gait == g) & (switch_due(GAITS[name], before, now) > 0)
+            switched = waiting[ready]
+            if len(switched):
+                target = self.pending_gait[switched]
+                c = self.cmd.take(switched)
+                vx, vy = limit_to_reach(c.vx, c.vy, self.reachable[self.env_robot[switched], target])
+                self._reanchor(switched, *zero_if_standing(target, vx, vy, c.wz), target)
+                self.pending_gait[switched] = -1
+        return torch.cat((due, switched))
+
+    def _reachable_gait(self, ids: torch.Tensor, vx: torch.Tensor, vy: torch.Tensor,
+                        gait: torch.Tensor) -> torch.Tensor:
+        """Drawn gaits whose reference the robot cannot follow at the drawn speed (the reach rule) are not
+        commanded: ``EnvConfig.gait`` instead."""
+        reach = self.reachable[self.env_robot[ids], gait]
+        return torch.where(torch.hypot(vx, vy) > reach, self.default_gait, gait)
 
     # ---- robots in slots ----------------------------------------------------------------------------
     def _slot_model(self, robot: int, slot: int) -> mujoco.MjModel:
@@ -238,17 +322,18 @@ class LocomotionEnv:
         """Commands and gait clocks for episodes about to start in slots ``ids``, from the base at the origin."""
         k = len(ids)
         if self.fixed_commands is None:
-            v, w = self._uniform(k, *self.cfg.v_cmd_range), self._uniform(k, *self.cfg.w_cmd_range)
+            vx, vy, wz, gait = draw_commands(self.cfg, k, self._uniform)
             if self.curriculum is not None:  # terrain slots walk fast enough to reach their feature
-                slow = ~self.curriculum.on_flat(ids) & (v.abs() < self.cfg.terrain.min_speed)
-                v = torch.where(slow, self.cfg.terrain.min_speed * torch.where(v < 0, -1.0, 1.0), v)
+                slow = ~self.curriculum.on_flat(ids) & (vx.abs() < self.cfg.terrain.min_speed)
+                vx = torch.where(slow, self.cfg.terrain.min_speed * torch.where(vx < 0, -1.0, 1.0), vx)
+            gait = self._reachable_gait(ids, vx, vy, gait)
         else:
-            v, w = self.fixed_commands[0][ids], self.fixed_commands[1][ids]
-        # a speed the robot's legs cannot reach at this gait is limited to the one they can (reachable_speed)
-        v_max = self.reachable[self.env_robot[ids]]
-        v = torch.maximum(torch.minimum(v, v_max), -v_max)
-        return Command(v, w, torch.zeros(k, 2, device=self.device), torch.zeros(k, device=self.device),
-                       self._uniform(k, 0.0, self.gait.period))
+            vx, vy, wz, gait = (c[ids] for c in self.fixed_commands)
+        # a speed the robot's legs cannot reach at its gait is limited to the one they can (reachable_speed)
+        vx, vy = limit_to_reach(vx, vy, self.reachable[self.env_robot[ids], gait])
+        clock = self._uniform(k, 0.0, 1.0) * self.reference.gaits.period[gait]
+        return Command(vx, vy, wz, gait, torch.zeros(k, 2, device=self.device), torch.zeros(k, device=self.device),
+                       clock)
 
     @staticmethod
     def _start_times(ids: torch.Tensor) -> torch.Tensor:
@@ -271,7 +356,7 @@ class LocomotionEnv:
         ref0 = start.split((k, k))[0]
         zero = torch.zeros(k, device=self.device)
         qpos = torch.cat((ref0.base_pos, yaw_quat(ref0.base_yaw), q0), dim=-1)
-        ang = torch.stack((zero, zero, cmd.w), dim=-1)
+        ang = torch.stack((zero, zero, cmd.wz), dim=-1)
         qvel = torch.cat((ref0.base_vel, ang, (q1 - q0) / _RATE_STEP), dim=-1)
         self.backend.set_state(ids, qpos, qvel)
         self.qpos[ids] = qpos
@@ -282,6 +367,8 @@ class LocomotionEnv:
         self.prev_action[ids] = (q0 - self.action_offset) / self.cfg.action_scale
         self.step_count[ids] = 0
         self.anchor_step[ids] = 0
+        self.pending_gait[ids] = -1
+        self.change_step[ids] = draw_change_steps(self.cfg, k, self._uniform, self.device)
         self.time_limit[ids] = self.cfg.episode_length
         self.episode_return[ids] = 0.0
         if self.cfg.randomization.acts("delay"):
@@ -367,6 +454,13 @@ class LocomotionEnv:
                                        self._ground_query(restart.repeat(2)))
             self._start_episodes(restart, new_cmd, start_params, start)
             obs = torch.where(done[:, None], self.observe(), obs)  # a new tensor: info keeps the terminal one
+        changed = self._joystick()
+        if len(changed):
+            self.phase[changed] = self.reference(self.params.take(changed), self.cmd.take(changed),
+                                                 torch.zeros(len(changed), device=self.device),
+                                                 self._ground_query(changed)).phase
+            obs = obs.clone()
+            obs[changed] = self.observe()[changed]
         return obs, reward, done, info
 
     def _reward_inputs(self, qpos, qvel, sensors, action, ref: Reference) -> RewardInputs:
@@ -374,13 +468,13 @@ class LocomotionEnv:
         base = qpos[:, :3]
         feet = sensors[:, _FOOT_POS].reshape(-1, 4, 3)
         feet_vel = sensors[:, _FOOT_VEL].reshape(-1, 4, 3)
-        zero = torch.zeros_like(self.cmd.v)
+        zero = torch.zeros_like(self.cmd.vx)
         # the base velocity and the feet (relative to the base) into the heading frame in one rotation
         vel_and_feet = to_heading(torch.cat((qvel[:, None, :3], feet - base[:, None, :]), 1), yaw)
         return RewardInputs(
             base_height=self.base_height(qpos, feet), ref_height=ref.base_pos[:, 2] - ref.support,
             # the reference base moves at v along its own heading: (v, 0, 0) in its heading frame
-            base_vel_heading=vel_and_feet[:, 0], ref_vel_heading=torch.stack((self.cmd.v, zero, zero), -1),
+            base_vel_heading=vel_and_feet[:, 0], ref_vel_heading=torch.stack((self.cmd.vx, zero, self.cmd.vy), -1),
             yaw_rate=self.world_yaw_rate(qpos[:, 3:7], qvel), ref_yaw_rate=ref.yaw_rate,
             feet_heading=vel_and_feet[:, 1:],
             ref_feet_heading=to_heading(ref.feet_pos - ref.base_pos[:, None, :], ref.base_yaw),
@@ -407,22 +501,25 @@ class LocomotionEnv:
         return lambda xy: self.ground.height(xy, slots)
 
     def observe(self) -> torch.Tensor:
-        """The observation (B, 56) of the current state."""
+        """The observation (B, obs_dim) of the current state, in ``EnvConfig.observation``'s layout."""
         qpos, qvel = self.qpos, self.qvel
         # base velocity and gravity into the base frame in one rotation
         lin_vel, gravity = quat_rotate_inverse(qpos[:, 3:7], torch.stack((qvel[:, :3], self.gravity_dir), 1)).unbind(1)
-        obs = torch.cat((
-            qpos[:, 7:19], qvel[:, 6:18], self.base_height(qpos, self.feet_pos)[:, None], lin_vel, qvel[:, 3:6],
-            gravity, self.cmd.v[:, None], self.cmd.w[:, None], torch.cos(self.phase), torch.sin(self.phase),
-            self.prev_action,
-        ), dim=-1)
+        parts = {
+            "joint_pos": qpos[:, 7:19], "joint_vel": qvel[:, 6:18],
+            "base_height": self.base_height(qpos, self.feet_pos)[:, None], "base_lin_vel": lin_vel,
+            "base_ang_vel": qvel[:, 3:6], "gravity": gravity, "v_cmd": self.cmd.vx[:, None],
+            "vy_cmd": self.cmd.vy[:, None], "w_cmd": self.cmd.wz[:, None], "cos_phase": torch.cos(self.phase),
+            "sin_phase": torch.sin(self.phase), "prev_action": self.prev_action,
+        }
+        obs = torch.cat([parts[name] for name, _ in self.layout], dim=-1)
         if self.cfg.randomization.acts("noise"):
             obs = obs + self._obs_noise * torch.randn(obs.shape, generator=self.torch_gen, device=self.device)
         return obs
 
     def _noise_vector(self) -> torch.Tensor:
         scales = []
-        for name, size in OBS_LAYOUT:
+        for name, size in self.layout:
             scales += [self.cfg.randomization.obs_noise.get(name, 0.0)] * size
         return torch.tensor(scales, device=self.device)
 
@@ -451,7 +548,7 @@ class LocomotionEnv:
         s.steps += self.num_envs
         sums = torch.stack(list(terms.values())).sum(-1)
         s.term_sums = {k: s.term_sums.get(k, 0.0) + v for k, v in zip(terms, sums)}
-        s.vx_error_sum = s.vx_error_sum + (forward_vel - self.cmd.v).abs().sum()
+        s.vx_error_sum = s.vx_error_sum + (forward_vel - self.cmd.vx).abs().sum()
         done = fell | timeout
         if done.any():
             s.returns += self.episode_return[done].tolist()

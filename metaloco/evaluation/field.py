@@ -38,7 +38,7 @@ import numpy as np
 import torch
 
 from metaloco import MetalocoError
-from metaloco.envs.config import OBS_LAYOUT, EnvConfig, RandomizationConfig, TerrainConfig
+from metaloco.envs.config import EnvConfig, RandomizationConfig, TerrainConfig
 from metaloco.envs.locomotion import LocomotionEnv
 from metaloco.envs.math import roll_pitch_yaw, to_heading
 from metaloco.learning.policies import ActorCritic
@@ -70,7 +70,6 @@ SETTLE_TOLERANCE = (0.1, 0.15)  # m/s, rad/s
 SETTLE_LIMIT_S = 1.0
 EPISODES_PER_ROW = 40
 BATCH_SIZE = 256
-LATERAL_SUPPORTED = any(name == "vy_cmd" for name, _ in OBS_LAYOUT)
 
 
 @dataclass(frozen=True)
@@ -301,11 +300,16 @@ def episodes_per_row(episodes: int) -> int:
     return max(1, min(episodes, EPISODES_PER_ROW))
 
 
-def field_jobs(tasks: list[Task], num_robots: int, per_row: int = EPISODES_PER_ROW) -> list[Job]:
+def lateral_supported(env_cfg: EnvConfig) -> bool:
+    """Whether a policy of this configuration takes a lateral command (its observation has ``vy_cmd``)."""
+    return any(name == "vy_cmd" for name, _ in env_cfg.layout)
+
+
+def field_jobs(tasks: list[Task], num_robots: int, per_row: int = EPISODES_PER_ROW, lateral: bool = False) -> list[Job]:
     """``per_row`` episodes per supported row, robots in turn; each episode its own seed (phase, layout)."""
     jobs = []
     for i, task in enumerate(tasks):
-        if task.group == "lateral" and not LATERAL_SUPPORTED:
+        if task.group == "lateral" and not lateral:
             continue
         jobs += [Job(i, e % num_robots, len(jobs) + e) for e in range(max(per_row, num_robots))]
     return jobs
@@ -335,7 +339,7 @@ def run_field(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec], 
     """The field rows (default: every one, ``field_tasks``) on ``robots`` (``models``: plane floors,
     ``field_models``: field floors, per robot)."""
     tasks = tasks or field_tasks()
-    jobs = field_jobs(tasks, len(robots), per_row)
+    jobs = field_jobs(tasks, len(robots), per_row, lateral_supported(env_cfg))
     slot_models = [_slot_model(tasks[j.task], j, robots, models, field_models) for j in jobs]
     # one batch: one timeline of change times, one length, one model structure
     groups: dict[tuple, list[int]] = {}
@@ -438,6 +442,6 @@ def _record(env: LocomotionEnv, rec: dict, alive_rec: torch.Tensor, t: int, aliv
     rec["wz"][:, t] = env.world_yaw_rate(qpos[:, 3:7], qvel)
     rec["height"][:, t] = env.base_height(qpos, env.feet_pos)
     rec["feet_clearance"][:, t] = heights_above(env.ground, env.feet_pos) - env.params.foot_radius[:, None]
-    rec["v_cmd"][:, t] = env.cmd.v
-    rec["w_cmd"][:, t] = env.cmd.w
+    rec["v_cmd"][:, t] = env.cmd.vx
+    rec["w_cmd"][:, t] = env.cmd.wz
     alive_rec[:, t] = alive

@@ -176,7 +176,7 @@ def _run_batch(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec],
     try:
         env.set_commands(torch.tensor([j.v for j in jobs], dtype=torch.float32), torch.zeros(n))
         obs = env.reset()
-        v_cmd = env.cmd.v.clone()  # the commands as the env limits them to the robots' reach
+        v_cmd = env.cmd.vx.clone()  # the commands as the env limits them to the robots' reach
         state = torch.zeros(n, policy.actor_state_size, device=env.device)
         alive = torch.ones(n, dtype=torch.bool, device=env.device)
         fell = torch.zeros(n, dtype=torch.bool, device=env.device)

@@ -11,7 +11,7 @@ import torch
 
 from metaloco import MetalocoError, __version__
 from metaloco.config import TrainConfig
-from metaloco.envs.config import ACTION_DIM, OBS_DIM
+from metaloco.envs.config import ACTION_DIM
 from metaloco.learning.policies import ActorCritic
 from metaloco.robots.spec import RobotSpec
 
@@ -55,7 +55,7 @@ def policy_from_checkpoint(data: dict, expect_arch: str | None = None) -> tuple[
     cfg = TrainConfig.from_dict(data["config"])
     if expect_arch is not None and cfg.policy.arch != expect_arch:
         raise MetalocoError(f"checkpoint holds a '{cfg.policy.arch}' policy, not '{expect_arch}'")
-    policy = ActorCritic(cfg.policy, OBS_DIM, ACTION_DIM)
+    policy = ActorCritic(cfg.policy, cfg.env.obs_dim, ACTION_DIM)
     try:
         policy.load_state_dict(data["policy"])
     except RuntimeError as err:

@@ -114,3 +114,46 @@ class ActorCritic(nn.Module):
 
     def distribution(self, mean: torch.Tensor) -> torch.distributions.Normal:
         return torch.distributions.Normal(mean, torch.exp(self.log_std).expand_as(mean))
+
+
+Layout = tuple[tuple[str, int], ...]
+
+
+def grow_observation(weights: dict[str, torch.Tensor], policy: ActorCritic, old: Layout, new: Layout) -> dict:
+    """``weights`` of a policy over observation layout ``old`` made to fit ``policy`` over ``new``, a layout with
+    every entry of ``old`` and more: the inputs it shares keep their weights and statistics, the new ones get zero
+    weight (and a mean of 0, a variance of 1), so the grown policy acts exactly as the old one did until training
+    moves them. GRU and MLP policies (the history policy's stacked input is not grown)."""
+    if policy.cfg.arch not in ("gru", "mlp"):
+        raise MetalocoError(f"growing the observation of a '{policy.cfg.arch}' policy is not supported")
+    starts, at = {}, 0
+    for name, size in old:
+        starts[name] = (at, size)
+        at += size
+    missing = [name for name in starts if name not in dict(new)]
+    if missing:
+        raise MetalocoError(f"the new observation lacks {', '.join(missing)}: it must hold every old input")
+    source = []  # for each new input, its index in the old observation or -1
+    for name, size in new:
+        first, old_size = starts.get(name, (-1, size))
+        if old_size != size:
+            raise MetalocoError(f"observation input '{name}' changed size ({old_size} -> {size})")
+        source += [first + i if first >= 0 else -1 for i in range(size)]
+    index = torch.tensor(source)
+    kept = index >= 0
+    grown = dict(weights)
+    target = policy.state_dict()
+    for key, value in weights.items():
+        if key in ("normalizer.mean", "normalizer.var"):
+            fill = 1.0 if key.endswith("var") else 0.0
+            out = torch.full((len(source),), fill, dtype=value.dtype)
+            out[kept] = value[index[kept]]
+        elif key.endswith("memory.gru.weight_ih_l0") or key.endswith("mlp.0.weight"):
+            obs_from = value.shape[1] - sum(size for _, size in old)  # columns before the observation's
+            out = value.new_zeros(target[key].shape)
+            out[:, :obs_from] = value[:, :obs_from]
+            out[:, obs_from + torch.nonzero(kept).squeeze(-1)] = value[:, obs_from + index[kept]]
+        else:
+            continue
+        grown[key] = out
+    return grown

@@ -19,11 +19,11 @@ import torch
 
 from metaloco import MetalocoError, __version__
 from metaloco.config import TrainConfig
-from metaloco.envs.config import ACTION_DIM, OBS_DIM
+from metaloco.envs.config import ACTION_DIM
 from metaloco.envs.locomotion import LocomotionEnv
 from metaloco.learning.checkpoint import load_checkpoint, save_checkpoint
 from metaloco.learning.distributed import PeerLostError, World, close_world, init_world
-from metaloco.learning.policies import ActorCritic
+from metaloco.learning.policies import ActorCritic, grow_observation
 from metaloco.learning.ppo import PPO
 from metaloco.learning.storage import RolloutStorage
 from metaloco.robots.generator import generate_robots
@@ -113,9 +113,9 @@ class Trainer:
         if self.world.distributed:
             env_cfg = dataclasses.replace(cfg.env, seed=cfg.env.seed + self.world.rank)
         self.env = LocomotionEnv(rank_robots(self.robots, self.world), env_cfg, backend=backend, device=self.device)
-        self.policy = ActorCritic(cfg.policy, OBS_DIM, ACTION_DIM).to(self.device)
+        self.policy = ActorCritic(cfg.policy, cfg.env.obs_dim, ACTION_DIM).to(self.device)
         self.ppo = PPO(self.policy, cfg.ppo, self.world)
-        self.storage = RolloutStorage(cfg.ppo.rollout_steps, cfg.env.num_envs, OBS_DIM, ACTION_DIM,
+        self.storage = RolloutStorage(cfg.ppo.rollout_steps, cfg.env.num_envs, cfg.env.obs_dim, ACTION_DIM,
                                       self.policy.state_size, self.device)
         if cfg.init_from is not None and not resume:
             self._warm_start(Path(cfg.init_from))
@@ -169,7 +169,7 @@ class Trainer:
                 torch.set_num_threads(cfg.torch_threads)
                 t1 = time.monotonic()
                 losses = self.ppo.update(self.storage)
-                self.policy.normalizer.update(self.storage.obs.reshape(-1, OBS_DIM), self.world)
+                self.policy.normalizer.update(self.storage.obs.reshape(-1, cfg.env.obs_dim), self.world)
                 t2 = time.monotonic()
                 self.iteration += 1
                 self.samples += self.samples_per_iteration
@@ -204,13 +204,18 @@ class Trainer:
         return record
 
     def _warm_start(self, path: Path) -> None:
-        """Start from the policy of checkpoint ``path`` (same architecture and observation)."""
+        """Start from the policy of checkpoint ``path`` (same architecture; an observation that grew gets the new
+        inputs at zero weight, ``grow_observation``)."""
         source = load_checkpoint(path)
-        arch = source["config"]["policy"]["arch"]
+        source_cfg = TrainConfig.from_dict(source["config"])
+        arch = source_cfg.policy.arch
         if arch != self.cfg.policy.arch:
             raise MetalocoError(f"--init-from {path}: a {arch} policy cannot start a {self.cfg.policy.arch} run")
+        weights = source["policy"]
+        if source_cfg.env.observation != self.cfg.env.observation:
+            weights = grow_observation(weights, self.policy, source_cfg.env.layout, self.cfg.env.layout)
         try:
-            self.policy.load_state_dict(source["policy"])
+            self.policy.load_state_dict(weights)
         except RuntimeError as err:
             raise MetalocoError(f"--init-from {path}: its policy does not fit this run's ({err})") from None
         if self.cfg.init_std is not None:

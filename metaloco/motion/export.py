@@ -17,12 +17,14 @@ from metaloco.robots.spec import RobotSpec
 RATE_HZ = 50
 
 
-def reference_arrays(robot: RobotSpec, vx: float, wz: float, duration: float, gait: str = "trot") -> dict:
+def reference_arrays(robot: RobotSpec, vx: float, wz: float, duration: float, gait: str = "trot",
+                     vy: float = 0.0) -> dict:
     n = int(round(duration * RATE_HZ))
     t = torch.arange(n, dtype=torch.float32) / RATE_HZ
     params = RobotTensors.from_specs([robot]).take(torch.zeros(n, dtype=torch.long))
-    cmd = Command(torch.full((n,), vx), torch.full((n,), wz), torch.zeros(n, 2), torch.zeros(n), torch.zeros(n))
-    ref = ReferenceGenerator(get_gait(gait))(params, cmd, t)
+    get_gait(gait)  # a clear error for an unknown name
+    cmd = Command.at_origin(torch.full((n,), vx), torch.full((n,), wz), torch.full((n,), vy), gait)
+    ref = ReferenceGenerator()(params, cmd, t)
     q = reference_joint_angles(params, ref)
     return {"t": t.numpy(), "base_pos": ref.base_pos.numpy(), "base_yaw": ref.base_yaw.numpy(),
             "base_vel": ref.base_vel.numpy(), "feet_pos": ref.feet_pos.numpy(), "contact": ref.contact.numpy(),

@@ -47,6 +47,49 @@ class Gait:
     def to_dict(self) -> dict:
         return {"name": self.name, "period": self.period, "duty": self.duty, "offsets": list(self.offsets)}
 
+    @property
+    def switch_points(self) -> tuple[float, ...]:
+        """Clock fractions (of ``t / period``, in [0, 1)) at which every foot is on the ground: each leg is in
+        stance or just starting its swing. A gait change takes effect at one of these (``switch_due``), so no
+        reference foot jumps out of the air or into it; the stand gait has every instant (an empty tuple)."""
+        if self.duty >= 1.0:
+            return ()
+        swing = 1.0 - self.duty
+        points = sorted({round(-o % 1.0, 9) for o in self.offsets})
+        return tuple(p for p in points if all(_on_ground((p + o) % 1.0, swing) for o in self.offsets))
+
+
+def _on_ground(cycle: float, swing: float) -> bool:
+    return cycle < 1e-9 or cycle > 1.0 - 1e-9 or cycle >= swing - 1e-9
+
+
+def switch_due(gait: Gait, clock_before, clock_now):
+    """1.0 where the gait clock (``t / period``) passed one of ``gait``'s switch points in ``(clock_before,
+    clock_now]`` (always for the stand gait), else 0.0. numpy or torch alike."""
+    due = clock_now * 0.0 + (0.0 if gait.switch_points else 1.0)
+    for p in gait.switch_points:
+        ahead = (p - clock_before) % 1.0  # how far the clock had to run from clock_before to read p
+        due = due + (ahead > 0) * (ahead <= clock_now - clock_before) * 1.0
+    return (due > 0) * 1.0
+
+
+def start_clock(gait: Gait, clock):
+    """The clock (``t / period``) a gait starts from when switched to at ``clock``: its switch point nearest
+    the running clock, so a standing robot starts on the pair whose turn the clock says it is (the stand gait
+    keeps the clock as it is). numpy or torch alike."""
+    if not gait.switch_points:
+        return clock
+    base = clock - clock % 1.0
+    best = None
+    for p in gait.switch_points + (gait.switch_points[0] + 1.0,):
+        candidate = base + p
+        if best is None:
+            best = candidate
+        else:
+            closer = (abs(candidate - clock) < abs(best - clock)) * 1.0
+            best = closer * candidate + (1.0 - closer) * best
+    return best
+
 
 @functools.lru_cache(maxsize=64)
 def _torch_constant(values: tuple, dtype, device):
@@ -72,6 +115,10 @@ GAITS = {
     "bound": Gait("bound", 0.4, 0.5, (0.0, 0.0, 0.5, 0.5)),
     "pronk": Gait("pronk", 0.4, 0.5, (0.0, 0.0, 0.0, 0.0)),
 }
+
+
+GAIT_NAMES = tuple(GAITS)
+"""The gaits in their command order (a gait command is an index into this; keys 1-6 of ``play --interactive``)."""
 
 
 def get_gait(name: str) -> Gait:

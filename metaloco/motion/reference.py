@@ -1,8 +1,9 @@
 """Reference motion generator (SPEC 6), batched in torch. A training tool: deployment never runs it.
 
-Given a constant command ``(v_cmd, w_cmd)``, the gait and a robot's stance parameters it gives, at any time
-``tau`` since the start of an episode, the base pose and velocity (the command integrated, at the nominal
-height) and the four feet (world frame). A foot touching down lands where its thigh joint will be at the
+Given a constant command (forward and lateral speed ``vx, vy`` in the base heading frame, turning rate ``wz``
+and a gait, each row its own), and a robot's stance parameters it gives, at any time ``tau`` since the start of
+an episode, the base pose and velocity (the command integrated, at the nominal height) and the four feet (world
+frame). A foot touching down lands where its thigh joint will be at the
 middle of its stance, projected to the ground (a Raibert-style rule), and stays there through the stance;
 in swing it moves linearly in the horizontal plane from lift-off to touch-down and rises with the smooth
 bump ``h (1 - cos 2 pi s) / 2`` whose apex ``h`` is proportional to leg length. Everything is closed form in
@@ -13,6 +14,11 @@ rises from its lift-off height to its touch-down height linearly under the same 
 nominal height above ``support``, the mean ground height of the four feet (each swing foot's taken along the
 same line), so it climbs a step as the feet do rather than when its centre passes the edge. Without a query
 the ground is z = 0 and the reference is exactly the flat one.
+
+The stand gait (duty 1) keeps every foot in stance under its thigh joint; with its zero command the base holds
+still. When and how a gait changes inside an episode (at an instant when every foot is on the ground, the clock
+continuous) is the environment's rule (``LocomotionEnv.change_commands``); the reference only sees the command
+in force since its anchor.
 """
 
 from __future__ import annotations
@@ -23,7 +29,7 @@ from dataclasses import dataclass, fields
 
 import torch
 
-from metaloco.motion.gait import Gait
+from metaloco.motion.gait import GAIT_NAMES, GAITS, Gait, get_gait
 from metaloco.robots.batch import RobotTensors
 from metaloco.robots.kinematics import leg_ik
 
@@ -51,11 +57,30 @@ class Command:
     ``LocomotionEnv.change_commands``), with the reference base pose and the gait clock at that anchor; ``tau``
     counts from the anchor."""
 
-    v: torch.Tensor  # (B,) forward speed, m/s
-    w: torch.Tensor  # (B,) turning rate, rad/s
+    vx: torch.Tensor  # (B,) forward speed, m/s, base heading frame
+    vy: torch.Tensor  # (B,) lateral speed (to the left), m/s
+    wz: torch.Tensor  # (B,) turning rate, rad/s
+    gait: torch.Tensor  # (B,) long: index into GAIT_NAMES
     start_xy: torch.Tensor  # (B, 2)
     start_yaw: torch.Tensor  # (B,)
-    gait_time0: torch.Tensor  # (B,) gait clock at tau = 0
+    gait_time0: torch.Tensor  # (B,) gait clock at tau = 0, s (the clock reads gait_time0 / period in cycles)
+
+    @staticmethod
+    def zeros(n: int, device: torch.device | str = "cpu") -> Command:
+        """``n`` rows of a zero trot command at the origin."""
+        z = torch.zeros(n, device=device)
+        return Command(z, z.clone(), z.clone(), torch.zeros(n, dtype=torch.long, device=device),
+                       torch.zeros(n, 2, device=device), z.clone(), z.clone())
+
+    @staticmethod
+    def at_origin(vx: torch.Tensor, wz: torch.Tensor, vy: torch.Tensor | None = None, gait: str = "trot",
+                  gait_time0: torch.Tensor | None = None) -> Command:
+        """Rows of ``(vx, vy, wz)`` at ``gait`` from the origin, heading 0 (clock 0 unless given)."""
+        zero = torch.zeros_like(vx)
+        return Command(vx, zero.clone() if vy is None else vy, wz,
+                       torch.full(vx.shape, gait_index(gait), dtype=torch.long, device=vx.device),
+                       torch.zeros(*vx.shape, 2, device=vx.device), zero.clone(),
+                       zero.clone() if gait_time0 is None else gait_time0)
 
     def take(self, ids: torch.Tensor) -> Command:
         """The rows ``ids``."""
@@ -75,17 +100,39 @@ class Command:
         return Command(*(torch.cat([getattr(self, f.name)] * times) for f in fields(self)))
 
 
+@dataclass
+class GaitTable:
+    """The planner's gaits as tensors, row ``i`` gait ``GAIT_NAMES[i]``: what a batch of per-row gaits indexes."""
+
+    period: torch.Tensor  # (G,)
+    duty: torch.Tensor  # (G,)
+    offsets: torch.Tensor  # (G, 4)
+
+    @staticmethod
+    def build(device: torch.device | str = "cpu") -> GaitTable:
+        gaits = [GAITS[name] for name in GAIT_NAMES]
+        return GaitTable(torch.tensor([g.period for g in gaits], device=device),
+                         torch.tensor([g.duty for g in gaits], device=device),
+                         torch.tensor([g.offsets for g in gaits], device=device))
+
+
+def gait_index(name: str) -> int:
+    """A gait's command index (``GAIT_NAMES``)."""
+    return GAIT_NAMES.index(get_gait(name).name)
+
+
 REACH_FRACTION = 0.9
 """A stance foot may be as far from its thigh joint as this fraction of the leg's full length."""
 
 
 def reachable_speed(params: RobotTensors, gait: Gait) -> torch.Tensor:
-    """The fastest forward speed (B,) each robot's legs can follow at ``gait``: the stride against leg reach.
+    """The fastest speed (B,) each robot's legs can follow at ``gait``: the stride against leg reach.
 
     In stance the foot stays put while the base covers ``|v| * duty * period``; the foot, under the thigh joint
     at mid-stance, is then half that stride ahead of it and behind it. With the thigh joint at its nominal
     height ``h`` above the foot centre and the foot allowed ``REACH_FRACTION`` of the leg length ``l`` from it,
-    the half stride is at most ``sqrt((REACH_FRACTION l)^2 - h^2)``. A still gait (duty 1) has no limit."""
+    the half stride is at most ``sqrt((REACH_FRACTION l)^2 - h^2)``, in any horizontal direction (the rule
+    limits ``|(vx, vy)|``). A still gait (duty 1) has no limit."""
     leg = REACH_FRACTION * (params.thigh_length + params.calf_length)
     height = params.nominal_height - params.foot_radius
     half_stride = (leg.square() - height.square()).clamp(min=0).sqrt()
@@ -95,23 +142,39 @@ def reachable_speed(params: RobotTensors, gait: Gait) -> torch.Tensor:
     return 2 * half_stride / stance
 
 
+def reachable_speeds(params: RobotTensors) -> torch.Tensor:
+    """``reachable_speed`` of every robot (B,) at every gait: (B, G), columns in ``GAIT_NAMES`` order."""
+    return torch.stack([reachable_speed(params, GAITS[name]) for name in GAIT_NAMES], dim=-1)
+
+
+def limit_to_reach(vx: torch.Tensor, vy: torch.Tensor, reach: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """``(vx, vy)`` shortened, direction kept, to at most ``reach`` (elementwise). A purely forward command is
+    clipped to ``±reach`` exactly."""
+    speed = torch.hypot(vx, vy).clamp(min=1e-12)
+    reach = torch.where(torch.isinf(reach), speed, reach)  # a still gait has no limit
+    cap_x, cap_y = reach * (vx.abs() / speed), reach * (vy.abs() / speed)
+    return torch.maximum(torch.minimum(vx, cap_x), -cap_x), torch.maximum(torch.minimum(vy, cap_y), -cap_y)
+
+
 def base_pose(cmd: Command, tau: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     """Base position (B.., 2) and heading (B..) at ``tau`` (B..), broadcast against ``cmd``'s (B,) fields."""
     extra = (1,) * (tau.dim() - 1)  # per-leg (and per-footfall) times carry trailing dimensions
-    v, w = cmd.v.view(-1, *extra), cmd.w.view(-1, *extra)
+    vx, vy, w = cmd.vx.view(-1, *extra), cmd.vy.view(-1, *extra), cmd.wz.view(-1, *extra)
     yaw0, xy0 = cmd.start_yaw.view(-1, *extra), cmd.start_xy.view(-1, *extra, 2)
     yaw = yaw0 + w * tau
     half = 0.5 * w * tau
-    # Exact integral of v (cos, sin)(yaw0 + w s) over [0, tau]: v tau sinc(half) (cos, sin)(yaw0 + half).
-    dist = v * tau * torch.sinc(half / math.pi)
+    # Exact integral of R(yaw0 + w s) (vx, vy) over [0, tau]: tau sinc(half) R(yaw0 + half) (vx, vy).
+    sinc = torch.sinc(half / math.pi)
+    forward, lateral = vx * tau * sinc, vy * tau * sinc
     mid = yaw0 + half
-    xy = xy0 + torch.stack((dist * torch.cos(mid), dist * torch.sin(mid)), dim=-1)
+    c, s = torch.cos(mid), torch.sin(mid)
+    xy = xy0 + torch.stack((forward * c - lateral * s, forward * s + lateral * c), dim=-1)
     return xy, yaw
 
 
 class ReferenceGenerator:
-    def __init__(self, gait: Gait):
-        self.gait = gait
+    def __init__(self, device: torch.device | str = "cpu"):
+        self.gaits = GaitTable.build(device)
 
     @staticmethod
     def footholds(robots: RobotTensors, xy: torch.Tensor, yaw: torch.Tensor) -> torch.Tensor:
@@ -128,15 +191,18 @@ class ReferenceGenerator:
                  ground: Callable[[torch.Tensor], torch.Tensor] | None = None) -> Reference:
         """The reference at ``tau`` (B,); ``ground(xy)`` gives the ground height under points (B, ..., 2) of these
         rows (None: flat ground at z = 0)."""
-        gait = self.gait
-        period, duty = gait.period, gait.duty
-        g = cmd.gait_time0 + tau
-        cycle = gait.cycle(g)  # (B, 4)
-        phase = gait.phase_of_cycle(cycle)
+        period = self.gaits.period[cmd.gait][:, None]  # (B, 1): every row its own gait
+        duty = self.gaits.duty[cmd.gait][:, None]
+        still = duty >= 1.0  # the stand gait: no swing
         swing_frac = 1.0 - duty
+        g = cmd.gait_time0 + tau
+        cycle = (g[:, None] / period + self.gaits.offsets[cmd.gait]) % 1.0  # (B, 4), swing first (Gait.cycle)
+        in_swing = (cycle < swing_frac) & ~still
+        safe_swing = torch.where(still, 1.0, swing_frac)
+        phase = torch.where(still, math.pi / 2, torch.where(in_swing, -math.pi + math.pi * cycle / safe_swing,
+                                                                  math.pi * (cycle - swing_frac) / duty))
         cycle_start = g[:, None] - cycle * period
         tau_land = cycle_start + (swing_frac + 0.5 * duty) * period - cmd.gait_time0[:, None]
-        in_swing = cycle < swing_frac
         # One base-pose evaluation for the base now (column 0) and every leg's previous and next
         # mid-stance (columns 1-4 and 5-8): the reference runs on every step, so its op count matters.
         xy, yaw = base_pose(cmd, torch.cat((tau[:, None], tau_land - period, tau_land), dim=-1))
@@ -145,26 +211,24 @@ class ReferenceGenerator:
         if land_ground is not None:
             land = torch.cat((land[..., :2], (land[..., 2] + land_ground)[..., None]), dim=-1)
         foot_ground = land_ground
-        if swing_frac > 0:
-            lift = self.footholds(robots, xy[:, 1:5], yaw[:, 1:5])
-            s = torch.clamp(cycle / swing_frac, 0.0, 1.0)[..., None]
-            swing = lift + (land - lift) * s
-            bump = robots.swing_height[:, None] * 0.5 * (1.0 - torch.cos(2 * math.pi * s[..., 0]))
-            if ground is None:
-                swing = torch.cat((swing[..., :2], (robots.foot_radius[:, None] + bump)[..., None]), dim=-1)
-            else:
-                lift_ground = ground(lift[..., :2])
-                swing_ground = lift_ground + (land_ground - lift_ground) * s[..., 0]
-                swing = torch.cat((swing[..., :2], (robots.foot_radius[:, None] + swing_ground + bump)[..., None]), -1)
-                foot_ground = torch.where(in_swing, swing_ground, land_ground)
-            feet = torch.where(in_swing[..., None], swing, land)
+        lift = self.footholds(robots, xy[:, 1:5], yaw[:, 1:5])
+        s = torch.clamp(cycle / safe_swing, 0.0, 1.0)[..., None]
+        swing = lift + (land - lift) * s
+        bump = robots.swing_height[:, None] * 0.5 * (1.0 - torch.cos(2 * math.pi * s[..., 0]))
+        if ground is None:
+            swing = torch.cat((swing[..., :2], (robots.foot_radius[:, None] + bump)[..., None]), dim=-1)
         else:
-            feet = land
+            lift_ground = ground(lift[..., :2])
+            swing_ground = lift_ground + (land_ground - lift_ground) * s[..., 0]
+            swing = torch.cat((swing[..., :2], (robots.foot_radius[:, None] + swing_ground + bump)[..., None]), -1)
+            foot_ground = torch.where(in_swing, swing_ground, land_ground)
+        feet = torch.where(in_swing[..., None], swing, land)
         yaw = yaw[:, 0]
         support = torch.zeros_like(yaw) if foot_ground is None else foot_ground.mean(-1)
         base_pos = torch.cat((xy[:, 0], (robots.nominal_height + support)[:, None]), dim=-1)
-        base_vel = torch.stack((cmd.v * torch.cos(yaw), cmd.v * torch.sin(yaw), torch.zeros_like(yaw)), dim=-1)
-        return Reference(base_pos, yaw, base_vel, cmd.w.clone(), feet, (~in_swing).float(), phase, support)
+        c, s_ = torch.cos(yaw), torch.sin(yaw)
+        base_vel = torch.stack((cmd.vx * c - cmd.vy * s_, cmd.vx * s_ + cmd.vy * c, torch.zeros_like(yaw)), dim=-1)
+        return Reference(base_pos, yaw, base_vel, cmd.wz.clone(), feet, (~in_swing).float(), phase, support)
 
 
 def feet_in_base(ref: Reference) -> torch.Tensor:

@@ -1,0 +1,74 @@
+"""The training joystick: the commands episodes start with and change to inside them (``JoystickConfig``).
+
+A command is ``(vx, vy, wz, gait)``. Forward speed and turning rate are drawn uniformly from ``EnvConfig``'s
+ranges, the lateral speed from ``JoystickConfig.vy_range``; each axis is zeroed in its ``zero_share`` of the
+draws (as MuJoCo Playground does: commands along one axis at a time are what a joystick mostly sends), and
+``stand_share`` of them are zero altogether. The gait is ``EnvConfig.gait`` or, in ``gait_share`` of the draws,
+one of ``JoystickConfig.gaits``.
+
+Standing is a gait: below ``stand_below`` (speed and turning rate both) the command's gait is ``stand`` (every
+foot in stance, the base still), so a zero command asks for a robot that stands rather than one that marches in
+place. Peers reach for a reward instead (Playground's ``stand_still`` joint-motion penalty at a zero command) or
+a share of zero commands (Isaac Lab 2%, mjlab 10%); here the reference itself stands, so the imitation reward
+already asks for it, and ``stand_share`` makes sure the policy sees it.
+
+Each feature draws random numbers only when it is on, so a configuration without them draws exactly the
+commands it drew before they existed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import torch
+
+from metaloco.envs.config import EnvConfig
+from metaloco.motion.reference import gait_index
+
+Uniform = Callable[[int, float, float], torch.Tensor]
+STAND = gait_index("stand")
+
+
+def draw_commands(cfg: EnvConfig, k: int, uniform: Uniform) -> tuple[torch.Tensor, ...]:
+    """``k`` commands ``(vx, vy, wz, gait)`` (gait: long indices into ``GAIT_NAMES``), before the reach rule."""
+    j = cfg.joystick
+    vx, wz = uniform(k, *cfg.v_cmd_range), uniform(k, *cfg.w_cmd_range)
+    vy = uniform(k, *j.vy_range) if j.vy_range != (0.0, 0.0) else torch.zeros_like(vx)
+    if any(j.zero_share):
+        vx, vy, wz = (torch.where(uniform(k, 0.0, 1.0) < share, 0.0, axis) if share > 0 else axis
+                      for axis, share in zip((vx, vy, wz), j.zero_share))
+    if j.stand_share > 0:
+        still = uniform(k, 0.0, 1.0) < j.stand_share
+        vx, vy, wz = (torch.where(still, 0.0, axis) for axis in (vx, vy, wz))
+    gait = torch.full((k,), gait_index(cfg.gait), dtype=torch.long, device=vx.device)
+    if j.gait_share > 0:
+        others = torch.tensor([gait_index(g) for g in j.gaits], device=vx.device)
+        pick = (uniform(k, 0.0, 1.0) * len(others)).long().clamp(max=len(others) - 1)
+        gait = torch.where(uniform(k, 0.0, 1.0) < j.gait_share, others[pick], gait)
+    return vx, vy, wz, standing_gait(cfg, vx, vy, wz, gait)
+
+
+def standing_gait(cfg: EnvConfig, vx: torch.Tensor, vy: torch.Tensor, wz: torch.Tensor,
+                  gait: torch.Tensor) -> torch.Tensor:
+    """``gait``, with ``stand`` where the command is below ``stand_below`` (a command to stand zeroes the speeds:
+    ``zero_if_standing``)."""
+    below = cfg.joystick.stand_below
+    if below <= 0:
+        return gait
+    still = (torch.hypot(vx, vy) < below) & (wz.abs() < below)
+    return torch.where(still, STAND, gait)
+
+
+def zero_if_standing(gait: torch.Tensor, *axes: torch.Tensor) -> tuple[torch.Tensor, ...]:
+    """The command axes, zero where the gait is ``stand`` (standing means not moving)."""
+    return tuple(torch.where(gait == STAND, 0.0, axis) for axis in axes)
+
+
+def draw_change_steps(cfg: EnvConfig, k: int, uniform: Uniform, device: torch.device) -> torch.Tensor:
+    """The step (k,) at which each starting episode's command is drawn anew (-1: never), ``change_share`` of them
+    at a uniform step inside the episode."""
+    share = cfg.joystick.change_share
+    if share <= 0:
+        return torch.full((k,), -1, dtype=torch.long, device=device)
+    step = (uniform(k, 1.0, cfg.episode_length - 1.0)).long()
+    return torch.where(uniform(k, 0.0, 1.0) < share, step, -1)
