@@ -79,7 +79,7 @@ def test_controller_rebuilds_env_observations(tmp_path):
     env = _env(0.4, 0.1)
     obs = env.reset()
     ctrl.reset(gait_time=float(env.cmd.gait_time0[0]))
-    ctrl.set_command(0.4, 0.1)
+    ctrl.set_command(0.4, wz=0.1)
     for step in range(60):
         state = state_from_qpos_qvel(env.qpos[0].numpy(), env.qvel[0].numpy())
         np.testing.assert_allclose(ctrl.observation(state), obs[0].numpy(), atol=2e-5, err_msg=f"step {step}")

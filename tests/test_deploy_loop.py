@@ -21,7 +21,7 @@ from metaloco.deploy.play import EpisodeSetup, run_episode
 from metaloco.deploy.safety import Safety, SafetyConfig
 from metaloco.deploy.sensors import SENSOR_PRESETS, SensorConfig, SensorReading, quat_from_rotvec
 from metaloco.deploy.sim_robot import MujocoRobot, describe_model
-from metaloco.motion.commands import constant
+from metaloco.motion.commands import Entry, constant
 from metaloco.robots.mjcf import build_model
 from metaloco.robots.spec import load_template
 
@@ -72,7 +72,7 @@ def test_loop_runs_soft_start_settle_and_policy_at_their_rates(go1_desc):
     clock = FakeClock()
     crouch = go1_desc.stance_pose + np.tile([0.0, 0.3, -0.6], 4)
     robot = FakeRobot(clock, crouch)
-    result = _loop(go1_desc, robot, clock).run(0.2, (0.3, 0.0))
+    result = _loop(go1_desc, robot, clock).run(0.2, Entry(0.0, 0.3, 0.0))
     assert result.stop_reason is None and result.overruns == 0
     assert result.phases == {"soft_start": 10, "settle": 5, "policy": 20} and result.ticks == 35
     assert result.policy_steps == 10  # 100 Hz ticks, the policy every second tick

@@ -12,9 +12,10 @@ from typer.testing import CliRunner
 
 from metaloco import MetalocoError
 from metaloco.cli import app
+from metaloco.envs.config import EnvConfig
 from metaloco.evaluation import field
 from metaloco.evaluation.field import Task, Traces
-from metaloco.motion.commands import command_at, constant, parse_timeline
+from metaloco.motion.commands import Entry, command_at, constant, parse_timeline
 from metaloco.terrain.scenes import Terrain
 
 DT = 0.02
@@ -25,6 +26,8 @@ def traces(steps: int, episodes: int = 1, **arrays) -> Traces:
     base = {"xy": np.zeros((episodes, steps, 2)), "vx": np.zeros((episodes, steps)), "wz": np.zeros((episodes, steps)),
             "height": np.full((episodes, steps), 0.3), "feet_clearance": np.zeros((episodes, steps, 4)),
             "v_cmd": np.zeros((episodes, steps)), "w_cmd": np.zeros((episodes, steps)),
+            "vy": np.zeros((episodes, steps)), "vy_cmd": np.zeros((episodes, steps)),
+            "contact": np.ones((episodes, steps, 4)), "ref_contact": np.ones((episodes, steps, 4)),
             "alive": np.ones((episodes, steps), dtype=bool), "fall_code": np.zeros(episodes, dtype=np.int64)}
     base.update(arrays)
     return Traces(DT, **base)
@@ -72,11 +75,11 @@ def test_stand_drift_lift_offs_and_height_error():
 
 
 def test_settle_time_of_a_step_response():
-    timeline = ((0.0, 0.0, 0.0), (2.0, 0.5, 0.0), (4.0, 0.5, 0.6))
+    timeline = (Entry(0.0, 0.0, 0.0), Entry(2.0, 0.5, 0.0), Entry(4.0, 0.5, 0.6))
     steps = 300
     t = DT * np.arange(1, steps + 1)
-    v_cmd = np.array([command_at(timeline, x - DT / 2)[0] for x in t])[None]
-    w_cmd = np.array([command_at(timeline, x - DT / 2)[1] for x in t])[None]
+    v_cmd = np.array([command_at(timeline, x - DT / 2).vx for x in t])[None]
+    w_cmd = np.array([command_at(timeline, x - DT / 2).wz for x in t])[None]
     vx = np.where(t > 2.3 + 1e-9, 0.5, 0.0)[None]  # reaches the speed 0.3 s after the change
     wz = np.where(t > 5.0 + 1e-9, 0.6, 0.0)[None]  # the turn takes 1 s
     settle = field.settle_times(traces(steps, vx=vx, wz=wz, v_cmd=v_cmd, w_cmd=w_cmd), timeline, period=DT)
@@ -157,14 +160,44 @@ def test_field_rows_on_the_shipped_policy(shipped):
 
 
 def test_field_jobs_cover_each_row_with_the_robots_in_turn():
+    from metaloco.config import preset
+
     tasks = field.field_tasks()
-    jobs = field.field_jobs(tasks, 3, per_row=4)
-    supported = [i for i, t in enumerate(tasks) if t.group != "lateral"]
+    forward_only = EnvConfig()  # trot only, no lateral input: the policies trained before the joystick
+    jobs = field.field_jobs(tasks, 3, forward_only, per_row=4)
+    supported = [i for i, t in enumerate(tasks) if t.group != "lateral"
+                 and all(e.gait in (None, "trot") for e in t.timeline)]
     assert sorted({j.task for j in jobs}) == supported
     assert [j.robot for j in jobs if j.task == 0] == [0, 1, 2, 0]
     assert len({j.seed for j in jobs}) == len(jobs)
-    one = field.field_jobs(tasks, 40)
+    one = field.field_jobs(tasks, 40, forward_only)
     assert all(sum(j.task == i for j in one) == 40 for i in supported)
+    joystick = field.field_jobs(tasks, 3, preset("laptop_joystick").env)
+    assert sorted({j.task for j in joystick}) == list(range(len(tasks)))  # a joystick policy runs every row
+    assert field.supported(tasks[supported[0]], forward_only) is None
+    assert "no lateral command" in field.supported(next(t for t in tasks if t.group == "lateral"), forward_only)
+    assert "not trained on walk" in field.supported(next(t for t in tasks if t.name == "gait/walk/0.2"), forward_only)
+
+
+def test_the_switch_timeline_takes_every_ordered_pair_of_gaits_once():
+    timeline = field.switch_timeline()
+    pairs = [(a.gait, b.gait) for a, b in zip(timeline, timeline[1:])]
+    gaits = field.MOVING_GAITS
+    assert sorted(pairs) == sorted((a, b) for a in gaits for b in gaits if a != b)
+    assert timeline[0].gait == timeline[-1].gait == "trot"
+    assert [e.t for e in timeline] == pytest.approx([k * field.SWITCH_SEGMENT_S for k in range(len(timeline))])
+
+
+def test_tracking_and_contact_schedule_scores_on_constructed_traces():
+    steps = 100  # 2 s: the scores count the samples after 1 s
+    vy = np.full((1, steps), 0.25)
+    vy[0, :49] = 5.0  # before the settling second (samples end at t = 0.02, 0.04, ...): ignored
+    tr = traces(steps, vy=vy, vy_cmd=np.full((1, steps), 0.2))
+    assert field.tracking_errors(tr, "vy") == pytest.approx([0.05])
+    contact = np.ones((1, steps, 4))
+    contact[0, 60:70, 0] = 0.0  # foot 0 off the ground for 10 of the 51 samples counted
+    schedule = traces(steps, contact=contact)
+    assert field.contact_match(schedule) == pytest.approx([1 - 10 / (51 * 4)])
 
 
 def test_the_field_plot(tmp_path):
@@ -180,13 +213,17 @@ def test_the_field_plot(tmp_path):
 
 # ---- timelines and play --------------------------------------------------------------------------------------
 def test_parse_timeline_text_and_file(tmp_path):
-    assert parse_timeline("0:0,0;2:0.5,0;5:0.5,0.6") == ((0, 0, 0), (2, 0.5, 0), (5, 0.5, 0.6))
+    assert parse_timeline("0:0,0;2:0.5,0;5:0.5,0.6") == ((0, 0, 0, 0, None), (2, 0.5, 0, 0, None),
+                                                         (5, 0.5, 0.6, 0, None))
     path = tmp_path / "drive.txt"
-    path.write_text("# stand, then walk\n0:0,0\n2:0.5,0  # walk\n")
-    assert parse_timeline(str(path)) == ((0, 0, 0), (2, 0.5, 0))
-    assert command_at(parse_timeline("0:0,0;2:0.5,0.1"), 1.99) == (0, 0) and command_at(constant(1, 2), 9) == (1, 2)
+    path.write_text("# stand, then walk sideways, then walk\n0:stand\n2:0.1,0.3,0  # lateral\n4:0.4,0,walk\n")
+    assert parse_timeline(str(path)) == ((0, 0, 0, 0, "stand"), (2, 0.1, 0, 0.3, None), (4, 0.4, 0, 0, "walk"))
+    at = command_at(parse_timeline("0:0,0;2:0.5,0.1"), 1.99)
+    assert (at.vx, at.wz) == (0, 0) and command_at(constant(1, 2), 9)[1:3] == (1, 2)
     for text, message in (("1:0,0", "must start at 0"), ("0:0,0;2:1,0;2:0,0", "must increase"),
-                          ("0:0", "is not t:vx,wz"), ("0:2,0", "out of range"), ("", "no commands")):
+                          ("0:0", "is not t:vx,wz"), ("0:2,0", "out of range"), ("", "no commands"),
+                          ("0:0,1.5,0", "lateral speed 1.5 is out of range"), ("0:0.3,0,stand", "stand gait takes"),
+                          ("0:0.3,0,0,0", "is not t:vx,wz")):
         with pytest.raises(MetalocoError, match=message):
             parse_timeline(text)
 
@@ -196,7 +233,8 @@ def test_play_on_terrain_with_a_timeline(tmp_path):
                                       "0:0,0;0.5:0.3,0", "--duration", "1.5", "--json"])
     assert result.exit_code == 0, result.output
     info = json.loads(result.stdout)
-    assert info["terrain"] == "boxes/0.05" and info["commands"] == [[0, 0, 0], [0.5, 0.3, 0]]
+    assert info["terrain"] == "boxes/0.05"
+    assert [(c["t"], c["vx"], c["wz"]) for c in info["commands"]] == [(0, 0, 0), (0.5, 0.3, 0)]
     assert info["survived"] and info["mean_forward_speed"] > 0.05
     bad = CliRunner().invoke(app, ["play", "--robot", "go1", "--terrain", "steps:0.1"])
     assert isinstance(bad.exception, MetalocoError) and "unknown terrain 'steps'" in str(bad.exception)
@@ -225,7 +263,8 @@ def test_cli_field_test_of_one_robot_file(tmp_path):
     rows = json.loads((out / "eval.json").read_text())["protocols"]["field"]["rows"]
     assert [r["name"] for r in rows] == [t.name for t in field.field_tasks()]
     supported = [r for r in rows if r["supported"]]
-    assert all(r["episodes"] == 1 for r in supported) and len(supported) == len(rows) - len(field.LATERAL_SPEEDS)
+    unsupported = len(field.LATERAL_SPEEDS) + 4 * len(field.GAIT_SPEEDS) + 1  # no lateral, trot only, no switches
+    assert all(r["episodes"] == 1 for r in supported) and len(supported) == len(rows) - unsupported
     assert rows[0]["name"] == "terrain/flat" and rows[0]["success"] == 1.0
     assert (out / "field_terrain.png").exists() and "field_terrain.png" in (out / "eval.md").read_text()
     assert json.loads(result.stdout)["protocols"]["field"]["rows"] == rows

@@ -4,13 +4,17 @@ Control loop at the policy's rate (50 Hz), PD at the robot's own rate::
 
     ctrl = Controller("policy.onnx")
     ctrl.reset()
-    ctrl.set_command(vx=0.5, wz=0.0)
+    ctrl.set_command(vx=0.5, vy=0.0, wz=0.0)  # and gait="walk", or gait="stand"; a zero command stands
     while running:
         targets = ctrl(RobotState(joint_pos=q, joint_vel=dq, base_height=h, base_lin_vel=v_b,
                                   base_ang_vel=w_b, gravity=g_b))  # canonical order FR, FL, RR, RL
         send_position_targets(targets)  # then wait for the next 20 ms tick
 
 Vectors are in the base frame (x forward, y left, z up); joints follow the canonical convention (SPEC 3).
+
+Gaits follow the training environment's rule (``LocomotionEnv.change_commands``): a new speed acts at once, a new
+gait at the running gait's next instant with every foot on the ground, from its own such instant nearest the clock;
+below the policy's ``stand_below`` the gait is ``stand``. Policies trained before gait commands know the trot only.
 ``state_from_qpos_qvel`` builds a RobotState from a MuJoCo free-base state of a canonical model.
 
 A real robot measures neither base height nor base linear velocity: give the controller a state estimator
@@ -36,7 +40,7 @@ import onnxruntime as ort
 from metaloco import MetalocoError
 from metaloco.deploy.estimator import Estimate, StateEstimator
 from metaloco.deploy.sensors import SensorReading
-from metaloco.motion.gait import Gait
+from metaloco.motion.gait import Gait, start_clock, switch_due
 
 
 @dataclass
@@ -95,14 +99,19 @@ class Controller:
         if raw is None:
             raise MetalocoError(f"{path} has no metaloco metadata; export it with `metaloco export`")
         self.meta = meta = json.loads(raw)
-        g = meta["gait"]
-        self.gait = Gait(g["name"], float(g["period"]), float(g["duty"]), tuple(g["offsets"]))
+        commands = meta.get("commands") or {"gaits": {meta["gait"]["name"]: meta["gait"]}, "stand_below": 0.0,
+                                            "default_gait": meta["gait"]["name"]}
+        self.gaits = {name: Gait(g["name"], float(g["period"]), float(g["duty"]), tuple(g["offsets"]))
+                      for name, g in commands["gaits"].items()}
+        self.default_gait = self.gaits[commands["default_gait"]]
+        self.stand_below = float(commands["stand_below"])
         self.dt = 1.0 / float(meta["control_rate_hz"])
         self.state_size = int(meta["state_size"])
         self.layout = [(e["name"], int(e["size"])) for e in meta["observation"]]
         self.action_offset = np.tile(np.asarray(meta["action_offset"], dtype=np.float64), 4)
         self.action_scale = float(meta["action_scale"])
-        self.command = (0.0, 0.0)
+        self.lateral = any(name == "vy_cmd" for name, _ in self.layout)
+        self.command = (0.0, 0.0, 0.0)  # vx, vy, wz
         self.reset()
 
     def reset(self, gait_time: float = 0.0) -> None:
@@ -117,10 +126,47 @@ class Controller:
         self.time0 = float(gait_time)
         self.steps = 0
         self._t_start: float | None = None
+        self.gait = self.default_gait
+        self.pending: Gait | None = None
+        self.clock_shift = 0.0  # the current gait's clock is gait_time + clock_shift (a switch moves it)
+        self._last_clock: float | None = None
 
-    def set_command(self, vx: float, wz: float) -> None:
-        """Forward speed (m/s, base heading) and turning rate (rad/s) from now on."""
-        self.command = (float(vx), float(wz))
+    def set_command(self, vx: float, vy: float = 0.0, wz: float = 0.0, gait: str | None = None) -> None:
+        """Forward and lateral speed (m/s, base heading frame, y to the left), turning rate (rad/s) and gait from
+        now on. ``gait`` None keeps the moving gait, and stands below the policy's threshold; "stand" stands."""
+        vx, vy, wz = float(vx), float(vy), float(wz)
+        if vy and not self.lateral:
+            raise MetalocoError("this policy takes no lateral command (its observation has no vy_cmd)")
+        if gait is not None and gait not in self.gaits:
+            raise MetalocoError(f"this policy was not trained on the gait '{gait}'; it knows {', '.join(self.gaits)}")
+        if gait is None:
+            moving = self.pending or self.gait
+            gait = self.default_gait.name if moving.name == "stand" else moving.name
+            if self.stand_below > 0 and math.hypot(vx, vy) < self.stand_below and abs(wz) < self.stand_below:
+                gait = "stand"
+        if gait == "stand":
+            vx = vy = wz = 0.0
+        self.command = (vx, vy, wz)
+        target = self.gaits[gait]
+        self.pending = None if target is self.gait else target  # from standing it acts at the next tick
+
+    def _switch_gait(self, clock_time: float) -> None:
+        """Take the pending gait if its switch is due at gait clock time ``clock_time`` (s): the running gait's
+        clock passed one of its switch points since the last tick (the stand gait: always)."""
+        if self.pending is None:
+            return
+        now = (clock_time + self.clock_shift) / self.gait.period
+        before = now if self._last_clock is None else (self._last_clock + self.clock_shift) / self.gait.period
+        if switch_due(self.gait, before, now) > 0:
+            cycles = float(start_clock(self.pending, now))  # in cycles, as the environment does
+            self.clock_shift = cycles * self.pending.period - clock_time
+            self.gait, self.pending = self.pending, None
+
+    def phase_at(self, clock_time: float) -> np.ndarray | None:
+        """The gait phase per leg at gait clock time ``clock_time`` (None while standing: all feet in stance)."""
+        if self.gait.duty >= 1.0:
+            return None
+        return self.gait.phase(np.asarray(clock_time + self.clock_shift))
 
     @property
     def gait_time(self) -> float:
@@ -140,7 +186,7 @@ class Controller:
         if self.estimator is None:
             raise MetalocoError("sensor readings need a state estimator: "
                                 "Controller(..., estimator=StateEstimator(...))")
-        phase = None if self._t_start is None else self.gait.phase(np.asarray(self.gait_time_at(reading.t)))
+        phase = None if self._t_start is None else self.phase_at(self.gait_time_at(reading.t))
         return self.estimator.update(reading, phase)
 
     def estimated_state(self, reading: SensorReading) -> RobotState:
@@ -150,16 +196,22 @@ class Controller:
                           base_lin_vel=est.base_lin_vel, base_ang_vel=reading.imu_gyro, gravity=reading.gravity)
 
     def observation(self, robot_state: RobotState | Mapping, t: float | None = None) -> np.ndarray:
-        """The 56-value observation the policy was trained on, for this tick (does not advance the clock)."""
+        """The observation the policy was trained on (its layout), for this tick. A gait change that is due now
+        takes effect here; the clock itself advances with the action (``__call__``)."""
         s = robot_state if isinstance(robot_state, RobotState) else RobotState(**robot_state)
-        phase = self.gait.phase(np.asarray(self.gait_time_at(t)))
+        clock = self.gait_time_at(t)
+        self._switch_gait(clock)
+        self._last_clock = clock
+        phase = self.phase_at(clock)
+        phase = np.full(4, math.pi / 2) if phase is None else phase
         joint_pos = np.asarray(s.joint_pos, dtype=np.float64)
         if self.latency:
             joint_pos = joint_pos + self.latency * np.asarray(s.joint_vel, dtype=np.float64)
         parts = {
             "joint_pos": joint_pos, "joint_vel": s.joint_vel, "base_height": [s.base_height],
             "base_lin_vel": s.base_lin_vel, "base_ang_vel": s.base_ang_vel, "gravity": s.gravity,
-            "v_cmd": [self.command[0]], "w_cmd": [self.command[1]], "cos_phase": np.cos(phase),
+            "v_cmd": [self.command[0]], "vy_cmd": [self.command[1]], "w_cmd": [self.command[2]],
+            "cos_phase": np.cos(phase),
             "sin_phase": np.sin(phase), "prev_action": self._prev_action(s),
         }
         values = []

@@ -100,5 +100,8 @@ def _walk(model: mujoco.MjModel, onnx_path: Path, setup: EpisodeSetup, h0: float
         cause = info["fall_cause"]
         code = 1 + (CAUSES.index(cause) if cause in CAUSES else CAUSES.index("tilt"))
         alive[0, count - 1:] = False
-    return Traces(POLICY_DT, xy, vx, wz, np.zeros((1, steps)), np.zeros((1, steps, 4)),
-                  np.full((1, steps), FIELD_SPEED), np.zeros((1, steps)), alive, np.array([code]))
+    zeros = np.zeros((1, steps))
+    return Traces(POLICY_DT, xy=xy, vx=vx, wz=wz, height=zeros, feet_clearance=np.zeros((1, steps, 4)),
+                  v_cmd=np.full((1, steps), FIELD_SPEED), w_cmd=zeros, vy=zeros, vy_cmd=zeros,
+                  contact=np.zeros((1, steps, 4)), ref_contact=np.zeros((1, steps, 4)), alive=alive,
+                  fall_code=np.array([code]))

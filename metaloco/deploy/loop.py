@@ -14,7 +14,7 @@ The robot and the clock are small protocols, so a simulator and a vendor SDK loo
         def send_targets(self, q, kp, kd) -> None: ...  # 12 position targets and PD gains to the motor drivers
 
     loop = DeployLoop(Go1Robot(), controller, Safety(description), WallClock())
-    result = loop.run(walk_seconds=10.0, command=(0.3, 0.0))
+    result = loop.run(walk_seconds=10.0, command=Entry(0.0, vx=0.3, wz=0.0))  # metaloco.motion.commands.Entry
 """
 
 from __future__ import annotations
@@ -31,6 +31,7 @@ from metaloco import MetalocoError
 from metaloco.deploy.controller import Controller, RobotState
 from metaloco.deploy.safety import Safety
 from metaloco.deploy.sensors import SensorReading
+from metaloco.motion.commands import Entry
 
 
 class Robot(Protocol):
@@ -91,7 +92,7 @@ class DeployLoop:
         self.clock = clock if clock is not None else WallClock()
         self.config = config or LoopConfig()
 
-    def run(self, walk_seconds: float, command: tuple[float, float] = (0.0, 0.0),
+    def run(self, walk_seconds: float, command: Entry = Entry(0.0, 0.0, 0.0),
             on_tick: Callable[[str, SensorReading | RobotState], bool | None] | None = None) -> LoopResult:
         cfg, safety, ctrl = self.config, self.safety, self.controller
         period = 1.0 / cfg.rate_hz
@@ -130,7 +131,7 @@ class DeployLoop:
                 k = tick - start_ticks - settle_ticks
                 if k == 0:
                     ctrl.reset()
-                    ctrl.set_command(*command)
+                    ctrl.set_command(command.vx, command.vy, command.wz, command.gait)
                 if k % cfg.policy_every == 0:
                     # A reading carries its own time stamp; a ground-truth state is stamped with the loop's clock.
                     raw = ctrl(reading, t=None if isinstance(reading, SensorReading) else began)

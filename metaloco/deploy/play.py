@@ -93,7 +93,7 @@ def run_episode(model: mujoco.MjModel, onnx_path: Path | str, commands: Timeline
             return False
         if policy_ticks % setup.loop.policy_every == 0:
             d = robot.data
-            vx, wz = command_at(commands, policy_ticks / setup.loop.rate_hz)
+            vx, wz = command_at(commands, policy_ticks / setup.loop.rate_hz)[1:3]
             if robot.fell is None and policy_ticks >= warmup_ticks:
                 w, x, y, z = d.qpos[3:7]
                 yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
@@ -109,16 +109,17 @@ def run_episode(model: mujoco.MjModel, onnx_path: Path | str, commands: Timeline
                 ended = True
                 return True
         policy_ticks += 1
-        controller.set_command(*command_at(commands, policy_ticks / setup.loop.rate_hz))  # for the next action
+        entry = command_at(commands, policy_ticks / setup.loop.rate_hz)  # for the next action
+        controller.set_command(entry.vx, entry.vy, entry.wz, entry.gait)
         return False
 
-    result = loop.run(duration, commands[0][1:], on_tick)
+    result = loop.run(duration, commands[0], on_tick)
     stopped = result.stop_reason if not ended else None
     fell_cause = robot.fell or (f"safety stop: {stopped}" if stopped else None)
     fell_at = robot.fell_at if robot.fell else (robot.now() if stopped else None)
     return {
         "sensors": setup.sensors, "steps": result.policy_steps, "duration": result.policy_steps * controller.dt,
-        "commands": [list(c) for c in commands], "survived": fell_cause is None, "fell_at": fell_at,
+        "commands": [c._asdict() for c in commands], "survived": fell_cause is None, "fell_at": fell_at,
         "fall_cause": fell_cause, "tracking_error": float(np.mean(speed_err)) if speed_err else float("nan"),
         "yaw_rate_error": float(np.mean(yaw_err)) if yaw_err else float("nan"),
         "mean_forward_speed": float(np.mean(speeds)) if speeds else float("nan"),

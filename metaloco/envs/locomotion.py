@@ -136,7 +136,7 @@ class LocomotionEnv:
     def set_commands(self, vx: torch.Tensor, wz: torch.Tensor, vy: torch.Tensor | None = None,
                      gait: torch.Tensor | None = None) -> None:
         """Fix each slot's command (B,) for the episodes that start from now on (evaluation); ``gait``: indices
-        into ``GAIT_NAMES`` (default ``EnvConfig.gait``, or stand below ``stand_below``)."""
+        into ``GAIT_NAMES`` (None or -1: ``EnvConfig.gait``, or stand below ``stand_below``)."""
         vx = vx.to(self.device, torch.float32, copy=True)
         vy = torch.zeros_like(vx) if vy is None else vy.to(self.device, torch.float32, copy=True)
         wz = wz.to(self.device, torch.float32, copy=True)
@@ -144,14 +144,16 @@ class LocomotionEnv:
         self.fixed_commands = (*zero_if_standing(gait, vx, vy, wz), gait)
 
     def _resolve_gait(self, vx, vy, wz, gait: torch.Tensor | None, current: torch.Tensor | None = None) -> torch.Tensor:
-        """The gait a command asks for: the one given; else the current moving gait (``EnvConfig.gait`` when there is
-        none); and stand below ``stand_below``."""
+        """The gait a command asks for: the one given; where none is (None, or -1 in a row), the current moving gait
+        (``EnvConfig.gait`` when there is none), and stand below ``stand_below``."""
+        own = torch.full_like(vx, self.default_gait, dtype=torch.long)
+        if current is not None:
+            own = torch.where(current == STAND, own, current)
+        own = standing_gait(self.cfg, vx, vy, wz, own)
         if gait is None:
-            gait = torch.full_like(vx, self.default_gait, dtype=torch.long)
-            if current is not None:
-                gait = torch.where(current == STAND, gait, current)
-            return standing_gait(self.cfg, vx, vy, wz, gait)
-        return gait.to(self.device, torch.long)
+            return own
+        gait = gait.to(self.device, torch.long)
+        return torch.where(gait < 0, own, gait)
 
     @torch.inference_mode()
     def change_commands(self, ids: torch.Tensor, vx: torch.Tensor, wz: torch.Tensor, vy: torch.Tensor | None = None,

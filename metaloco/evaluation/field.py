@@ -12,7 +12,16 @@ Each step's state is recorded and the rows are scored from those traces by the p
   (distance over the time to reach it, or over the time walked) over the command;
 - ``yaw/<w>`` and ``yaw/<w>/vx0.4``: turn at ``w`` rad/s standing and walking; score: mean ``|yaw rate - w|``
   after ``YAW_SETTLE_S``; success: survived with that within ``YAW_TOLERANCE``;
-- ``lateral/<v>``: sideways at ``v`` m/s; "not supported" while the observation has no lateral command;
+- ``lateral/<v>``: sideways at ``v`` m/s; score: mean ``|v_lateral - command|`` after ``TRACK_SETTLE_S``; success:
+  survived with that within ``LATERAL_TOLERANCE``; "not supported" for a policy without a lateral command;
+- ``forward/<v>``: straight at ``v`` m/s (the robot's reach where lower); score: mean ``|vx - command|`` after
+  ``TRACK_SETTLE_S``; success: survived with that within ``FORWARD_TOLERANCE``;
+- ``gait/<name>/<v>``: each moving gait at ``v`` m/s; score: the contact schedule matched (the share of foot samples
+  after ``TRACK_SETTLE_S`` where a foot is on the ground exactly when its phase says stance); success: survived,
+  matched at least ``GAIT_MATCH`` and tracked within ``FORWARD_TOLERANCE``. Robots whose reach at that gait is
+  below ``v`` are not commanded it (the reach rule): their episodes leave the row, counted in ``beyond_reach``;
+- ``gait_switch``: walking at ``SWITCH_SPEED`` through every ordered pair of moving gaits (``switch_timeline``);
+  success: survived;
 - ``stand``: ``STAND_WALK_S`` of walking, then a zero command; over ``STAND_S`` after ``STAND_SETTLE_S``: the base's
   drift (m, start to end), foot lift-offs (a foot rising more than ``LIFT_OFF`` m above the ground under it) and
   the base height error against the nominal height; success: survived with no lift-off, drift within
@@ -42,8 +51,9 @@ from metaloco.envs.config import EnvConfig, RandomizationConfig, TerrainConfig
 from metaloco.envs.locomotion import LocomotionEnv
 from metaloco.envs.math import roll_pitch_yaw, to_heading
 from metaloco.learning.policies import ActorCritic
-from metaloco.motion.commands import Timeline
+from metaloco.motion.commands import Entry, Timeline, constant
 from metaloco.motion.gait import get_gait
+from metaloco.motion.reference import gait_index
 from metaloco.robots.mjcf import robot_xml
 from metaloco.robots.spec import RobotSpec
 from metaloco.sim.backend import make_backend, model_structure
@@ -60,6 +70,13 @@ YAW_SECONDS = 5.0
 YAW_SETTLE_S = 1.0
 YAW_TOLERANCE = 0.1  # rad/s
 LATERAL_SPEEDS = (-0.4, -0.2, 0.2, 0.4)  # m/s
+FORWARD_SPEEDS = (-1.0, -0.7, 0.7, 1.0, 1.5)  # m/s; the walk test has 0.1-0.4
+MOVING_GAITS = ("trot", "walk", "pace", "bound", "pronk")
+GAIT_SPEEDS = (0.2, 0.5)  # m/s
+TRACK_SECONDS, TRACK_SETTLE_S = 6.0, 1.0
+LATERAL_TOLERANCE, FORWARD_TOLERANCE = 0.08, 0.1  # m/s
+GAIT_MATCH = 0.85
+SWITCH_SPEED, SWITCH_SEGMENT_S = 0.3, 1.5
 STAND_WALK_S, STAND_SETTLE_S, STAND_S = 2.0, 1.0, 10.0
 LIFT_OFF = 0.01  # m above the ground
 STAND_DRIFT, STAND_HEIGHT = 0.02, 0.01  # m
@@ -74,10 +91,10 @@ BATCH_SIZE = 256
 
 @dataclass(frozen=True)
 class Task:
-    """One row: a command timeline ((from t, vx, wz), ...) of ``seconds`` on a terrain."""
+    """One row: a command timeline (``motion.commands.Entry``, ...) of ``seconds`` on a terrain."""
 
     name: str
-    group: str  # terrain | yaw | lateral | stand | sequence
+    group: str  # terrain | yaw | lateral | forward | gait | gait_switch | stand | sequence
     timeline: Timeline
     seconds: float
     terrain: Terrain = Terrain("flat")
@@ -85,16 +102,47 @@ class Task:
 
 def field_tasks() -> list[Task]:
     """Every row of the field protocol, in report order."""
-    tasks = [Task(f"terrain/{t.name}", "terrain", ((0.0, FIELD_SPEED, 0.0),), TERRAIN_SECONDS, t)
+    tasks = [Task(f"terrain/{t.name}", "terrain", constant(FIELD_SPEED, 0.0), TERRAIN_SECONDS, t)
              for t in field_terrains()]
     for vx in (0.0, YAW_FORWARD):
-        tasks += [Task(f"yaw/{w:+g}" + (f"/vx{vx:g}" if vx else ""), "yaw", ((0.0, vx, w),), YAW_SECONDS)
+        tasks += [Task(f"yaw/{w:+g}" + (f"/vx{vx:g}" if vx else ""), "yaw", constant(vx, w), YAW_SECONDS)
                   for w in YAW_RATES]
-    tasks += [Task(f"lateral/{v:+g}", "lateral", ((0.0, 0.0, 0.0),), 0.0) for v in LATERAL_SPEEDS]
-    tasks.append(Task("stand", "stand", ((0.0, FIELD_SPEED, 0.0), (STAND_WALK_S, 0.0, 0.0)),
+    tasks += [Task(f"lateral/{v:+g}", "lateral", constant(0.0, 0.0, vy=v), TRACK_SECONDS) for v in LATERAL_SPEEDS]
+    tasks += [Task(f"forward/{v:+g}", "forward", constant(v, 0.0), TRACK_SECONDS) for v in FORWARD_SPEEDS]
+    tasks += [Task(f"gait/{g}/{v:g}", "gait", constant(v, 0.0, gait=g), TRACK_SECONDS)
+              for g in MOVING_GAITS for v in GAIT_SPEEDS]
+    switches = switch_timeline()
+    tasks.append(Task("gait_switch", "gait_switch", switches, switches[-1].t + SWITCH_SEGMENT_S))
+    tasks.append(Task("stand", "stand", (Entry(0.0, FIELD_SPEED, 0.0), Entry(STAND_WALK_S, 0.0, 0.0)),
                       STAND_WALK_S + STAND_SETTLE_S + STAND_S))
-    tasks.append(Task("sequence", "sequence", SEQUENCE, SEQUENCE_SECONDS))
+    tasks.append(Task("sequence", "sequence", tuple(Entry(*e) for e in SEQUENCE), SEQUENCE_SECONDS))
     return tasks
+
+
+def switch_timeline(gaits: tuple[str, ...] = MOVING_GAITS) -> Timeline:
+    """Walking at ``SWITCH_SPEED``, a gait every ``SWITCH_SEGMENT_S``, in an order that takes every ordered pair of
+    ``gaits`` once (an Euler circuit of the complete directed graph, from and back to the first)."""
+    unused = {g: [h for h in gaits if h != g] for g in gaits}
+    stack, circuit = [gaits[0]], []
+    while stack:  # Hierholzer
+        if unused[stack[-1]]:
+            stack.append(unused[stack[-1]].pop(0))
+        else:
+            circuit.append(stack.pop())
+    circuit.reverse()
+    return tuple(Entry(k * SWITCH_SEGMENT_S, SWITCH_SPEED, 0.0, 0.0, g) for k, g in enumerate(circuit))
+
+
+def supported(task: Task, env_cfg: EnvConfig) -> str | None:
+    """Why a policy of this configuration cannot run ``task`` (None: it can): a lateral command without a lateral
+    input, or a gait it was not trained on."""
+    if task.group == "lateral" and not any(name == "vy_cmd" for name, _ in env_cfg.layout):
+        return "not supported: the policy has no lateral command"
+    trained = {env_cfg.gait, *env_cfg.joystick.gaits}
+    missing = sorted({e.gait for e in task.timeline if e.gait is not None} - trained)
+    if missing:
+        return f"not supported: the policy was not trained on {', '.join(missing)}"
+    return None
 
 
 # ---- traces ---------------------------------------------------------------------------------------------------
@@ -104,8 +152,8 @@ class Traces:
     that hold (the robot had not fallen by the end of that step). Velocities in the heading frame, yaw rate in the
     world frame, the base's height above the ground under its feet and each foot's clearance (its sphere's bottom
 above the ground under it).
-    ``v_cmd``/``w_cmd`` (E, T) are the commands in force (as limited to the robot's reach). ``fall_code`` (E,): 0
-    none, else 1 + index into ``protocols.FALL_NAMES``."""
+    ``v_cmd``/``w_cmd``/``vy_cmd`` (E, T) are the commands in force (limited to the robot's reach).
+    ``fall_code`` (E,): 0 none, else 1 + index into ``protocols.FALL_NAMES``."""
 
     dt: float
     xy: np.ndarray  # (E, T, 2)
@@ -115,6 +163,10 @@ above the ground under it).
     feet_clearance: np.ndarray  # (E, T, 4)
     v_cmd: np.ndarray
     w_cmd: np.ndarray
+    vy: np.ndarray  # (E, T) lateral speed, heading frame
+    vy_cmd: np.ndarray
+    contact: np.ndarray  # (E, T, 4) 1 where a foot is on the ground (clearance within LIFT_OFF)
+    ref_contact: np.ndarray  # (E, T, 4) 1 where its phase says stance
     alive: np.ndarray
     fall_code: np.ndarray
 
@@ -167,6 +219,24 @@ def yaw_errors(tr: Traces, after: float = YAW_SETTLE_S) -> np.ndarray:
     err = np.abs(tr.wz - tr.w_cmd)
     with np.errstate(invalid="ignore"):
         return np.where(mask, err, 0.0).sum(1) / mask.sum(1)
+
+
+def tracking_errors(tr: Traces, axis: str, after: float = TRACK_SETTLE_S) -> np.ndarray:
+    """Per episode: mean |speed - command| along ``axis`` ("vx" or "vy") over the samples alive after ``after`` s
+    (NaN if none)."""
+    mask = tr.alive & (tr.times >= after - 1e-9)
+    err = np.abs(getattr(tr, axis) - (tr.v_cmd if axis == "vx" else tr.vy_cmd))
+    with np.errstate(invalid="ignore"):
+        return np.where(mask, err, 0.0).sum(1) / mask.sum(1)
+
+
+def contact_match(tr: Traces, after: float = TRACK_SETTLE_S) -> np.ndarray:
+    """Per episode: the share of foot samples alive after ``after`` s where the foot is on the ground exactly when
+    its phase says stance (NaN if none)."""
+    mask = tr.alive & (tr.times >= after - 1e-9)
+    agree = ((tr.contact > 0.5) == (tr.ref_contact > 0.5)).mean(-1)
+    with np.errstate(invalid="ignore"):
+        return np.where(mask, agree, 0.0).sum(1) / mask.sum(1)
 
 
 def stand_scores(tr: Traces, nominal_height: np.ndarray, start: float = STAND_WALK_S + STAND_SETTLE_S) -> dict:
@@ -228,7 +298,7 @@ def segment_errors(tr: Traces, timeline: Timeline, skip: float = SETTLE_LIMIT_S)
     t = tr.times
     ends = [entry[0] for entry in timeline[1:]] + [t[-1] + tr.dt]
     rows = []
-    for (begin, vx, wz), end in zip(timeline, ends):
+    for (begin, vx, wz, *_), end in zip(timeline, ends):
         mask = tr.alive & (t > begin + skip - 1e-9) & (t <= end + 1e-9)
         rows.append({"t": begin, "vx": vx, "wz": wz, "vx_error": _mean(np.abs(tr.vx - tr.v_cmd)[mask]),
                      "wz_error": _mean(np.abs(tr.wz - tr.w_cmd)[mask])})
@@ -251,8 +321,40 @@ def terrain_row(task: Task, tr: Traces, h0: np.ndarray, period: float) -> dict:
 
 def yaw_row(task: Task, tr: Traces, h0: np.ndarray, period: float) -> dict:
     err = yaw_errors(tr)
-    vx, wz = task.timeline[0][1:]
+    vx, wz = task.timeline[0].vx, task.timeline[0].wz
     return _row(task, tr, ~tr.fell & (err <= YAW_TOLERANCE), err, "mean |yaw rate - command| [rad/s]", vx=vx, wz=wz)
+
+
+def lateral_row(task: Task, tr: Traces, h0: np.ndarray, period: float) -> dict:
+    err = tracking_errors(tr, "vy")
+    return _row(task, tr, ~tr.fell & (err <= LATERAL_TOLERANCE), err, "mean |v_lateral - command| [m/s]",
+                vy=task.timeline[0].vy)
+
+
+def forward_row(task: Task, tr: Traces, h0: np.ndarray, period: float) -> dict:
+    err = tracking_errors(tr, "vx")
+    return _row(task, tr, ~tr.fell & (err <= FORWARD_TOLERANCE), err, "mean |vx - command| [m/s]",
+                vx=task.timeline[0].vx, commanded=_mean(np.abs(tr.v_cmd[:, 0])))
+
+
+def gait_row(task: Task, tr: Traces, h0: np.ndarray, period: float) -> dict:
+    entry = task.timeline[0]
+    reach = np.abs(tr.v_cmd[:, 0]) >= abs(entry.vx) - 1e-6  # the others were limited to their reach
+    beyond = int((~reach).sum())
+    if not reach.any():
+        return {**unsupported_row(task, f"every robot's reach at {entry.gait} is below {entry.vx:g} m/s"),
+                "beyond_reach": beyond}
+    tr = Traces.concat([tr.episode(e) for e in np.flatnonzero(reach)])
+    match, err = contact_match(tr), tracking_errors(tr, "vx")
+    ok = ~tr.fell & (match >= GAIT_MATCH) & (err <= FORWARD_TOLERANCE)
+    return _row(task, tr, ok, match, "contact schedule matched", gait=entry.gait, vx=entry.vx,
+                tracking_error=_mean(err[np.isfinite(err)]), beyond_reach=beyond)
+
+
+def gait_switch_row(task: Task, tr: Traces, h0: np.ndarray, period: float) -> dict:
+    err = tracking_errors(tr, "vx")
+    return _row(task, tr, ~tr.fell, err, "mean |vx - command| [m/s]", switches=len(task.timeline) - 1,
+                gaits=[e.gait for e in task.timeline])
 
 
 def stand_row(task: Task, tr: Traces, h0: np.ndarray, period: float) -> dict:
@@ -276,14 +378,14 @@ def sequence_row(task: Task, tr: Traces, h0: np.ndarray, period: float) -> dict:
                 segments=segments)
 
 
-ROWS = {"terrain": terrain_row, "yaw": yaw_row, "stand": stand_row, "sequence": sequence_row}
+ROWS = {"terrain": terrain_row, "yaw": yaw_row, "lateral": lateral_row, "forward": forward_row, "gait": gait_row,
+        "gait_switch": gait_switch_row, "stand": stand_row, "sequence": sequence_row}
 """A task group's row from its episodes' traces, its robots' nominal heights ``h0`` and the gait period."""
 
 
-def unsupported_row(task: Task) -> dict:
+def unsupported_row(task: Task, note: str) -> dict:
     return {"name": task.name, "group": task.group, "supported": False, "episodes": 0, "survival": None,
-            "success": None, "score": None, "score_name": "mean |v_lateral - command| [m/s]", "falls": {},
-            "note": "not supported: the policy has no lateral command"}
+            "success": None, "score": None, "score_name": None, "falls": {}, "note": note}
 
 
 # ---- running ---------------------------------------------------------------------------------------------------
@@ -300,25 +402,20 @@ def episodes_per_row(episodes: int) -> int:
     return max(1, min(episodes, EPISODES_PER_ROW))
 
 
-def lateral_supported(env_cfg: EnvConfig) -> bool:
-    """Whether a policy of this configuration takes a lateral command (its observation has ``vy_cmd``)."""
-    return any(name == "vy_cmd" for name, _ in env_cfg.layout)
-
-
-def field_jobs(tasks: list[Task], num_robots: int, per_row: int = EPISODES_PER_ROW, lateral: bool = False) -> list[Job]:
-    """``per_row`` episodes per supported row, robots in turn; each episode its own seed (phase, layout)."""
+def field_jobs(tasks: list[Task], num_robots: int, env_cfg: EnvConfig, per_row: int = EPISODES_PER_ROW) -> list[Job]:
+    """``per_row`` episodes per row the policy supports, robots in turn; each episode its own seed (phase, layout)."""
     jobs = []
     for i, task in enumerate(tasks):
-        if task.group == "lateral" and not lateral:
-            continue
-        jobs += [Job(i, e % num_robots, len(jobs) + e) for e in range(max(per_row, num_robots))]
+        if supported(task, env_cfg) is None:
+            jobs += [Job(i, e % num_robots, len(jobs) + e) for e in range(max(per_row, num_robots))]
     return jobs
 
 
-def total_steps(num_robots: int, per_row: int = EPISODES_PER_ROW, policy_dt: float = 0.02) -> int:
+def total_steps(num_robots: int, env_cfg: EnvConfig, per_row: int = EPISODES_PER_ROW) -> int:
     """Environment steps of the whole protocol at most (terrain episodes end early when every robot is done)."""
     tasks = field_tasks()
-    return sum(round(tasks[j.task].seconds / policy_dt) for j in field_jobs(tasks, num_robots, per_row))
+    jobs = field_jobs(tasks, num_robots, env_cfg, per_row)
+    return sum(round(tasks[j.task].seconds / env_cfg.policy_dt) for j in jobs)
 
 
 def scene_models(robots: list[RobotSpec], specs: list[mujoco.MjSpec] | None = None) -> list[mujoco.MjModel]:
@@ -339,13 +436,13 @@ def run_field(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec], 
     """The field rows (default: every one, ``field_tasks``) on ``robots`` (``models``: plane floors,
     ``field_models``: field floors, per robot)."""
     tasks = tasks or field_tasks()
-    jobs = field_jobs(tasks, len(robots), per_row, lateral_supported(env_cfg))
+    jobs = field_jobs(tasks, len(robots), env_cfg, per_row)
     slot_models = [_slot_model(tasks[j.task], j, robots, models, field_models) for j in jobs]
     # one batch: one timeline of change times, one length, one model structure
     groups: dict[tuple, list[int]] = {}
     for k, job in enumerate(jobs):
         task = tasks[job.task]
-        key = (task.seconds, tuple(e[0] for e in task.timeline), model_structure(slot_models[k]))
+        key = (task.seconds, tuple(e.t for e in task.timeline), model_structure(slot_models[k]))
         groups.setdefault(key, []).append(k)
     traces: list[Traces | None] = [None] * len(jobs)
     threads = torch.get_num_threads()
@@ -365,7 +462,7 @@ def run_field(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec], 
     for i, task in enumerate(tasks):
         index = [k for k, j in enumerate(jobs) if j.task == i]
         if not index:
-            rows.append(unsupported_row(task))
+            rows.append(unsupported_row(task, supported(task, env_cfg) or "no episodes"))
             continue
         tr = Traces.concat([traces[k] for k in index])
         h0 = np.array([robots[jobs[k].robot].nominal_height for k in index])
@@ -395,15 +492,17 @@ def _run_batch(policy: ActorCritic, env_cfg: EnvConfig, robots, models, tasks: l
     env = LocomotionEnv(robots, cfg, models=models, backend=make_backend("cpu", slot_models, cfg.threads),
                         robot_assignment=[j.robot for j in jobs])
     policy = policy.to(env.device)
-    change_steps = {round(e[0] / cfg.policy_dt): k for k, e in enumerate(tasks[0].timeline)}
-    commands = torch.tensor([[e[1:] for e in t.timeline] for t in tasks], dtype=torch.float32)  # (n, segments, 2)
+    change_steps = {round(e.t / cfg.policy_dt): k for k, e in enumerate(tasks[0].timeline)}
+    # (n, segments, 4): vx, wz, vy and the gait's index (-1: the policy's own choice)
+    commands = torch.tensor([[(e.vx, e.wz, e.vy, -1 if e.gait is None else gait_index(e.gait)) for e in t.timeline]
+                             for t in tasks], dtype=torch.float32)
     terrain = tasks[0].group == "terrain"
     rec = {name: torch.zeros(n, steps, *shape) for name, shape in
            (("xy", (2,)), ("vx", ()), ("wz", ()), ("height", ()), ("feet_clearance", (4,)), ("v_cmd", ()),
-            ("w_cmd", ()))}
+            ("w_cmd", ()), ("vy", ()), ("vy_cmd", ()), ("contact", (4,)), ("ref_contact", (4,)))}
     alive_rec = torch.zeros(n, steps, dtype=torch.bool)
     try:
-        env.set_commands(commands[:, 0, 0], commands[:, 0, 1])
+        env.set_commands(*_command(commands[:, 0]))
         obs = env.reset()
         state = torch.zeros(n, policy.actor_state_size)
         alive = torch.ones(n, dtype=torch.bool)
@@ -412,7 +511,7 @@ def _run_batch(policy: ActorCritic, env_cfg: EnvConfig, robots, models, tasks: l
         for t in range(steps):
             if t in change_steps and t > 0:
                 k = change_steps[t]
-                env.change_commands(everyone, commands[:, k, 0], commands[:, k, 1])
+                env.change_commands(everyone, *_command(commands[:, k]))
             action, state = policy.actor_step(obs, state)
             obs, _, done, info = env.step(action)
             new_fall = alive & info["fell"]
@@ -434,14 +533,24 @@ def _run_batch(policy: ActorCritic, env_cfg: EnvConfig, robots, models, tasks: l
     return [batch.episode(i) for i in range(n)]
 
 
+def _command(rows: torch.Tensor) -> tuple[torch.Tensor, ...]:
+    """``(vx, wz, vy, gait)`` for LocomotionEnv.set_commands / change_commands from rows of ``commands``."""
+    return rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3].long()
+
+
 def _record(env: LocomotionEnv, rec: dict, alive_rec: torch.Tensor, t: int, alive: torch.Tensor) -> None:
     qpos, qvel = env.qpos, env.qvel
     _, _, yaw = roll_pitch_yaw(qpos[:, 3:7])
     rec["xy"][:, t] = qpos[:, :2]
-    rec["vx"][:, t] = to_heading(qvel[:, :3], yaw)[:, 0]
+    heading = to_heading(qvel[:, :3], yaw)
+    rec["vx"][:, t] = heading[:, 0]
+    rec["vy"][:, t] = heading[:, 2]
+    rec["vy_cmd"][:, t] = env.cmd.vy
+    rec["ref_contact"][:, t] = (env.phase >= 0).float()
     rec["wz"][:, t] = env.world_yaw_rate(qpos[:, 3:7], qvel)
     rec["height"][:, t] = env.base_height(qpos, env.feet_pos)
     rec["feet_clearance"][:, t] = heights_above(env.ground, env.feet_pos) - env.params.foot_radius[:, None]
+    rec["contact"][:, t] = (rec["feet_clearance"][:, t] <= LIFT_OFF).float()
     rec["v_cmd"][:, t] = env.cmd.vx
     rec["w_cmd"][:, t] = env.cmd.wz
     alive_rec[:, t] = alive

@@ -1,5 +1,6 @@
-"""The field test in reports: a table per task (terrain, yaw, lateral, stand, sequence), the success against terrain
-level plot, and the terminal summary of ``eval --protocol field``. Cells are mean ± std over a group's seeds."""
+"""The field test in reports: a table per task (terrain, yaw, lateral, forward, gaits, stand, sequence), the success
+against terrain level plot, and the terminal summary of ``eval --protocol field``. Cells are mean ± std over a
+group's seeds."""
 
 from __future__ import annotations
 
@@ -96,10 +97,15 @@ def field_tables(groups: Groups) -> str:
                       _cell([r["success"] for r in rows], 3)]
         lines.append(cells)
     parts.append(_table("Turning: mean |yaw rate - command| after 1 s", header, lines))
-    notes = {r.get("note") for name in _names(groups, "lateral") for rows in _rows(groups, name).values()
-             for r in rows if not r["supported"]}
-    parts.append("#### Sideways\n\n" + (", ".join(_names(groups, "lateral")) + ": " + "; ".join(sorted(notes))
-                                        if notes else "see the rows in eval.json") + ".\n")
+    parts.append(_tracking_table(groups, "lateral", "Sideways: mean |v_lateral - command| after 1 s (success: "
+                                 "survived, within 0.08 m/s)"))
+    parts.append(_tracking_table(groups, "forward", "Forward and back beyond the walk test: mean |vx - command| "
+                                 "after 1 s, the command limited to each robot's reach (success: within 0.1 m/s)"))
+    parts.append(_tracking_table(groups, "gait", "Gaits: the contact schedule matched after 1 s (success: survived, "
+                                 "matched >= 0.85, tracking within 0.1 m/s); robots beyond their reach at a gait "
+                                 "are not commanded it"))
+    parts.append(_tracking_table(groups, "gait_switch", "Gait switches while walking at 0.3 m/s, every ordered "
+                                 "pair of moving gaits (success: survived)"))
     header = ["group", "survival", "drift [m]", "foot lift-offs / episode", "feet lifted [share]",
               "base height error [m]", "success"]
     lines = []
@@ -127,6 +133,30 @@ def field_tables(groups: Groups) -> str:
     parts.append(_table("Command sequence: stand, walk, turn while walking, walk back, stand (errors after 1 s "
                         "of each segment)", header, lines) + f"\n{survival}.\n")
     return "\n".join(parts)
+
+
+def _tracking_table(groups: Groups, group: str, title: str) -> str:
+    """A row per task of ``group``: each label's survival, score and success (the row's note where unsupported)."""
+    names = _names(groups, group)
+    if not names:
+        return ""
+    header = ["row"]
+    for label in groups:
+        header += [f"{label} survival", f"{label} score", f"{label} success"]
+    lines, score_names = [], set()
+    for name in names:
+        cells = [name]
+        for rows in _rows(groups, name).values():
+            live = [r for r in rows if r["supported"]]
+            if not live:
+                cells += [rows[0].get("note", "-") if rows else "-", "-", "-"]
+                continue
+            score_names |= {r["score_name"] for r in live}
+            extra = [r["beyond_reach"] for r in live if r.get("beyond_reach")]
+            cells += [_cell([r["survival"] for r in live], 3), _cell([r["score"] for r in live], 3),
+                      _cell([r["success"] for r in live], 3) + (f" ({extra[0]} beyond reach)" if extra else "")]
+        lines.append(cells)
+    return _table(title, header, lines) + (f"\nscore: {'; '.join(sorted(score_names))}.\n" if score_names else "")
 
 
 def plot_field_terrain(groups: Groups, path: Path) -> bool:
@@ -169,14 +199,20 @@ def field_summary_lines(table: dict) -> list[str]:
 
     terrain = line("terrain", lambda r: f"{r['name'][8:]} {r['success']:.2f}")
     yaw = line("yaw", lambda r: f"{r['name'][4:]} err {r['score']:.2f}")
-    lateral = line("lateral", lambda r: f"{r['name'][8:]} {'not supported' if not r['supported'] else r['score']}")
+    def tracked(prefix: int):
+        return lambda r: (f"{r['name'][prefix:]} " + (f"ok {r['success']:.2f}" if r["supported"] else "n/a"))
+
+    lateral = line("lateral", tracked(8))
+    forward = line("forward", tracked(8))
+    gaits = line("gait", tracked(5))
+    switch = line("gait_switch", lambda r: f"surv {r['survival']:.2f}" if r["supported"] else "n/a")
     stand = next(r for r in rows if r["group"] == "stand")
     seq = next(r for r in rows if r["group"] == "sequence")
     lines = [" field  success by terrain (got 4 m without a fall):", terrain]
     if "deployed" in table:
         lines.append(f"{'':>6}  deployed ({table['deployed']['sensors']} sensors) "
                      + " | ".join(f"{r['name'][8:]} {r['success']:.2f}" for r in table["deployed"]["rows"]))
-    return [*lines, yaw, lateral,
+    return [*lines, yaw, lateral, forward, gaits, switch,
             f"{'':>6}  stand    surv {stand['survival']:.2f}, drift {stand['score']:.3f} m, "
             f"{stand['lift_offs']:.1f} lift-offs, height error {stand['height_error']:.4f} m",
             f"{'':>6}  sequence surv {seq['survival']:.2f}, every change settled within 1 s: {seq['success']:.2f}"]

@@ -376,7 +376,7 @@ def run_protocols(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpe
     total = sum(len(jobs) * table[name].steps for name, jobs in plans.items())
     if FIELD in names:
         field_models = field_models or field.scene_models(robots)
-        total += field.total_steps(len(robots), field.episodes_per_row(episodes), env_cfg.policy_dt)
+        total += field.total_steps(len(robots), env_cfg, field.episodes_per_row(episodes))
     results = {}
     with _Bar(total, progress) as bar:
         for i, (name, jobs) in enumerate(plans.items()):
