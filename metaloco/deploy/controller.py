@@ -128,6 +128,7 @@ class Controller:
         self._t_start: float | None = None
         self.gait = self.default_gait
         self.pending: Gait | None = None
+        self._armed = False
         self.clock_shift = 0.0  # the current gait's clock is gait_time + clock_shift (a switch moves it)
         self._last_clock: float | None = None
 
@@ -149,11 +150,15 @@ class Controller:
         self.command = (vx, vy, wz)
         target = self.gaits[gait]
         self.pending = None if target is self.gait else target  # from standing it acts at the next tick
+        self._armed = False  # a moving gait waits for a switch point after this tick, as the environment's does
 
     def _switch_gait(self, clock_time: float) -> None:
         """Take the pending gait if its switch is due at gait clock time ``clock_time`` (s): the running gait's
         clock passed one of its switch points since the last tick (the stand gait: always)."""
         if self.pending is None:
+            return
+        if not self._armed and self.gait.duty < 1.0:
+            self._armed = True
             return
         now = (clock_time + self.clock_shift) / self.gait.period
         before = now if self._last_clock is None else (self._last_clock + self.clock_shift) / self.gait.period

@@ -45,7 +45,8 @@ def draw_commands(cfg: EnvConfig, k: int, uniform: Uniform) -> tuple[torch.Tenso
         others = torch.tensor([gait_index(g) for g in j.gaits], device=vx.device)
         pick = (uniform(k, 0.0, 1.0) * len(others)).long().clamp(max=len(others) - 1)
         gait = torch.where(uniform(k, 0.0, 1.0) < j.gait_share, others[pick], gait)
-    return vx, vy, wz, standing_gait(cfg, vx, vy, wz, gait)
+    gait = standing_gait(cfg, vx, vy, wz, gait)
+    return (*zero_if_standing(gait, vx, vy, wz), gait)
 
 
 def standing_gait(cfg: EnvConfig, vx: torch.Tensor, vy: torch.Tensor, wz: torch.Tensor,

@@ -194,8 +194,12 @@ class LocomotionEnv:
             for g, name in enumerate(GAIT_NAMES):
                 rows = changed & (gait == g)
                 clock = torch.where(rows, start_clock(GAITS[name], cycles) * period[g], clock)
-        self.cmd.put(ids, Command(vx, vy, wz, gait, ref.base_pos[:, :2], ref.base_yaw, clock))
+        new = Command(vx, vy, wz, gait, ref.base_pos[:, :2], ref.base_yaw, clock)
+        self.cmd.put(ids, new)
         self.anchor_step[ids] = self.step_count[ids]
+        if changed.any():  # the observation's phases are the new gait's from now on
+            self.phase[ids] = self.reference(self.params.take(ids), new, torch.zeros_like(tau),
+                                             self._ground_query(ids)).phase
 
     def _joystick(self) -> torch.Tensor:
         """Commands that change now: drawn changes due at this step, and waiting gait changes whose switch point
@@ -458,9 +462,6 @@ class LocomotionEnv:
             obs = torch.where(done[:, None], self.observe(), obs)  # a new tensor: info keeps the terminal one
         changed = self._joystick()
         if len(changed):
-            self.phase[changed] = self.reference(self.params.take(changed), self.cmd.take(changed),
-                                                 torch.zeros(len(changed), device=self.device),
-                                                 self._ground_query(changed)).phase
             obs = obs.clone()
             obs[changed] = self.observe()[changed]
         return obs, reward, done, info

@@ -512,6 +512,7 @@ def _run_batch(policy: ActorCritic, env_cfg: EnvConfig, robots, models, tasks: l
             if t in change_steps and t > 0:
                 k = change_steps[t]
                 env.change_commands(everyone, *_command(commands[:, k]))
+                obs = env.observe()  # the policy sees the new command at once, as a deployed one does
             action, state = policy.actor_step(obs, state)
             obs, _, done, info = env.step(action)
             new_fall = alive & info["fell"]

@@ -59,17 +59,21 @@ class Gait:
         return tuple(p for p in points if all(_on_ground((p + o) % 1.0, swing) for o in self.offsets))
 
 
+_SWITCH_EPS = 1e-5  # cycles
+
+
 def _on_ground(cycle: float, swing: float) -> bool:
     return cycle < 1e-9 or cycle > 1.0 - 1e-9 or cycle >= swing - 1e-9
 
 
 def switch_due(gait: Gait, clock_before, clock_now):
     """1.0 where the gait clock (``t / period``) passed one of ``gait``'s switch points in ``(clock_before,
-    clock_now]`` (always for the stand gait), else 0.0. numpy or torch alike."""
+    clock_now]`` (always for the stand gait), else 0.0. numpy or torch alike. Clocks that land on a point within
+    ``_SWITCH_EPS`` count as there, so float32 and float64 clocks (environment and controller) agree."""
     due = clock_now * 0.0 + (0.0 if gait.switch_points else 1.0)
     for p in gait.switch_points:
         ahead = (p - clock_before) % 1.0  # how far the clock had to run from clock_before to read p
-        due = due + (ahead > 0) * (ahead <= clock_now - clock_before) * 1.0
+        due = due + (ahead > _SWITCH_EPS) * (ahead <= clock_now - clock_before + _SWITCH_EPS) * 1.0
     return (due > 0) * 1.0
 
 

@@ -1,0 +1,283 @@
+"""The joystick: lateral and turning commands in the reference, the stand gait, gaits as a command and their
+switches, the training draws, the grown observation, and the runtime controller following the environment."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import torch
+
+from metaloco import MetalocoError
+from metaloco.config import preset
+from metaloco.deploy.controller import Controller, state_from_qpos_qvel
+from metaloco.deploy.export import export_onnx
+from metaloco.envs.config import EnvConfig, JoystickConfig, obs_dim
+from metaloco.envs.joystick import STAND, draw_commands
+from metaloco.envs.locomotion import LocomotionEnv
+from metaloco.learning.checkpoint import save_checkpoint
+from metaloco.learning.policies import ActorCritic, grow_observation
+from metaloco.motion.gait import GAIT_NAMES, GAITS, start_clock, switch_due
+from metaloco.motion.reference import Command, ReferenceGenerator, feet_in_base, gait_index, limit_to_reach
+from metaloco.robots.batch import RobotTensors
+from metaloco.robots.spec import load_template
+
+GO1 = load_template("go1")
+MOVING = [g for g in GAIT_NAMES if g != "stand"]
+
+
+def _joystick_env(num_envs: int = 2, **joystick) -> LocomotionEnv:
+    cfg = EnvConfig(num_envs=num_envs, threads=1, seed=4, observation="joystick",
+                    joystick=JoystickConfig(stand_below=0.05, gaits=tuple(MOVING[1:]), **joystick))
+    return LocomotionEnv([GO1, load_template("aliengo")], cfg)
+
+
+# ---- the reference ---------------------------------------------------------------------------------------------
+def test_the_base_covers_the_lateral_command_exactly_and_turns_with_it():
+    params = RobotTensors.from_specs([GO1] * 2)
+    cmd = Command.at_origin(torch.tensor([0.3, 0.2]), torch.tensor([0.0, 0.8]), vy=torch.tensor([-0.25, 0.3]))
+    gen = ReferenceGenerator()
+    ref = gen(params, cmd, torch.full((2,), 2.0))
+    assert ref.base_pos[0, :2].tolist() == pytest.approx([0.6, -0.5], abs=1e-6)  # (vx t, vy t) without turning
+    # turning: the base velocity (vx, vy) in the heading frame, integrated numerically
+    ts = np.linspace(0, 2.0, 20001)
+    yaw = 0.8 * ts
+    vx_w, vy_w = 0.2 * np.cos(yaw) - 0.3 * np.sin(yaw), 0.2 * np.sin(yaw) + 0.3 * np.cos(yaw)
+    expect = [np.trapezoid(vx_w, ts), np.trapezoid(vy_w, ts)]
+    assert ref.base_pos[1, :2].tolist() == pytest.approx(expect, abs=1e-5)
+    assert ref.base_vel[1, :2].tolist() == pytest.approx([vx_w[-1], vy_w[-1]], abs=1e-5)
+
+
+def test_a_lateral_step_lands_under_the_thigh_joint_at_mid_stance():
+    params = RobotTensors.from_specs([GO1])
+    cmd = Command.at_origin(torch.tensor([0.0]), torch.tensor([0.0]), vy=torch.tensor([0.3]))
+    ref = ReferenceGenerator()(params, cmd, torch.tensor([0.375]))  # FR's mid-stance (trot, clock 0)
+    assert feet_in_base(ref)[0, 0, :2].tolist() == pytest.approx(list(GO1.foot_stance_positions()[0][:2]), abs=1e-6)
+
+
+def test_the_stand_reference_holds_every_foot_under_its_thigh_joint_and_the_base_still():
+    params = RobotTensors.from_specs([GO1])
+    zero = torch.zeros(1)
+    cmd = Command.at_origin(zero, zero, gait="stand", gait_time0=torch.tensor([0.13]))
+    gen = ReferenceGenerator()
+    refs = [gen(params, cmd, torch.tensor([float(t)])) for t in np.linspace(0, 3, 31)]
+    stance = torch.tensor(GO1.foot_stance_positions(), dtype=torch.float32)
+    for ref in refs:
+        assert ref.contact.tolist() == [[1.0] * 4] and ref.phase[0].tolist() == pytest.approx([math.pi / 2] * 4)
+        assert torch.allclose(ref.feet_pos, refs[0].feet_pos) and torch.allclose(ref.base_pos, refs[0].base_pos)
+        assert torch.allclose(feet_in_base(ref)[0, :, :2], stance[:, :2], atol=1e-6)
+        assert ref.feet_pos[0, :, 2].tolist() == pytest.approx([GO1.foot_radius] * 4)
+    assert refs[0].base_pos[0].tolist() == pytest.approx([0.0, 0.0, GO1.nominal_height], abs=1e-6)
+
+
+def test_per_row_gaits_follow_the_planner():
+    params = RobotTensors.from_specs([GO1] * len(GAIT_NAMES))
+    gait = torch.arange(len(GAIT_NAMES))
+    cmd = Command(torch.full((len(gait),), 0.2), torch.zeros(len(gait)), torch.zeros(len(gait)), gait,
+                  torch.zeros(len(gait), 2), torch.zeros(len(gait)), torch.full((len(gait),), 0.05))
+    gen = ReferenceGenerator()
+    for t in np.linspace(0, 1.6, 41):
+        ref = gen(params, cmd, torch.full((len(gait),), float(t)))
+        for i, name in enumerate(GAIT_NAMES):
+            planner = GAITS[name]
+            assert ref.phase[i].tolist() == pytest.approx(planner.phase(np.array(0.05 + t)).tolist(), abs=1e-5)
+            assert ref.contact[i].tolist() == planner.contact(np.array(0.05 + t)).tolist()
+
+
+@pytest.mark.parametrize("name", MOVING)
+def test_at_every_switch_point_every_foot_is_on_the_ground(name):
+    gait = GAITS[name]
+    params = RobotTensors.from_specs([GO1])
+    gen = ReferenceGenerator()
+    assert gait.switch_points
+    for p in gait.switch_points:
+        cmd = Command.at_origin(torch.tensor([0.3]), torch.zeros(1), gait=name)
+        ref = gen(params, cmd, torch.tensor([p * gait.period]))
+        assert ref.feet_pos[0, :, 2].tolist() == pytest.approx([GO1.foot_radius] * 4, abs=1e-6)
+
+
+def test_switch_due_and_start_clock_on_constructed_clocks():
+    trot = GAITS["trot"]
+    assert switch_due(trot, np.array([0.45, 0.5, 0.96, 0.1]), np.array([0.5, 0.54, 1.01, 0.2])).tolist() == [1, 0, 1, 0]
+    assert switch_due(GAITS["stand"], np.array(0.3), np.array(0.31)) == 1
+    assert start_clock(trot, np.array([0.2, 0.3, 1.9])).tolist() == [0.0, 0.5, 2.0]
+    assert start_clock(GAITS["walk"], np.array(0.3)) == 0.25 and start_clock(GAITS["stand"], np.array(0.3)) == 0.3
+
+
+def test_reach_limits_the_speed_in_its_direction():
+    reach = torch.tensor([1.0, 1.0, 0.5])
+    vx, vy = limit_to_reach(torch.tensor([3.0, 0.3, -2.0]), torch.tensor([4.0, 0.0, 0.0]), reach)
+    assert vx.tolist() == pytest.approx([0.6, 0.3, -0.5]) and vy.tolist() == pytest.approx([0.8, 0.0, 0.0])
+    same = limit_to_reach(torch.tensor([0.4]), torch.tensor([0.0]), torch.tensor([math.inf]))
+    assert same[0].tolist() == pytest.approx([0.4])
+
+
+# ---- the environment -------------------------------------------------------------------------------------------
+def test_a_zero_command_stands_and_a_command_from_standing_walks_at_once():
+    env = _joystick_env()
+    env.set_commands(torch.zeros(2), torch.zeros(2))
+    env.reset()
+    assert env.cmd.gait.tolist() == [STAND, STAND]
+    for _ in range(10):
+        env.step(torch.zeros(2, 12))
+    assert (env.phase == math.pi / 2).all()
+    ids = torch.arange(2)
+    env.change_commands(ids, torch.tensor([0.3, 0.0]), torch.tensor([0.0, 0.0]), vy=torch.tensor([0.0, 0.2]))
+    assert env.cmd.gait.tolist() == [gait_index("trot")] * 2 and (env.pending_gait == -1).all()
+    assert env.cmd.vy.tolist() == pytest.approx([0.0, 0.2])
+    clock = (env.cmd.gait_time0 / GAITS["trot"].period).tolist()
+    assert all(min(abs(c - p) for p in (0.0, 0.5, 1.0)) < 1e-6 for c in clock)  # started at a switch point
+    env.close()
+
+
+def test_a_gait_change_waits_for_a_switch_point_and_keeps_the_base_and_clock():
+    env = _joystick_env()
+    env.set_commands(torch.full((2,), 0.3), torch.zeros(2))
+    env.reset()
+    for _ in range(7):
+        env.step(torch.zeros(2, 12))
+    ids = torch.arange(2)
+    env.change_commands(ids, torch.full((2,), 0.3), torch.zeros(2), gait=torch.full((2,), gait_index("pace")))
+    assert env.cmd.gait.tolist() == [gait_index("trot")] * 2
+    assert env.pending_gait.tolist() == [gait_index("pace")] * 2
+    for _ in range(20):
+        tau = (env.step_count - env.anchor_step).float() * env.cfg.policy_dt
+        before = env.reference(env.params, env.cmd.take(ids), tau + env.cfg.policy_dt)  # the old gait, next step
+        gait_before = env.cmd.gait.clone()
+        env.step(torch.zeros(2, 12))
+        switched = env.cmd.gait != gait_before
+        if switched.any():
+            after = env.reference(env.params, env.cmd, torch.zeros(2))
+            assert torch.allclose(after.base_pos[switched], before.base_pos[switched], atol=1e-5)
+            assert torch.allclose(after.feet_pos[switched][..., 2],
+                                  env.params.foot_radius[switched][:, None].expand(-1, 4), atol=2e-3)
+            assert (env.pending_gait[switched] == -1).all()
+    assert env.cmd.gait.tolist() == [gait_index("pace")] * 2  # a trot switch point comes every 0.25 s
+    env.close()
+
+
+def test_drawn_commands_follow_the_shares_and_the_old_draws_are_unchanged():
+    gen = torch.Generator().manual_seed(0)
+
+    def uniform(n, lo, hi):
+        return lo + (hi - lo) * torch.rand(n, generator=gen)
+
+    cfg = preset("laptop_joystick").env
+    vx, vy, wz, gait = draw_commands(cfg, 20000, uniform)
+    standing = gait == STAND
+    assert 0.10 < standing.float().mean() < 0.16  # stand_share 0.1, and draws zeroed on every axis
+    assert (vx[standing] == 0).all() and (vy[standing] == 0).all() and (wz[standing] == 0).all()
+    assert 0.45 < (vy == 0).float().mean() < 0.6 and vy.abs().max() <= 0.6
+    moving = gait[~standing]
+    others = (moving != gait_index("trot")).float().mean()
+    assert 0.35 < others < 0.45 and set(moving.unique().tolist()) == {gait_index(g) for g in MOVING}
+    old, fresh = EnvConfig(), torch.Generator().manual_seed(1)
+    gen.manual_seed(1)
+    vx, vy, wz, gait = draw_commands(old, 100, uniform)
+    assert torch.equal(vx, -0.5 + 1.5 * torch.rand(100, generator=fresh))
+    assert torch.equal(wz, -0.3 + 0.6 * torch.rand(100, generator=fresh))
+    assert (vy == 0).all() and (gait == gait_index("trot")).all()
+
+
+def test_training_commands_change_inside_episodes():
+    env = _joystick_env(num_envs=16, change_share=1.0)
+    env.reset()
+    changes = env.change_step.clone()
+    assert ((changes >= 1) & (changes < env.cfg.episode_length)).all()
+    first = env.cmd.vx.clone()
+    for _ in range(int(changes.min())):
+        env.step(torch.zeros(16, 12))
+    changed = env.anchor_step > 0
+    assert changed.any() and not torch.equal(env.cmd.vx[changed], first[changed])
+    env.close()
+
+
+def test_joystick_config_refuses_what_it_cannot_do():
+    with pytest.raises(ValueError, match="moving gaits"):
+        JoystickConfig(gaits=("stand",))
+    with pytest.raises(ValueError, match="share"):
+        JoystickConfig(stand_share=1.5)
+    with pytest.raises(ValueError, match="vy_cmd"):
+        EnvConfig(joystick=JoystickConfig(vy_range=(-0.5, 0.5)))  # the 56-value observation has no lateral input
+    with pytest.raises(ValueError, match="unknown observation layout"):
+        EnvConfig(observation="wide")
+
+
+# ---- the policy's observation ----------------------------------------------------------------------------------
+def test_a_grown_policy_acts_exactly_as_the_old_one_until_trained():
+    cfg = preset("smoke")
+    torch.manual_seed(0)
+    old = ActorCritic(cfg.policy, 56, 12)
+    with torch.no_grad():
+        old.normalizer.mean.uniform_(-0.5, 0.5)
+        old.normalizer.var.uniform_(0.5, 2.0)
+    new = ActorCritic(cfg.policy, 57, 12)
+    layouts = EnvConfig().layout, EnvConfig(observation="joystick").layout
+    new.load_state_dict(grow_observation(old.state_dict(), new, *layouts))
+    obs = torch.randn(5, 57)
+    state = torch.randn(5, new.state_size)
+    forward = torch.cat((obs[:, :35], obs[:, 36:]), 1)  # vy_cmd is the 36th value
+    with torch.no_grad():
+        for got, want in zip(new.step(obs, state), old.step(forward, state)):
+            assert torch.allclose(got, want, atol=1e-6)
+    with pytest.raises(MetalocoError, match="lacks"):
+        grow_observation(new.state_dict(), old, layouts[1], layouts[0])
+    assert obs_dim("joystick") == 57
+
+
+# ---- the runtime controller ------------------------------------------------------------------------------------
+def _joystick_checkpoint(path):
+    cfg = preset("smoke")
+    cfg.env = replace(preset("laptop_joystick").env, num_envs=1, threads=1)
+    torch.manual_seed(0)
+    policy = ActorCritic(cfg.policy, cfg.env.obs_dim, 12)
+    save_checkpoint(path, policy, None, cfg, [GO1], {"iteration": 0, "samples": 0, "wall_time": 0.0})
+    return cfg
+
+
+def test_the_controller_follows_the_environment_through_gaits_lateral_commands_and_standing(tmp_path):
+    cfg = _joystick_checkpoint(tmp_path / "c.pt")
+    meta = export_onnx(tmp_path / "c.pt", tmp_path / "policy.onnx")
+    assert meta["obs_dim"] == 57 and set(meta["commands"]["gaits"]) == set(GAIT_NAMES)
+    ctrl = Controller(tmp_path / "policy.onnx")
+    env = LocomotionEnv([GO1], replace(cfg.env, seed=2, episode_length=200,
+                                       randomization=replace(cfg.env.randomization, enabled=False),
+                                       joystick=replace(cfg.env.joystick, change_share=0.0)), robot_assignment=[0])
+    env.set_commands(torch.tensor([0.3]), torch.tensor([0.0]))
+    obs = env.reset()
+    ctrl.reset(gait_time=float(env.cmd.gait_time0[0]))
+    ctrl.set_command(0.3)
+    script = {20: (0.2, 0.25, 0.0, None), 45: (0.3, 0.0, 0.0, "bound"), 80: (0.0, 0.0, 0.0, None),
+              110: (0.2, 0.0, 0.3, "walk")}
+    seen = set()
+    for step in range(150):
+        if step in script:
+            vx, vy, wz, gait = script[step]
+            g = torch.tensor([-1 if gait is None else gait_index(gait)])
+            env.change_commands(torch.arange(1), torch.tensor([vx]), torch.tensor([wz]), torch.tensor([vy]), g)
+            obs = env.observe()
+            ctrl.set_command(vx, vy, wz, gait)
+        state = state_from_qpos_qvel(env.qpos[0].numpy(), env.qvel[0].numpy())
+        np.testing.assert_allclose(ctrl.observation(state), obs[0].numpy(), atol=5e-5, err_msg=f"step {step}")
+        seen.add(ctrl.gait.name)
+        ctrl(state)
+        obs, _, done, _ = env.step(torch.from_numpy(ctrl.prev_action)[None].float())
+        assert not done.any(), f"step {step}"
+    assert seen == {"trot", "bound", "stand", "walk"}
+    env.close()
+
+
+def test_the_controller_refuses_commands_its_policy_was_not_trained_on(tmp_path):
+    cfg = preset("smoke")  # the 56-value observation, trot only
+    save_checkpoint(tmp_path / "old.pt", ActorCritic(cfg.policy, 56, 12), None, cfg, [GO1],
+                    {"iteration": 0, "samples": 0, "wall_time": 0.0})
+    export_onnx(tmp_path / "old.pt", tmp_path / "old.onnx")
+    old = Controller(tmp_path / "old.onnx")
+    with pytest.raises(MetalocoError, match="no lateral command"):
+        old.set_command(0.3, 0.2)
+    with pytest.raises(MetalocoError, match="not trained on the gait 'walk'"):
+        old.set_command(0.3, gait="walk")
+    old.set_command(0.0)  # no stand threshold: it keeps trotting in place
+    assert old.gait.name == "trot" and old.pending is None
