@@ -555,9 +555,10 @@ def play_cmd(
     policy: Path | None = typer.Option(None, help="Checkpoint (default: the shipped GRU policy)."),
     vx: float = typer.Option(0.5, help="Forward speed command, m/s (-1.5..1.5)."),
     wz: float = typer.Option(0.0, help="Turning rate command, rad/s (-2..2)."),
-    commands: str | None = typer.Option(None, help="A command timeline instead of --vx/--wz: 't:vx,wz' entries "
-                                                   "from t s on, e.g. '0:0,0;2:0.5,0;5:0.5,0.6;8:0,0', or a file "
-                                                   "of them (one per line)."),
+    commands: str | None = typer.Option(None, help="A command timeline instead of --vx/--wz: 't:vx,wz' or "
+                                                   "'t:vx,vy,wz' entries from t s on, optionally then a gait, e.g. "
+                                                   "'0:stand;2:0.5,0;5:0.3,0.2,0.6;8:0.4,0,walk', or a file of them "
+                                                   "(one per line)."),
     terrain: str = typer.Option("flat", help="The floor: flat, or KIND:LEVEL of the field scenes, e.g. "
                                              "stairs_up:0.2 (steps of 0.2 x the robot's height), slope_down:15 "
                                              "(degrees), rough:0.1, boxes:0.2; the feature starts 0.5 m ahead."),
@@ -567,9 +568,17 @@ def play_cmd(
     video: Path | None = typer.Option(None, help="Also write a video, .mp4 or .gif (640x480, 50 fps)."),
     sensors: str = typer.Option("truth", help="What the policy sees: truth (simulator state) | ideal | realistic "
                                               "(simulated sensors through the state estimator)."),
+    interactive: bool = typer.Option(False, help="Drive it from the keyboard in MuJoCo's viewer: arrows vx / wz, "
+                                                 "a/d vy, space stand, 1-6 gait (needs a display)."),
     as_json: bool = typer.Option(False, "--json"),
 ) -> None:
     """Run the exported policy on one robot through the deploy loop (soft start, safety layer; plain MuJoCo)."""
+    if interactive:
+        from metaloco.deploy.interactive import drive
+        from metaloco.learning.checkpoint import default_policy_path
+
+        drive(robot, policy or default_policy_path())
+        return
     from metaloco.deploy.play import SENSOR_MODES, play
     from metaloco.learning.checkpoint import default_policy_path
     from metaloco.motion.commands import constant, parse_timeline
@@ -577,7 +586,7 @@ def play_cmd(
 
     timeline = parse_timeline(commands) if commands is not None else constant(vx, wz)
     if duration is None:
-        duration = 5.0 if commands is None else timeline[-1][0] + 3.0
+        duration = 5.0 if commands is None else timeline[-1].t + 3.0
     _check_command(vx, wz, duration)
     if sensors not in SENSOR_MODES:
         fail(f"unknown sensors '{sensors}'; known: {', '.join(SENSOR_MODES)}")

@@ -4,6 +4,7 @@ switches, the training draws, the grown observation, and the runtime controller 
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import replace
 
 import numpy as np
@@ -281,3 +282,68 @@ def test_the_controller_refuses_commands_its_policy_was_not_trained_on(tmp_path)
         old.set_command(0.3, gait="walk")
     old.set_command(0.0)  # no stand threshold: it keeps trotting in place
     assert old.gait.name == "trot" and old.pending is None
+
+
+# ---- play --interactive ----------------------------------------------------------------------------------------
+def test_keys_drive_the_command():
+    from metaloco.deploy.interactive import KEY_1, KEY_A, KEY_D, KEY_DOWN, KEY_LEFT, KEY_SPACE, KEY_UP, Joystick, press
+
+    stick = Joystick()
+    for key in (KEY_UP, KEY_UP, KEY_UP, KEY_LEFT, KEY_A, KEY_D, KEY_D):
+        stick = press(stick, key)
+    assert (stick.vx, stick.vy, stick.wz, stick.gait) == (0.3, -0.1, 0.1, None)
+    stick = press(stick, KEY_1 + GAIT_NAMES.index("bound"))
+    assert stick.gait == "bound" and stick.vx == 0.3
+    assert press(stick, KEY_SPACE) == Joystick(gait="stand") == press(stick, KEY_1 + GAIT_NAMES.index("stand"))
+    assert press(press(stick, KEY_SPACE), KEY_UP) == Joystick(vx=0.1)  # from standing, a speed walks again
+    for _ in range(30):
+        stick = press(stick, KEY_DOWN)
+    assert stick.vx == -1.5 and press(stick, 999) == stick
+
+
+def test_interactive_play_without_a_display_says_so_in_one_line(monkeypatch):
+    from typer.testing import CliRunner
+
+    from metaloco.cli import app
+
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    monkeypatch.setattr(sys, "platform", "linux")
+    result = CliRunner().invoke(app, ["play", "--robot", "go1", "--interactive"])
+    assert isinstance(result.exception, MetalocoError) and "no display" in str(result.exception)
+    assert "\n" not in str(result.exception)
+
+
+def test_interactive_play_drives_the_robot_from_key_presses(monkeypatch, capsys):
+    """The viewer loop with a stand-in viewer: keys pressed at set frames reach the controller, the robot walks."""
+    import mujoco.viewer
+
+    from metaloco.deploy import interactive
+    from metaloco.learning.checkpoint import default_policy_path
+
+    class FakeViewer:
+        def __init__(self, model, data, key_callback):
+            self.data, self.keys, self.frames = data, key_callback, 0
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            return False
+
+        def sync(self):
+            self.frames += 1
+            if self.frames in (300, 310, 320):  # after the soft start and settle: three presses of "up"
+                self.keys(interactive.KEY_UP)
+
+        def is_running(self):
+            return self.frames < 1500
+
+    monkeypatch.setattr(interactive, "has_display", lambda: True)
+    monkeypatch.setattr(mujoco.viewer, "launch_passive", FakeViewer)
+    monkeypatch.setattr(interactive.time, "sleep", lambda s: None)
+    interactive.drive("go1", default_policy_path())
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert "command vx +0.3" in lines[-1] and "gait now trot" in lines[-1]
+    measured = float(lines[-1].split("measured vx ")[1].split(",")[0])
+    assert 0.15 < measured < 0.45
