@@ -483,6 +483,11 @@ def render_cmd(
     policy: Path | None = typer.Option(None, help="Checkpoint (default: the shipped GRU policy)."),
     robots: int = typer.Option(4, help="Test robots side by side (1..16)."),
     vx: float = typer.Option(0.3, help="Forward speed command, m/s (-1.5..1.5)."),
+    vy: float = typer.Option(0.0, help="Lateral speed command, m/s, to the left (-1..1; policies with a lateral "
+                                       "input)."),
+    wz: float = typer.Option(0.0, help="Turning rate command, rad/s (-2..2)."),
+    gait: str | None = typer.Option(None, help="Gait: trot, walk, pace, bound, pronk or stand (default: the "
+                                               "policy's own; policies trained on them)."),
     duration: float = typer.Option(4.0, help="Seconds (0..60]."),
     out: Path = typer.Option(..., help="Output video, .mp4 or .gif."),
     as_json: bool = typer.Option(False, "--json"),
@@ -497,7 +502,7 @@ def render_cmd(
     data = load_checkpoint(policy or default_policy_path())
     net, cfg = policy_from_checkpoint(data)
     specs, models, _ = select_robots(data["robots"], robots)
-    info = render_video(net, cfg.env, specs, models, vx, duration, out)
+    info = render_video(net, cfg.env, specs, models, vx, duration, out, vy=vy, wz=wz, gait=gait)
     emit(info, as_json, f"wrote {out} ({info['frames']} frames, {info['width']}x{info['height']}, {info['fps']} fps)")
 
 

@@ -286,6 +286,10 @@ def test_learning_curves_are_trailing_means_that_skip_missing_rewards():
 def test_render_bad_output(gru_ckpt, tmp_path):
     result = invoke("render", "--policy", gru_ckpt, "--robots", 1, "--out", tmp_path / "walk.avi")
     assert isinstance(result.exception, MetalocoError) and "must end in .mp4 or .gif" in str(result.exception)
+    for args, message in ((("--vy", 0.2), "no lateral command"), (("--gait", "walk"), "not trained on walk"),
+                          (("--gait", "gallop"), "unknown gait")):
+        result = invoke("render", "--policy", gru_ckpt, "--robots", 1, *args, "--out", tmp_path / "walk.gif")
+        assert isinstance(result.exception, MetalocoError) and message in str(result.exception), args
 
 
 # ---- beyond the paper: the whole command range and robustness ----------------------------------------------------

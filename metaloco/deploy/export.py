@@ -86,12 +86,10 @@ def command_metadata(env) -> dict:
     from metaloco.motion.gait import GAITS
 
     j = env.joystick
-    moving = (env.gait, *[g for g in j.gaits if g != env.gait])
-    gaits = moving + (("stand",) if j.stand_below > 0 or j.stand_share > 0 else ())
     return {
         "vx_range": list(env.v_cmd_range), "vy_range": list(j.vy_range), "wz_range": list(env.w_cmd_range),
         "stand_below": j.stand_below, "default_gait": env.gait,
-        "gaits": {name: GAITS[name].to_dict() for name in gaits},
+        "gaits": {name: GAITS[name].to_dict() for name in env.trained_gaits},
         "gait_switch": "a new gait takes effect at the running gait's next instant with every foot on the ground "
                        "and starts from its own such instant nearest the clock",
     }

@@ -199,3 +199,10 @@ class EnvConfig:
     @property
     def obs_dim(self) -> int:
         return obs_dim(self.observation)
+
+    @property
+    def trained_gaits(self) -> tuple[str, ...]:
+        """The gaits this configuration commands: its moving gait, the drawn ones, and stand where it stands."""
+        j = self.joystick
+        moving = (self.gait, *[g for g in j.gaits if g != self.gait])
+        return moving + (("stand",) if j.stand_below > 0 or j.stand_share > 0 else ())

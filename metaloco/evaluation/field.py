@@ -138,8 +138,7 @@ def supported(task: Task, env_cfg: EnvConfig) -> str | None:
     input, or a gait it was not trained on."""
     if task.group == "lateral" and not any(name == "vy_cmd" for name, _ in env_cfg.layout):
         return "not supported: the policy has no lateral command"
-    trained = {env_cfg.gait, *env_cfg.joystick.gaits}
-    missing = sorted({e.gait for e in task.timeline if e.gait is not None} - trained)
+    missing = sorted({e.gait for e in task.timeline if e.gait is not None} - set(env_cfg.trained_gaits))
     if missing:
         return f"not supported: the policy was not trained on {', '.join(missing)}"
     return None

@@ -43,9 +43,15 @@ def _label(tile: np.ndarray, text: str) -> np.ndarray:
 
 @torch.no_grad()
 def render_video(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec], models: list[mujoco.MjModel],
-                 vx: float, duration: float, out: Path, progress: bool = False) -> dict:
-    """Write ``out`` (.mp4 or .gif); returns frames, size and fps."""
+                 vx: float, duration: float, out: Path, progress: bool = False, vy: float = 0.0, wz: float = 0.0,
+                 gait: str | None = None) -> dict:
+    """Write ``out`` (.mp4 or .gif) of the robots under command ``(vx, vy, wz, gait)`` (gait None: the policy's
+    own); returns frames, size and fps."""
     import imageio.v2 as imageio
+
+    from metaloco.evaluation.field import Task, supported
+    from metaloco.motion.commands import check_command, constant
+    from metaloco.motion.reference import gait_index
 
     out = Path(out)
     if out.suffix not in FORMATS:
@@ -54,8 +60,12 @@ def render_video(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec
         raise MetalocoError(f"the folder of {out} does not exist")
     if not 0 < duration <= 60:
         raise MetalocoError(f"--duration {duration} is out of range (0..60 s)")
-    if not -1.5 <= vx <= 1.5:
-        raise MetalocoError(f"--vx {vx} is out of range (-1.5..1.5 m/s)")
+    check_command(vx, wz, vy, gait)
+    why = supported(Task("render", "lateral" if vy else "forward", constant(vx, wz, vy, gait), duration), env_cfg)
+    if why is not None:
+        raise MetalocoError(f"this policy cannot take that command ({why.removeprefix('not supported: ')})")
+    label = f"vx {vx:+.2f}" + (f" vy {vy:+.2f}" if vy else "") + (f" wz {wz:+.2f}" if wz else "") + (
+        f" {gait}" if gait else "")
     n = len(robots)
     steps = round(duration / env_cfg.policy_dt)
     cfg = replace(env_cfg, num_envs=n, episode_length=steps, seed=0, randomization=RandomizationConfig(),
@@ -81,7 +91,8 @@ def render_video(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec
               else imageio.get_writer(tmp, format="GIF", duration=1000 / fps, loop=0))
     frames = 0
     try:
-        env.set_commands(torch.full((n,), float(vx)), torch.zeros(n))
+        env.set_commands(torch.full((n,), float(vx)), torch.full((n,), float(wz)), torch.full((n,), float(vy)),
+                         torch.full((n,), -1 if gait is None else gait_index(gait)))
         obs = env.reset()
         state = torch.zeros(n, policy.actor_state_size)
         for t in range(steps):
@@ -94,7 +105,7 @@ def render_video(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec
                 data.qpos[:] = env.qpos[i].double().numpy()
                 mujoco.mj_forward(models[i], data)
                 renderer.update_scene(data, cam, scene_option=option)
-                tile = _label(renderer.render(), f"{robots[i].name}  v_cmd {vx:+.2f} m/s")
+                tile = _label(renderer.render(), f"{robots[i].name}  {label}")
                 r, c = divmod(i, cols)
                 canvas[r * TILE_H:(r + 1) * TILE_H, c * TILE_W:(c + 1) * TILE_W] = tile
             writer.append_data(canvas)
@@ -108,4 +119,4 @@ def render_video(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec
             renderer.close()
         env.close()
     return {"out": str(out), "frames": frames, "width": cols * TILE_W, "height": rows * TILE_H, "fps": fps,
-            "robots": [r.name for r in robots], "vx": vx, "duration": duration}
+            "robots": [r.name for r in robots], "vx": vx, "vy": vy, "wz": wz, "gait": gait, "duration": duration}
