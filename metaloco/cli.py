@@ -165,7 +165,7 @@ def _check_physics(backend: str, device: str) -> None:
 def train(
     preset_name: str = typer.Option("laptop", "--preset",
                                     help="smoke | laptop | laptop_sim2real | laptop_terrain | laptop_joystick "
-                                         "| paper | sim2real"),
+                                         "| laptop_layouts | paper | sim2real"),
     arch: str = typer.Option("gru", help="gru | mlp | mlp_hist"),
     robots: int | None = typer.Option(None, help="Number of training robots (preset: 32; smoke: 4)."),
     envs: int | None = typer.Option(None, help="Environments (per process under torchrun; preset: 256; smoke: 64)."),
@@ -338,6 +338,9 @@ def eval_cmd(
                                                          " e.g. go2,a1,b1 for templates never trained on)."),
     test_seed: int | None = typer.Option(None, help="Seed of the generated test set (default 1000; must differ "
                                                      "from training's)."),
+    test_set: str = typer.Option("default", help="Generated test set: default (40 knees-back Go1/Aliengo robots) | "
+                                                 "layouts (knees forward, facing or apart; ANYmal-C robots) | "
+                                                 "mixed (every layout)."),
     robots_dir: Path | None = typer.Option(None, "--robots", help="Evaluate a folder of generated robots instead."),
     robot: Path | None = typer.Option(None, help="Evaluate one user robot (MJCF or URDF) instead."),
     arch: str | None = typer.Option(None, help="Refuse a checkpoint of another architecture (gru | mlp | mlp_hist)."),
@@ -374,7 +377,7 @@ def eval_cmd(
         episodes=episodes, test_robots=test_robots,
         test_templates=tuple(_split(test_templates)) if test_templates else None, test_seed=test_seed,
         robots_dir=robots_dir, robot_path=robot, seed=seed, progress=progress and not as_json,
-        walk_speeds=walk_speeds, backend=backend, device=device, sensors=sensors)
+        walk_speeds=walk_speeds, backend=backend, device=device, sensors=sensors, test_set=test_set)
     json_path, md_path = write_eval(results, out)
     lines = []
     for name, table in results["protocols"].items():
@@ -435,7 +438,7 @@ def study_cmd(
     seeds: int = typer.Option(3, help="Seeds per variant."),
     preset_name: str = typer.Option("laptop", "--preset",
                                     help="smoke | laptop | laptop_sim2real | laptop_terrain | laptop_joystick "
-                                         "| paper | sim2real"),
+                                         "| laptop_layouts | paper | sim2real"),
     samples: int | None = typer.Option(None, help="Total samples per run (overrides the preset)."),
     variants: str | None = typer.Option(None, help="Comma-separated variants to run (default: all of the study)."),
     out: Path | None = typer.Option(None, help="Study folder (default studies/<study>)."),

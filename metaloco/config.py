@@ -22,6 +22,9 @@ class TrainConfig:
     templates: tuple[str, ...] = ("go1", "aliengo")
     num_robots: int = 32
     nominal: bool = False  # train on the template robots themselves (the single-robot baseline), not generated ones
+    # Leg layouts (robots.spec.KNEE_LAYOUTS) drawn for the generated robots of knees-back templates; None: each
+    # robot has its template's layout.
+    layouts: tuple[str, ...] | None = None
     robot_seed: int = TRAIN_ROBOT_SEED
     seed: int = 0  # policy initialization, sampling and environment randomness
     total_samples: int = 16_000_000
@@ -121,6 +124,14 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
                         joystick=joystick, randomization=RandomizationConfig(enabled=True))
         return TrainConfig(preset=name, total_samples=40_000_000, env=env, policy=PolicyConfig(arch=arch),
                            init_std=0.12)
+    if name == "laptop_layouts":
+        # laptop_joystick on every leg layout: Go1 and Aliengo robots with their knees drawn back, forward, facing or
+        # apart, and ANYmal-C robots (facing), warm-started from the shipped default by the CLI.
+        cfg = preset("laptop_joystick", arch)
+        cfg.preset, cfg.templates, cfg.layouts = name, ("go1", "aliengo", "anymal_c"), ("back", "forward", "facing",
+                                                                                        "apart")
+        cfg.num_robots = 48
+        return cfg
     if name in ("paper", "sim2real"):
         # The paper's budget and hyperparameters; minibatches are 512 sequences of 16 steps (SPEC 8 leaves
         # sequences or transitions open; 512 sequences keeps whole sequences together). Meant for a GPU.
@@ -131,7 +142,8 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
     raise MetalocoError(f"unknown preset '{name}'; known: {', '.join(PRESETS)}")
 
 
-PRESETS = ("smoke", "laptop", "laptop_sim2real", "laptop_terrain", "laptop_joystick", "paper", "sim2real")
+PRESETS = ("smoke", "laptop", "laptop_sim2real", "laptop_terrain", "laptop_joystick", "laptop_layouts", "paper",
+           "sim2real")
 
-WARM_STARTED = ("laptop_terrain", "laptop_joystick")
+WARM_STARTED = ("laptop_terrain", "laptop_joystick", "laptop_layouts")
 """Presets that extend the shipped default: `metaloco train` starts them from it unless told otherwise."""

@@ -85,8 +85,6 @@ def test_walks_8_s_under_the_shipped_policy(imported, shipped, name, v):
 
 
 def test_refusals_name_the_reason():
-    with pytest.raises(MetalocoError, match="knees facing each other.*RR forward, RL forward"):
-        import_robot(f"{CORPUS}/tq_knees_inward.xml")
     with pytest.raises(MetalocoError, match="A \\+ B >= C.*--balance-inertia"):
         import_robot(f"{CORPUS}/tq_bad_inertia.urdf")
     with pytest.raises(MetalocoError, match="trunk_collision.stl.*--primitives-only"):

@@ -71,8 +71,6 @@ ODD = {
                        .replace('<body name="RL_calf" pos="0 0 -0.213">', '<body name="RL_calf" pos="0 0 0">'),
                        "implausible thigh length"),
     "zero_foot.xml": (_sub(GO, 'size="0.022" pos', 'size="0" pos'), "size 0 must be positive"),
-    "knees_forward.xml": (_sub(GO, '<joint range="-2.72 -0.84"/>', '<joint range="0.84 2.72"/>'),
-                          "all knees bend forward"),
 }
 
 

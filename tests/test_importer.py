@@ -206,11 +206,15 @@ def _rail(root):
     ET.SubElement(base, "joint", name="rail", type="slide", axis="1 0 0")
 
 
-def _mirror_rear_knees(root):
+def _mirror_knees(root, legs=("RR", "RL")):
     for joint in root.iter("joint"):
-        if joint.get("name") in ("RR_calf_joint", "RL_calf_joint"):
+        if joint.get("name") in [f"{leg}_calf_joint" for leg in legs]:
             lo, hi = (float(v) for v in joint.get("range").split())
             joint.set("range", f"{-hi} {-lo}")
+
+
+def _mirror_one_rear_knee(root):
+    _mirror_knees(root, ("RR",))
 
 
 def _no_feet(root):
@@ -223,7 +227,7 @@ def _no_feet(root):
 @pytest.mark.parametrize("change, reason", [
     (_drop_calf_joints, "expected 12 leg hinge joints .* found 8"),
     (_rail, "no floating base: no free joint, and the root body 'base' is attached to the world by joint 'rail'"),
-    (_mirror_rear_knees, "knees facing each other.*RR forward"),
+    (_mirror_one_rear_knee, "left and right knees bend opposite ways.*RR forward, RL backward"),
     (_no_feet, "feet not found"),
 ])
 def test_refusals(tmp_path, change, reason):

@@ -79,10 +79,12 @@ class Controller:
     """Runs an exported policy (``metaloco export``): builds the training observation, keeps the clock and state."""
 
     def __init__(self, onnx_path: Path | str, threads: int = 1, estimator: StateEstimator | None = None,
-                 latency: float = 0.0):
+                 latency: float = 0.0, knees: tuple[int, ...] = (-1, -1, -1, -1)):
         """``latency``: seconds from reading the sensors to the targets acting on the motors (measured once on
         the robot). The policy was trained without it; the observation's joint angles are predicted that far
-        ahead (``q + dq * latency``), which keeps it walking where 10 ms unmodelled made weak robots fall."""
+        ahead (``q + dq * latency``), which keeps it walking where 10 ms unmodelled made weak robots fall.
+        ``knees``: each leg's knee direction, -1 backward, +1 forward (``RobotDescription.knees``); a knees-forward
+        leg's action offset is the knees-back one with thigh and calf negated, as in training."""
         if not (latency >= 0 and math.isfinite(latency)):
             raise MetalocoError(f"latency must be a finite number of seconds >= 0, got {latency}")
         self.estimator, self.latency = estimator, float(latency)
@@ -108,7 +110,12 @@ class Controller:
         self.dt = 1.0 / float(meta["control_rate_hz"])
         self.state_size = int(meta["state_size"])
         self.layout = [(e["name"], int(e["size"])) for e in meta["observation"]]
-        self.action_offset = np.tile(np.asarray(meta["action_offset"], dtype=np.float64), 4)
+        if len(knees) != 4 or any(k not in (-1, 1) for k in knees):
+            raise MetalocoError(f"knees must be four of -1 (backward) or +1 (forward), got {knees}")
+        offset = np.tile(np.asarray(meta["action_offset"], dtype=np.float64), 4)
+        mirror = np.array([m for k in knees for m in (1.0, -k, -k)])
+        self.action_offset = offset * mirror
+        self._layout_shift = self.action_offset - offset  # the graph's targets assume knees-back legs
         self.action_scale = float(meta["action_scale"])
         self.lateral = any(name == "vy_cmd" for name, _ in self.layout)
         self.command = (0.0, 0.0, 0.0)  # vx, vy, wz
@@ -247,7 +254,7 @@ class Controller:
         if self.state_size:
             feed["state"] = self.state
         out = self.session.run(None, feed)
-        targets, self.prev_action = out[0][0], out[1][0]
+        targets, self.prev_action = out[0][0] + self._layout_shift, out[1][0]
         if self.state_size:
             self.state = out[2]
         self.steps += 1

@@ -41,6 +41,11 @@ class RobotDescription:
     stance_pose: np.ndarray  # (12,) rad, the pose the soft start ends in
     nominal_height: float  # m, base height of the stance pose on flat ground
 
+    @property
+    def knees(self) -> tuple[int, ...]:
+        """Each leg's knee direction from its stance: -1 backward (a negative calf angle), +1 forward."""
+        return tuple(1 if self.stance_pose[3 * i + 2] > 0 else -1 for i in range(4))
+
     def __post_init__(self) -> None:
         shapes = {"anchors": (4, 3, 3), "axes": (4, 3, 3), "feet": (4, 3), "joint_lower": (12,),
                   "joint_upper": (12,), "torque_limit": (12,), "kp": (12,), "kd": (12,), "stance_pose": (12,)}

@@ -96,9 +96,10 @@ def drive(robot_path: Path | str, policy_path: Path | str) -> None:
 
             onnx_path = Path(tmp) / "policy.onnx"
             export_onnx(policy_path, onnx_path)
-        controller = Controller(onnx_path)
+        desc = describe_model(model)
+        controller = Controller(onnx_path, knees=desc.knees)
         sim = MujocoRobot(model, SENSOR_PRESETS["ideal"], ground_truth=True, nominal_height=robot.nominal_height)
-        loop = DeployLoop(sim, controller, Safety(describe_model(model), SafetyConfig()), sim, LoopConfig())
+        loop = DeployLoop(sim, controller, Safety(desc, SafetyConfig()), sim, LoopConfig())
         state = {"stick": Joystick(), "changed": True}
 
         def on_key(key: int) -> None:

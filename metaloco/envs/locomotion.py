@@ -111,13 +111,15 @@ class LocomotionEnv:
         self.backend = backend
         self.ground = Ground([backend.model(i) for i in range(n)], dev)
         self.params = self.robot_params.take(self.env_robot)
-        self.action_offset = torch.tensor(cfg.action_offset * 4, dtype=torch.float32, device=dev)
+        # the knees-back offset, mirrored on knees-forward legs: zero action is each robot's own kind of stance
+        self.base_offset = torch.tensor(cfg.action_offset * 4, dtype=torch.float32, device=dev)
+        self.action_offset = self.base_offset * self.params.joint_mirror  # (B, 12)
         self.step_count = torch.zeros(n, dtype=torch.long, device=dev)
         self.anchor_step = torch.zeros(n, dtype=torch.long, device=dev)  # the step the reference is anchored at
         self.time_limit = torch.full((n,), cfg.episode_length, dtype=torch.long, device=dev)  # steps to time-out
         self.episode_in_meta = torch.zeros(n, dtype=torch.long, device=dev)
         self.prev_action = torch.zeros(n, ACTION_DIM, device=dev)
-        self.prev_targets = self.action_offset.expand(n, ACTION_DIM).clone()
+        self.prev_targets = self.action_offset.clone()
         self.cmd = Command.zeros(n, dev)
         self.pending_gait = torch.full((n,), -1, dtype=torch.long, device=dev)  # a gait waiting for a switch point
         self.change_step = torch.full((n,), -1, dtype=torch.long, device=dev)  # when each episode's command changes
@@ -283,6 +285,7 @@ class LocomotionEnv:
             self.backend.set_models(ids, models)
             self.ground.update(ids, models)
         self.params = self.robot_params.take(self.env_robot)
+        self.action_offset = self.base_offset * self.params.joint_mirror
         if self.cfg.randomization.acts("gravity"):
             g = torch.tensor(np.stack([self.backend.model(i).opt.gravity for i in ids.tolist()]), dtype=torch.float32,
                              device=self.device)
@@ -370,7 +373,7 @@ class LocomotionEnv:
         self.phase[ids] = ref0.phase
         self.feet_pos[ids] = ref0.feet_pos
         self.prev_targets[ids] = q0
-        self.prev_action[ids] = (q0 - self.action_offset) / self.cfg.action_scale
+        self.prev_action[ids] = (q0 - self.action_offset[ids]) / self.cfg.action_scale
         self.step_count[ids] = 0
         self.anchor_step[ids] = 0
         self.pending_gait[ids] = -1

@@ -20,7 +20,7 @@ from metaloco.evaluation.protocols import (
 )
 from metaloco.evaluation.report import ARCH_LABELS, eval_markdown
 from metaloco.evaluation.results import EVAL_FORMAT, write_text_atomic
-from metaloco.evaluation.robots import TEST_COUNT, TEST_SEED, TEST_TEMPLATES, seen_in_training, unseen_robot_set
+from metaloco.evaluation.robots import TEST_COUNT, TEST_SETS, seen_in_training, unseen_robot_set
 from metaloco.learning.checkpoint import load_checkpoint, policy_from_checkpoint
 from metaloco.robots.importer import load_robot_model
 from metaloco.robots.io import read_robot_set
@@ -30,10 +30,11 @@ from metaloco.robots.spec import RobotSpec
 
 def select_robots(training: list[dict], test_robots: int = TEST_COUNT, test_templates: tuple[str, ...] | None = None,
                   test_seed: int | None = None, robots_dir: Path | None = None, robot_path: Path | None = None,
-                  ) -> tuple[list[RobotSpec], list[mujoco.MjModel], dict]:
+                  test_set: str = "default") -> tuple[list[RobotSpec], list[mujoco.MjModel], dict]:
     """The robots to evaluate on, their models and a JSON-able description of the set.
 
-    By default a generated set disjoint from ``training`` (refused otherwise); ``robots_dir`` is a folder of
+    By default a generated set disjoint from ``training`` (refused otherwise): ``test_set`` names one of
+    ``TEST_SETS``, ``test_templates`` and ``test_seed`` override its templates and seed; ``robots_dir`` is a folder of
     generated robots (robots also seen in training are listed, not refused: evaluating on them can be the point);
     ``robot_path`` is one user robot (MJCF or URDF, through the importer).
     """
@@ -48,10 +49,14 @@ def select_robots(training: list[dict], test_robots: int = TEST_COUNT, test_temp
         robots = read_robot_set(robots_dir)
         info = {"source": "folder", "path": str(robots_dir), "seen_in_training": seen_in_training(robots, training)}
     else:
-        templates = tuple(test_templates or TEST_TEMPLATES)
-        seed = TEST_SEED if test_seed is None else test_seed
-        robots = unseen_robot_set(training, test_robots, templates, seed)
-        info = {"source": "generated", "templates": list(templates), "seed": seed, "count": test_robots}
+        if test_set not in TEST_SETS:
+            raise MetalocoError(f"unknown test set '{test_set}'; known: {', '.join(TEST_SETS)}")
+        named = TEST_SETS[test_set]
+        templates = tuple(test_templates or named.templates)
+        seed = named.seed if test_seed is None else test_seed
+        robots = unseen_robot_set(training, test_robots, templates, seed, named.layouts)
+        info = {"source": "generated", "test_set": test_set, "templates": list(templates), "seed": seed,
+                "count": test_robots, "layouts": sorted({r.layout for r in robots})}
     info["robots"] = [r.name for r in robots]
     return robots, [build_model(r) for r in robots], info
 
@@ -62,7 +67,7 @@ def evaluate_checkpoint(policy_path: Path, protocols: tuple[str, ...] = DEFAULT_
                         robots_dir: Path | None = None, robot_path: Path | None = None, seed: int = 0,
                         batch_size: int = BATCH_SIZE, progress: bool = False,
                         walk_speeds: tuple[float, ...] = WALK_SPEEDS, backend: str = "cpu",
-                        device: str = "cpu", sensors: str = "truth") -> dict:
+                        device: str = "cpu", sensors: str = "truth", test_set: str = "default") -> dict:
     """The evaluation results of one checkpoint (JSON-able). ``sensors`` other than ``truth`` also runs the field
     test's terrain rows through the deployment path with those sensors (``deploy.field``)."""
     unknown = [p for p in protocols if p not in PROTOCOL_NAMES]
@@ -78,8 +83,8 @@ def evaluate_checkpoint(policy_path: Path, protocols: tuple[str, ...] = DEFAULT_
         raise MetalocoError("--sensors applies to the field test: add --protocol field")
     data = load_checkpoint(policy_path)
     policy, cfg = policy_from_checkpoint(data, expect_arch=arch)
-    robots, models, test_set = select_robots(data["robots"], test_robots, test_templates, test_seed, robots_dir,
-                                             robot_path)
+    robots, models, robot_set = select_robots(data["robots"], test_robots, test_templates, test_seed, robots_dir,
+                                              robot_path, test_set)
     field_models = None
     if FIELD in protocols:
         from metaloco.evaluation.field import scene_models
@@ -101,7 +106,7 @@ def evaluate_checkpoint(policy_path: Path, protocols: tuple[str, ...] = DEFAULT_
         "arch": cfg.policy.arch,
         "training": {"preset": cfg.preset, "seed": cfg.seed, "num_robots": len(data["robots"]),
                      "meta_episode_length": cfg.env.meta_episode_length, **data["progress"]},
-        "test_set": test_set,
+        "test_set": robot_set,
         "settings": {"episodes": episodes, "seed": seed, "batch_size": batch_size, "walk_speeds": list(walk_speeds),
                      "backend": backend, "device": device, "sensors": sensors},
         "protocols": tables,

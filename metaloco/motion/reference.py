@@ -243,5 +243,5 @@ def feet_in_base(ref: Reference) -> torch.Tensor:
 def reference_joint_angles(robots: RobotTensors, ref: Reference) -> torch.Tensor:
     """Joint angles (B, 12) that place the feet on the reference, by analytic leg IK."""
     p = feet_in_base(ref) - robots.hip_pos
-    q = leg_ik(p, robots.hip_offset, robots.thigh_length[:, None], robots.calf_length[:, None])
+    q = leg_ik(p, robots.hip_offset, robots.thigh_length[:, None], robots.calf_length[:, None], robots.knee)
     return q.reshape(q.shape[0], 12)

@@ -22,6 +22,7 @@ class RobotTensors:
     swing_height: torch.Tensor  # (R,)
     foot_stance: torch.Tensor  # (R, 4, 3) foot centres in the base frame at the stance pose
     stance_pose: torch.Tensor  # (R, 12)
+    knee: torch.Tensor  # (R, 4) each leg's knee direction: -1 backward, +1 forward (spec.KNEE_LAYOUTS)
 
     @classmethod
     def from_specs(cls, robots: list[RobotSpec], device: torch.device | str = "cpu") -> RobotTensors:
@@ -38,7 +39,15 @@ class RobotTensors:
             swing_height=t([r.swing_height for r in robots]),
             foot_stance=t([r.foot_stance_positions() for r in robots]),
             stance_pose=t([list(r.stance_pose) for r in robots]),
+            knee=t([list(r.knees) for r in robots]),
         )
+
+    @property
+    def joint_mirror(self) -> torch.Tensor:
+        """(R, 12): 1 on every joint of a knees-back leg and on every hip, -1 on a knees-forward leg's thigh and calf
+        (the factor that mirrors knees-back angles onto that leg, ``spec.mirror``)."""
+        ones = torch.ones_like(self.knee)
+        return torch.stack((ones, -self.knee, -self.knee), dim=-1).reshape(self.knee.shape[0], 12)
 
     def take(self, index: torch.Tensor) -> RobotTensors:
         """The parameters of robots ``index`` (e.g. one row per environment)."""

@@ -34,7 +34,7 @@ import zlib
 import numpy as np
 
 from metaloco import MetalocoError
-from metaloco.robots.spec import RobotSpec, load_template
+from metaloco.robots.spec import KNEE_LAYOUTS, RobotSpec, load_template
 
 SCALE_LOW, SCALE_HIGH = 0.5, 1.5
 LINK_TYPES = ("base", "thigh", "calf")
@@ -44,10 +44,22 @@ def robot_name(template: str, seed: int, index: int) -> str:
     return f"{template}_s{seed}_{index:03d}"
 
 
-def generate_robot(template: RobotSpec | str, seed: int, index: int) -> RobotSpec:
-    """One procedural robot, reproducible from (template, seed, index)."""
+def generate_robot(template: RobotSpec | str, seed: int, index: int, layouts: tuple[str, ...] | None = None
+                   ) -> RobotSpec:
+    """One procedural robot, reproducible from (template, seed, index); its leg layout is the template's, or, for a
+    knees-back template, one of ``layouts`` drawn from its own stream (so the shapes are the same with and without
+    a layout draw). A template of another layout keeps it: ANYmal's heavy legs all bent one way do not hold the
+    stance under its gains (ANYmal-C robots holding the home pose for 2 s, seed 77: of 12 generated with every knee
+    back or forward, 10 fell onto a calf; of the 8 facing or apart and the template, none)."""
     tpl = load_template(template) if isinstance(template, str) else template
     rng = np.random.default_rng([seed, index, zlib.crc32(tpl.template.encode())])
+    layout = tpl.layout
+    if layouts and tpl.layout == "back":
+        unknown = [name for name in layouts if name not in KNEE_LAYOUTS]
+        if unknown:
+            raise MetalocoError(f"unknown leg layouts {', '.join(unknown)}; known: {', '.join(KNEE_LAYOUTS)}")
+        draw = np.random.default_rng([seed, index, zlib.crc32(b"layout")])
+        layout = layouts[int(draw.integers(len(layouts)))]
     scales = {link: tuple(float(v) for v in rng.uniform(SCALE_LOW, SCALE_HIGH, size=4)) for link in LINK_TYPES}
     bx, by, bz, bm = scales["base"]
     tx, ty, tz, tm = scales["thigh"]
@@ -65,6 +77,7 @@ def generate_robot(template: RobotSpec | str, seed: int, index: int) -> RobotSpe
         seed=seed,
         index=index,
         scales=scales,
+        layout=layout,
     )
     return scale_gains(shaped, tpl)
 
@@ -86,11 +99,13 @@ def scale_gains(robot: RobotSpec, template: RobotSpec) -> RobotSpec:
     )
 
 
-def generate_robots(templates: list[str], count: int, seed: int) -> list[RobotSpec]:
-    """``count`` robots; robot ``i`` comes from ``templates[i % len(templates)]`` (templates used in turn)."""
+def generate_robots(templates: list[str], count: int, seed: int, layouts: tuple[str, ...] | None = None
+                    ) -> list[RobotSpec]:
+    """``count`` robots; robot ``i`` comes from ``templates[i % len(templates)]`` (templates used in turn), each with
+    its template's leg layout or one drawn from ``layouts``."""
     if count <= 0:
         raise MetalocoError(f"robot count must be positive, got {count}")
     if not templates:
         raise MetalocoError("at least one template is needed")
     specs = [load_template(t) for t in templates]
-    return [generate_robot(specs[i % len(specs)], seed, i) for i in range(count)]
+    return [generate_robot(specs[i % len(specs)], seed, i, layouts) for i in range(count)]

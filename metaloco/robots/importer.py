@@ -29,7 +29,7 @@ import numpy as np
 
 from metaloco import JOINTS, LEGS, MetalocoError
 from metaloco.robots.mjcf import contract_sensors, foot_region_site
-from metaloco.robots.spec import RobotSpec, load_robot, load_template
+from metaloco.robots.spec import KNEE_LAYOUTS, RobotSpec, load_robot, load_template
 
 # What the importer accepts as a robot, far beyond real quadrupeds (0.5-150 kg, links of 0.05-0.6 m): the
 # bounds catch unit mistakes and broken files, which would import as robots the physics cannot run.
@@ -375,19 +375,12 @@ def _import(path: Path, kp: float | None, kd: float | None, primitives_only: boo
                       for j, s, z in zip(leg["joints"], leg["signs"], leg["zero"])]
         calf = leg["ranges"][2]
         bend = (calf[0] + calf[1]) / 2 if calf else leg["ref"][2]
-        leg["knee"] = "forward" if bend > 0.05 else "backward"
-    knees = {n: leg["knee"] for n, leg in zip(LEGS, legs_by_name)}
-    if len(set(knees.values())) > 1:
-        raise _fail(path, "knees facing each other or apart (front and rear knees bend in opposite directions: "
-                          + ", ".join(f"{n} {k}" for n, k in knees.items()) + "); the template needs all knees "
-                          "pointing backward")
-    if knees["FR"] == "forward":
-        raise _fail(path, "all knees bend forward; the template needs knees pointing backward (mirror the robot "
-                          "front to back)")
+        leg["knee"] = 1 if bend > 0.05 else -1
+    layout = _layout(path, [leg["knee"] for leg in legs_by_name])
 
     mapping = _mapping(model, base, legs_by_name, add_free)
     name = re.sub(r"[^A-Za-z0-9_.-]+", "_", spec.modelname or path.stem).strip("_") or "robot"
-    robot = _robot_spec(model, path, name, base, legs_by_name, kp, kd)
+    robot = _robot_spec(model, path, name, base, legs_by_name, kp, kd, layout)
     xml = _canonical_xml(spec, model, base, add_free, legs_by_name, robot, primitives_only)
     canonical = mujoco.MjModel.from_xml_string(xml)
     height = _stance_height(canonical, robot)
@@ -413,7 +406,24 @@ def _mapping(model, base, legs, add_free) -> dict:
     return out
 
 
-def _robot_spec(model, path: Path, name: str, base: int, legs: list[dict], kp, kd) -> RobotSpec:
+def _layout(path: Path, knees: list[int]) -> str:
+    """The leg layout (``KNEE_LAYOUTS``) of knee directions in leg order; left and right legs must agree."""
+    for name, layout in KNEE_LAYOUTS.items():
+        if tuple(knees) == layout:
+            return name
+    words = ", ".join(f"{leg} {'forward' if k > 0 else 'backward'}" for leg, k in zip(LEGS, knees))
+    raise _fail(path, f"left and right knees bend opposite ways ({words}); a layout has the front pair alike and "
+                      f"the hind pair alike ({', '.join(KNEE_LAYOUTS)})")
+
+
+def _mirrored_range(rng: tuple[float, float] | None, knee: int, role: str) -> tuple[float, float] | None:
+    """A leg's canonical joint range in knees-back terms (a knees-forward leg's thigh and calf negated)."""
+    if rng is None or role == "hip" or knee < 0:
+        return rng
+    return -rng[1], -rng[0]
+
+
+def _robot_spec(model, path: Path, name: str, base: int, legs: list[dict], kp, kd, layout: str) -> RobotSpec:
     """Measured lengths, positions and masses; cross-sections and velocity limits scaled from Go1."""
     go1 = load_template("go1")
     l1 = float(np.mean([leg["l1"] for leg in legs]))
@@ -442,7 +452,8 @@ def _robot_spec(model, path: Path, name: str, base: int, legs: list[dict], kp, k
     friction = [float(model.geom_friction[f["geom"], 0]) for f in feet if f["geom"] is not None]
     ranges = {}
     for k, role in enumerate(JOINTS):
-        known = [leg["ranges"][k] for leg in legs if leg["ranges"][k] is not None]
+        known = [_mirrored_range(leg["ranges"][k], leg["knee"], role) for leg in legs
+                 if leg["ranges"][k] is not None]
         lo, hi = (max(r[0] for r in known), min(r[1] for r in known)) if known else (-math.pi, math.pi)
         ranges[role] = (lo, hi) if lo < hi else (min(r[0] for r in known), max(r[1] for r in known))
     knee = min(max(KNEE_ANGLE, ranges["calf"][0] + 0.05), ranges["calf"][1] - 0.05)
@@ -466,7 +477,7 @@ def _robot_spec(model, path: Path, name: str, base: int, legs: list[dict], kp, k
         torque_limit=tuple(t or 0.0 for t in torque), velocity_limit=go1.velocity_limit,
         joint_damping=tuple(float(model.dof_damping[d].mean()) for d in dofs),
         joint_armature=float(np.mean([model.dof_armature[d].mean() for d in dofs])),
-        sources=f"imported from {path}",
+        sources=f"imported from {path}", layout=layout,
     )
     from metaloco.robots.generator import scale_gains
 

@@ -77,8 +77,8 @@ def robot_xml(robot: RobotSpec, terrain_height: float = 0.0) -> str:
     the environment draws per slot (``metaloco.terrain.randomized``)."""
     bx, by, bz = robot.base_size
     legs = []
-    for leg, (sx, sy), hip in zip(LEGS, leg_signs(), robot.hip_positions()):
-        legs.append(_leg_xml(robot, leg, sx, sy, hip))
+    for i, (leg, (sx, sy), hip) in enumerate(zip(LEGS, leg_signs(), robot.hip_positions())):
+        legs.append(_leg_xml(robot, leg, sx, sy, hip, robot.leg_joint_range(i)))
     actuators = []
     for leg in LEGS:
         for j, joint in enumerate(JOINTS):
@@ -127,12 +127,12 @@ def robot_xml(robot: RobotSpec, terrain_height: float = 0.0) -> str:
 """
 
 
-def _leg_xml(robot: RobotSpec, leg: str, sx: int, sy: int, hip: tuple[float, float, float]) -> str:
+def _leg_xml(robot: RobotSpec, leg: str, sx: int, sy: int, hip: tuple[float, float, float],
+             rng: dict[str, tuple[float, float]]) -> str:
     l1, l2 = robot.thigh_length, robot.calf_length
     tlx, tly, _ = robot.thigh_size
     clx, cly, _ = robot.calf_size
     r = robot.foot_radius
-    rng = robot.joint_range
     damp = robot.joint_damping
     dyn = f'armature="{robot.joint_armature:.6g}"'
     hip_inertia = cuboid_inertia(robot.hip_mass, 2 * robot.hip_radius, robot.hip_width, 2 * robot.hip_radius)

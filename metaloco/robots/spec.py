@@ -10,13 +10,36 @@ from pathlib import Path
 
 from metaloco import LEGS, MetalocoError
 
+KNEE_LAYOUTS: dict[str, tuple[int, int, int, int]] = {
+    "back": (-1, -1, -1, -1),  # every knee points backward (Unitree, Spot): the canonical layout
+    "forward": (1, 1, 1, 1),
+    "facing": (-1, -1, 1, 1),  # front knees back, hind knees forward: facing each other (ANYmal)
+    "apart": (1, 1, -1, -1),
+}
+"""Each leg's knee direction, legs FR, FL, RR, RL: -1 backward, +1 forward.
+
+The canonical joint convention (SPEC 3) is the same for every layout: hip abduction about base x, thigh and calf
+about the leg's y axis, zero angles with the leg straight down, a positive thigh angle swinging the foot backward.
+A knee that points forward bends with a positive calf angle, one that points backward with a negative one, so a
+leg's pose says its layout and no flag is needed in the observation. Knees-forward legs are the mirror image of
+knees-back ones in the leg's sagittal plane: their stance pose, joint ranges and action offset are the knees-back
+ones with thigh and calf negated (``mirror``). No sign flip maps one layout onto the other for the policy (a
+mirrored leg would sweep its foot forward where a knees-back leg sweeps it back, so walking forward would look
+like walking backward to it); the policy learns each layout from what it sees, as it learns each morphology."""
+
+
+def mirror(knee: int) -> int:
+    """+1 for a knees-back leg, -1 for a knees-forward one: the factor on its thigh and calf angles."""
+    return -knee
+
 
 @dataclass(frozen=True)
 class RobotSpec:
     """Everything needed to build one 12-DoF quadruped of the template family (SPEC 4).
 
     Lengths in metres, masses in kg. ``hip_position`` is the front-left hip joint on the base (x, y); the
-    other legs mirror it. Link ``size`` is ``[l_x, l_y, l_z]`` with ``l_z`` the link's length.
+    other legs mirror it. Link ``size`` is ``[l_x, l_y, l_z]`` with ``l_z`` the link's length. ``knee_angle``
+    and ``joint_range`` are a knees-back leg's; ``layout`` (``KNEE_LAYOUTS``) says which legs have them mirrored.
     """
 
     name: str
@@ -47,6 +70,7 @@ class RobotSpec:
     index: int | None = None
     scales: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
     sources: str = ""
+    layout: str = "back"
 
     # ---- derived quantities -------------------------------------------------------------------
     @property
@@ -72,9 +96,22 @@ class RobotSpec:
         return math.atan2(-l2 * math.sin(c), l1 + l2 * math.cos(c))
 
     @property
+    def knees(self) -> tuple[int, int, int, int]:
+        """Each leg's knee direction (``KNEE_LAYOUTS``)."""
+        return KNEE_LAYOUTS[self.layout]
+
+    @property
     def stance_pose(self) -> tuple[float, ...]:
         """Joint angles of the stance, 12 values in leg order FR, FL, RR, RL x (hip, thigh, calf)."""
-        return (0.0, self.stance_thigh_angle, self.knee_angle) * 4
+        t, c = self.stance_thigh_angle, self.knee_angle
+        return tuple(v for k in self.knees for v in (0.0, mirror(k) * t, mirror(k) * c))
+
+    def leg_joint_range(self, leg: int) -> dict[str, tuple[float, float]]:
+        """Joint ranges of leg ``leg`` (LEGS index): ``joint_range``, mirrored for a knees-forward leg."""
+        if mirror(self.knees[leg]) > 0:
+            return dict(self.joint_range)
+        (tl, th), (cl, ch) = self.joint_range["thigh"], self.joint_range["calf"]
+        return {"hip": self.joint_range["hip"], "thigh": (-th, -tl), "calf": (-ch, -cl)}
 
     @property
     def nominal_height(self) -> float:
@@ -90,8 +127,10 @@ class RobotSpec:
         legs on a light trunk would otherwise not stand on its own PD. Kept inside the middle 80% of the trunk.
         """
         l1, l2, t, c = self.thigh_length, self.calf_length, self.stance_thigh_angle, self.knee_angle
-        legs_moment = 4 * (self.thigh_mass * (-0.5 * l1 * math.sin(t))
-                           + self.calf_mass * (-l1 * math.sin(t) - 0.5 * l2 * math.sin(t + c)))
+        # a knees-forward leg's mass sits ahead of its hip as far as a knees-back one's sits behind
+        legs_moment = sum(mirror(k) for k in self.knees) * (self.thigh_mass * (-0.5 * l1 * math.sin(t))
+                                                            + self.calf_mass * (-l1 * math.sin(t)
+                                                                                - 0.5 * l2 * math.sin(t + c)))
         limit = 0.4 * self.base_size[0]
         return min(max(-legs_moment / self.base_mass, -limit), limit)
 
@@ -151,6 +190,9 @@ class RobotSpec:
         lo, hi = self.joint_range["calf"]
         if not lo <= self.knee_angle <= hi:
             raise MetalocoError(f"robot '{self.name}': knee angle {self.knee_angle} outside calf range {lo}..{hi}")
+        if self.layout not in KNEE_LAYOUTS:
+            raise MetalocoError(f"robot '{self.name}': unknown leg layout '{self.layout}'; known: "
+                                f"{', '.join(KNEE_LAYOUTS)}")
 
 
 def leg_signs() -> list[tuple[int, int]]:
@@ -180,6 +222,7 @@ def load_template(name: str) -> RobotSpec:
         knee_angle=raw["knee_angle"], kp=raw["kp"], kd=raw["kd"],
         torque_limit=tuple(raw["torque_limit"]), velocity_limit=tuple(raw["velocity_limit"]),
         joint_damping=tuple(raw["joint_damping"]), joint_armature=raw["joint_armature"], sources=raw["sources"],
+        layout=raw.get("layout", "back"),
     )
 
 

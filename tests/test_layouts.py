@@ -1,0 +1,208 @@
+"""Every leg layout: knees back, forward, facing each other or apart, in the spec, the generator, the IK and the
+reference, the environment's action offset, the runtime controller, the importer and the test sets."""
+
+from __future__ import annotations
+
+import dataclasses
+import xml.etree.ElementTree as ET
+
+import mujoco
+import numpy as np
+import pytest
+import torch
+
+from metaloco import LEGS, MetalocoError
+from metaloco.envs.config import EnvConfig
+from metaloco.envs.falls import contacts_above_feet, fall_code
+from metaloco.envs.locomotion import LocomotionEnv
+from metaloco.evaluation.robots import TEST_SETS, unseen_robot_set
+from metaloco.motion.reference import Command, ReferenceGenerator, feet_in_base, reference_joint_angles
+from metaloco.robots.batch import RobotTensors
+from metaloco.robots.generator import generate_robot, generate_robots
+from metaloco.robots.importer import import_robot
+from metaloco.robots.kinematics import leg_fk
+from metaloco.robots.mjcf import build_model, robot_xml
+from metaloco.robots.spec import KNEE_LAYOUTS, load_template
+
+GO1 = load_template("go1")
+CORPUS = "tests/assets/corpus"
+
+
+def _with_layout(robot, layout):
+    return dataclasses.replace(robot, layout=layout)
+
+
+def test_a_knees_forward_leg_mirrors_the_knees_back_stance_and_ranges():
+    for layout, knees in KNEE_LAYOUTS.items():
+        robot = _with_layout(GO1, layout)
+        pose = np.reshape(robot.stance_pose, (4, 3))
+        back = np.reshape(GO1.stance_pose, (4, 3))
+        for leg, knee in enumerate(knees):
+            sign = 1 if knee < 0 else -1  # thigh and calf negated on a knees-forward leg
+            assert pose[leg] == pytest.approx(back[leg] * (1, sign, sign)), (layout, leg)
+            rng = robot.leg_joint_range(leg)
+            assert rng["calf"][0] <= pose[leg][2] <= rng["calf"][1]
+            assert rng["thigh"][0] <= pose[leg][1] <= rng["thigh"][1]
+        assert robot.nominal_height == GO1.nominal_height
+    assert _with_layout(GO1, "facing").base_com_x == 0.0  # legs ahead and behind balance
+    assert _with_layout(GO1, "forward").base_com_x == pytest.approx(-GO1.base_com_x)
+    with pytest.raises(MetalocoError, match="unknown leg layout 'x'"):
+        _with_layout(GO1, "x").validate()
+
+
+def test_the_anymal_template_stands_at_its_measured_height():
+    anymal = load_template("anymal_c")
+    assert anymal.layout == "facing" and anymal.total_mass == pytest.approx(44.96, abs=0.01)  # robot_facts.md: 44.9652
+    assert anymal.nominal_height == pytest.approx(0.549, abs=0.002)  # legged_gym's default pose: 0.5488
+
+
+@pytest.mark.parametrize("layout", list(KNEE_LAYOUTS))
+def test_fk_of_the_reference_ik_returns_the_reference_feet_on_every_layout(layout):
+    robots = [_with_layout(r, layout) for r in generate_robots(["go1", "aliengo"], 4, seed=5)]
+    params = RobotTensors.from_specs(robots)
+    cmd = Command.at_origin(torch.tensor([0.5, -0.3, 0.2, 0.0]), torch.tensor([0.3, 0.0, -0.6, 0.5]))
+    gen = ReferenceGenerator()
+    for t in np.linspace(0, 1.0, 11):
+        ref = gen(params, cmd, torch.full((4,), float(t)))
+        q = reference_joint_angles(params, ref).reshape(4, 4, 3)
+        feet = leg_fk(q, params.hip_offset, params.thigh_length[:, None], params.calf_length[:, None])
+        assert torch.allclose(feet + params.hip_pos, feet_in_base(ref), atol=1e-5)
+        assert torch.equal(torch.sign(q[..., 2]), params.knee)  # each leg on its own knee branch
+
+
+def test_generated_layouts_keep_the_shapes_and_hold_their_stance():
+    plain = generate_robots(["go1", "aliengo", "anymal_c"], 30, seed=7)
+    drawn = generate_robots(["go1", "aliengo", "anymal_c"], 30, seed=7, layouts=tuple(KNEE_LAYOUTS))
+    assert [dataclasses.replace(r, layout="x") for r in plain] == [dataclasses.replace(r, layout="x") for r in drawn]
+    assert {r.layout for r in drawn if r.template != "anymal_c"} == set(KNEE_LAYOUTS)
+    assert {r.layout for r in drawn if r.template == "anymal_c"} == {"facing"}  # the template's own
+    with pytest.raises(MetalocoError, match="unknown leg layouts sideways"):
+        generate_robot("go1", 1, 0, ("sideways",))
+    for robot in drawn:
+        model = build_model(robot)
+        data = mujoco.MjData(model)
+        mujoco.mj_resetDataKeyframe(model, data, 0)
+        mujoco.mj_forward(model, data)
+        for leg in LEGS:  # the home pose: feet under the thigh joints, on the floor
+            assert data.site(f"{leg}_foot_site").xpos[:2] == pytest.approx(data.body(f"{leg}_thigh").xpos[:2], abs=1e-5)
+        for _ in range(400):
+            mujoco.mj_step(model, data)
+            base, legs = contacts_above_feet(data.sensordata)
+            code = int(fall_code(base, legs, data.qpos[3:7], np.float64(data.qpos[2]), robot.nominal_height))
+            assert code == 0, f"{robot.name} ({robot.layout}) fell holding its stance"
+
+
+def test_zero_action_is_each_layouts_stance_and_the_reference_start_rewards_well():
+    robots = [_with_layout(GO1, layout) for layout in KNEE_LAYOUTS]
+    env = LocomotionEnv(robots, EnvConfig(num_envs=4, threads=1, seed=1), robot_assignment=[0, 1, 2, 3])
+    stance = torch.tensor([r.stance_pose for r in robots], dtype=torch.float32)
+    offset = torch.tensor(env.cfg.action_offset * 4)
+    mirror = torch.tensor([[m for k in r.knees for m in (1, -k, -k)] for r in robots], dtype=torch.float32)
+    assert torch.equal(env.action_offset, offset * mirror)
+    assert (torch.sign(env.action_offset[:, 2::3]) == torch.sign(stance[:, 2::3])).all()
+    env.set_commands(torch.full((4,), 0.3), torch.zeros(4))
+    env.reset()
+    # started on the reference and sent its next joint angles, every layout follows it: the kernels that the
+    # layout's own IK and offset decide are high, as for the knees-back robot
+    tau = torch.full((4,), env.cfg.policy_dt)
+    q = reference_joint_angles(env.params, env.reference(env.params, env.cmd, tau))
+    _, _, done, info = env.step((q - env.action_offset) / env.cfg.action_scale)
+    assert not done.any()
+    for name in ("base_height", "feet_pos", "yaw_rate", "action_rate", "roll_pitch"):
+        assert float(info["terms"][name].min()) > 0.85, name
+    env.close()
+
+
+def test_the_controller_mirrors_the_offset_on_knees_forward_legs(tmp_path):
+    from metaloco.config import preset
+    from metaloco.deploy.controller import Controller, state_from_qpos_qvel
+    from metaloco.deploy.export import export_onnx
+    from metaloco.learning.checkpoint import save_checkpoint
+    from metaloco.learning.policies import ActorCritic
+
+    cfg = preset("smoke")
+    save_checkpoint(tmp_path / "c.pt", ActorCritic(cfg.policy, 56, 12), None, cfg, [GO1],
+                    {"iteration": 0, "samples": 0, "wall_time": 0.0})
+    export_onnx(tmp_path / "c.pt", tmp_path / "p.onnx")
+    facing = _with_layout(GO1, "facing")
+    state = state_from_qpos_qvel(np.r_[0, 0, 0.3, 1, 0, 0, 0, facing.stance_pose], np.zeros(18))
+    back, mirrored = Controller(tmp_path / "p.onnx"), Controller(tmp_path / "p.onnx", knees=facing.knees)
+    offset = np.tile([0.0, 0.75, -1.5], 4)
+    expect = offset.copy()
+    expect[[7, 8, 10, 11]] = [-0.75, 1.5, -0.75, 1.5]  # the hind legs' thigh and calf negated
+    for ctrl, want in ((back, offset), (mirrored, expect)):
+        targets = ctrl(state)  # targets = offset + scale * action, and the action is what prev_action holds now
+        assert targets - ctrl.action_scale * ctrl.prev_action == pytest.approx(want, abs=1e-5)
+    with pytest.raises(MetalocoError, match="knees must be four"):
+        Controller(tmp_path / "p.onnx", knees=(1, 0, 1, 1))
+
+
+# ---- the importer -----------------------------------------------------------------------------------------------
+def _go1_with_knees(tmp_path, legs):
+    root = ET.fromstring(robot_xml(GO1))
+    for tag in ("sensor", "keyframe", "actuator"):
+        root.remove(root.find(tag))
+    for joint in root.iter("joint"):  # a mirrored leg: thigh and calf ranges negated
+        if joint.get("name") in [f"{leg}_{j}_joint" for leg in legs for j in ("thigh", "calf")]:
+            lo, hi = (float(v) for v in joint.get("range").split())
+            joint.set("range", f"{-hi} {-lo}")
+    path = tmp_path / f"knees_{''.join(legs)}.xml"
+    path.write_text(ET.tostring(root, encoding="unicode"))
+    return path
+
+
+@pytest.mark.parametrize("legs, layout", [((), "back"), (("FR", "FL", "RR", "RL"), "forward"),
+                                          (("RR", "RL"), "facing"), (("FR", "FL"), "apart")])
+def test_the_importer_takes_every_layout(tmp_path, legs, layout):
+    result = import_robot(_go1_with_knees(tmp_path, legs))
+    robot = result.spec
+    assert robot.layout == layout
+    plain = import_robot(_go1_with_knees(tmp_path, ())).spec  # the same robot with every knee back
+    for role in ("hip", "thigh", "calf"):  # the spec's ranges are in knees-back terms whatever the layout
+        assert robot.joint_range[role] == pytest.approx(plain.joint_range[role])
+    calf = np.array(robot.stance_pose[2::3])
+    assert (np.sign(calf) == np.array(robot.knees)).all()
+    data = mujoco.MjData(result.model)
+    mujoco.mj_resetDataKeyframe(result.model, data, 0)
+    assert data.qpos[7:19] == pytest.approx(robot.stance_pose)  # canonical angles in the canonical model
+    lo, hi = result.model.jnt_range[1:, 0], result.model.jnt_range[1:, 1]
+    assert ((lo <= data.qpos[7:19] + 1e-9) & (data.qpos[7:19] <= hi + 1e-9)).all()
+
+
+@pytest.mark.parametrize("name", ["tq_knees_inward.xml", "tq_anymal_style.xml"])
+def test_anymal_style_descriptions_import_facing_and_stand(name):
+    result = import_robot(f"{CORPUS}/{name}")
+    robot, model = result.spec, result.model
+    assert robot.layout == "facing"
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
+    data.ctrl[:] = robot.stance_pose
+    for _ in range(200):
+        mujoco.mj_step(model, data)
+        base, legs = contacts_above_feet(data.sensordata)
+        assert int(fall_code(base, legs, data.qpos[3:7], np.float64(data.qpos[2]), robot.nominal_height)) == 0
+    feet = [data.sensordata[model.sensor(f"{leg}_foot_contact").adr[0]] for leg in LEGS]
+    assert feet == [1, 1, 1, 1]
+
+
+def test_anymal_style_geometry_maps_onto_the_template():
+    robot = import_robot(f"{CORPUS}/tq_anymal_style.xml").spec
+    assert robot.thigh_length == pytest.approx(0.285)
+    assert robot.calf_length == pytest.approx(np.hypot(0.088, 0.315), abs=1e-4)  # the shank's foot offset
+    assert robot.hip_offset == pytest.approx(0.084 + 0.1 + 0.013, abs=1e-6)  # thigh and shank step outward
+    assert robot.total_mass == pytest.approx(19.2 + 4 * (2.78 + 3.07 + 0.34 + 0.25), abs=1e-6)
+
+
+# ---- test sets ----------------------------------------------------------------------------------------------------
+def test_the_layout_test_sets_are_unseen_and_hold_what_they_say():
+    training = [r.to_dict() for r in generate_robots(["go1", "aliengo"], 32, 1)]
+    layouts = unseen_robot_set(training, 40, TEST_SETS["layouts"].templates, TEST_SETS["layouts"].seed,
+                               TEST_SETS["layouts"].layouts)
+    mixed = unseen_robot_set(training, 40, TEST_SETS["mixed"].templates, TEST_SETS["mixed"].seed,
+                             TEST_SETS["mixed"].layouts)
+    assert "back" not in {r.layout for r in layouts} and {r.template for r in layouts} == {"go1", "aliengo", "anymal_c"}
+    assert {r.layout for r in mixed} == set(KNEE_LAYOUTS)
+    seeds = [s.seed for s in TEST_SETS.values()]
+    assert len(set(seeds)) == len(seeds) and 1 not in seeds
+    default = unseen_robot_set(training)  # the paper's 40 robots are what they were
+    assert {r.layout for r in default} == {"back"} and default == generate_robots(["go1", "aliengo"], 40, 1000)
