@@ -147,9 +147,14 @@ def test_a_gait_change_waits_for_a_switch_point_and_keeps_the_base_and_clock():
         tau = (env.step_count - env.anchor_step).float() * env.cfg.policy_dt
         before = env.reference(env.params, env.cmd.take(ids), tau + env.cfg.policy_dt)  # the old gait, next step
         gait_before = env.cmd.gait.clone()
+        clock_before = (env.cmd.gait_time0 + tau + env.cfg.policy_dt) / GAITS["trot"].period  # in cycles
         env.step(torch.zeros(2, 12))
         switched = env.cmd.gait != gait_before
         if switched.any():
+            clock_after = env.cmd.gait_time0 / GAITS["pace"].period  # the anchor is now: tau = 0
+            gap = (clock_after - clock_before)[switched]
+            step = env.cfg.policy_dt / GAITS["trot"].period
+            assert ((gap - gap.round()).abs() <= step + 1e-5).all()  # the clock runs on, within one step
             after = env.reference(env.params, env.cmd, torch.zeros(2))
             assert torch.allclose(after.base_pos[switched], before.base_pos[switched], atol=1e-5)
             assert torch.allclose(after.feet_pos[switched][..., 2],
@@ -347,3 +352,20 @@ def test_interactive_play_drives_the_robot_from_key_presses(monkeypatch, capsys)
     assert "command vx +0.3" in lines[-1] and "gait now trot" in lines[-1]
     measured = float(lines[-1].split("measured vx ")[1].split(",")[0])
     assert 0.15 < measured < 0.45
+
+
+def test_the_estimators_stance_follows_the_commanded_gait(tmp_path):
+    _joystick_checkpoint(tmp_path / "c.pt")
+    export_onnx(tmp_path / "c.pt", tmp_path / "policy.onnx")
+    ctrl = Controller(tmp_path / "policy.onnx")
+    state = state_from_qpos_qvel(np.r_[0, 0, 0.3, 1, 0, 0, 0, GO1.stance_pose], np.zeros(18))
+    ctrl.set_command(0.0)  # a zero command stands once the trot reaches a switch point (every 0.25 s)
+    ticks = 0
+    while ctrl.gait.name != "stand" and ticks < 20:
+        ctrl(state)
+        ticks += 1
+    assert 1 <= ticks <= 14 and ctrl.phase_at(0.3) is None  # standing: every foot in stance for the estimator
+    ctrl.set_command(0.0, gait="walk")  # from standing a gait starts at once, from its switch point
+    ctrl(state)
+    phase = ctrl.phase_at(ctrl.gait_time)
+    assert ctrl.gait.name == "walk" and (phase >= 0).sum() >= 3  # the walk keeps three feet down or four
