@@ -283,3 +283,29 @@ def test_runtime_imports_neither_torch_nor_mujoco():
             "print(sorted({m.split('.')[0] for m in sys.modules} & {'torch', 'mujoco'}))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert json.loads(out.strip().replace("'", '"')) == []
+
+
+def test_on_a_step_the_height_is_measured_from_the_stance_feet():
+    """Front feet 10 cm up a step, rear feet on the floor, the front pair then the rear pair in stance (a bound):
+    with ``flat_ground`` off the height is the base's above its stance feet, exactly, and no vertical speed
+    appears; the flat-ground filter, pulling each stance foot to z = 0, drifts and sees the base move."""
+    desc = dataclasses.replace(_go1(), foot_radius=0.0)  # point feet
+    quat = quat_from_rotvec(np.array([0.0, -0.2, 0.3]))  # pitched up the step, turned
+    rot = quat_to_matrix(quat)
+    base = np.array([0.0, 0.0, desc.nominal_height])
+    feet_world = base + desc.foot_positions(desc.stance_pose) @ rot.T
+    feet_world[:, 2] = [0.1, 0.1, 0.0, 0.0]  # FR, FL on the step
+    q = _solve_ik(desc, (feet_world - base) @ rot, desc.stance_pose.copy())
+    front, rear = np.array([1.5, 1.5, -1.5, -1.5]), np.array([-1.5, -1.5, 1.5, 1.5])  # gait phases: stance >= 0
+    schedule = [(None, None)] * 20 + [(front, 0.1)] * 40 + [(rear, 0.0)] * 40  # (phase, stance feet's height)
+    terrain, flat = StateEstimator(desc, EstimatorConfig(flat_ground=False)), StateEstimator(desc)
+    worst_flat = 0.0
+    for k, (phase, ground) in enumerate(schedule):
+        r = SensorReading(t=k * DT, joint_pos=q, joint_vel=np.zeros(12), imu_quat=quat, imu_gyro=np.zeros(3),
+                          imu_acc=rot.T @ np.array([0.0, 0.0, 9.81]))
+        on_terrain, on_flat = terrain.update(r, phase), flat.update(r, phase)
+        truth = desc.nominal_height - (0.05 if ground is None else ground)
+        assert on_terrain.base_height == pytest.approx(truth, abs=1e-6)
+        np.testing.assert_allclose(on_terrain.base_lin_vel, np.zeros(3), atol=1e-6)
+        worst_flat = max(worst_flat, abs(on_flat.base_height - truth))
+    assert worst_flat > 0.03

@@ -8,8 +8,8 @@ bias in the base frame (it also takes up a constant attitude error's leak of gra
   slowly; feet stay put, loosely in stance (slip) and freely in swing;
 - correct with, per foot, its position relative to the base from the joint encoders (forward kinematics of
   ``RobotDescription``), and for feet in stance the base velocity it implies, ``v = -R (w x p + J dq)`` less
-  the roll of the round foot about its contact point, and its height: the foot centre one (loaded) foot radius
-  above flat ground at z = 0.
+  the roll of the round foot about its contact point, and, on flat ground (``flat_ground``), its height: the
+  foot centre one (loaded) foot radius above the ground at z = 0.
 
 Stance comes from the gait phase (``phi`` in ``[0, pi)``; trust ramps up after touch-down and down before
 lift-off, where the real contact is least certain) and, where the robot reports it, foot contact (no contact,
@@ -18,7 +18,11 @@ soft start) every foot is in stance.
 
 Inputs: a ``SensorReading`` per tick (any rate; the filter uses the readings' time stamps). Outputs: base
 height above the ground (m) and base linear velocity in the base frame (m/s), as the policy observes them.
-Assumes flat ground.
+
+On flat ground the height is the filter's base height above z = 0. On ground that is not (``flat_ground`` False:
+stairs, slopes) no foot is assumed at z = 0; the height is the base's above its stance feet's sphere bottoms
+(trust-weighted), what training measures it from (the mean ground under the feet), and the vertical position
+itself may drift without changing it.
 """
 
 from __future__ import annotations
@@ -52,9 +56,12 @@ class EstimatorConfig:
     foot_height_noise: float = 0.01  # m: a stance foot's centre over flat ground
     touchdown_ramp: float = 0.3  # fraction of the stance phase over which trust rises after touch-down
     liftoff_ramp: float = 0.2  # fraction of the stance phase over which trust falls before lift-off
+    flat_ground: bool = True  # stance feet rest on z = 0; False: any ground, the height above the stance feet
 
     def __post_init__(self) -> None:
         for name, value in self.__dict__.items():
+            if name == "flat_ground":
+                continue
             if not (math.isfinite(value) and value > 0):
                 raise MetalocoError(f"estimator setting {name} must be positive, got {value}")
         if self.touchdown_ramp + self.liftoff_ramp > 1:
@@ -137,10 +144,20 @@ class StateEstimator:
         stance = np.repeat(trust, 3)
         var[12:24] /= np.maximum(stance, MIN_TRUST)
         var[24:28] /= np.maximum(trust, MIN_TRUST)
-        rows = np.flatnonzero(np.concatenate([np.ones(12), stance, trust]) >= MIN_TRUST)
+        heights = trust if self.config.flat_ground else np.zeros(4)
+        rows = np.flatnonzero(np.concatenate([np.ones(12), stance, heights]) >= MIN_TRUST)
         self._correct(self._h[rows], z[rows], var[rows])
-        self.last = Estimate(base_height=float(self.x[2]), base_lin_vel=rot.T @ self.x[3:6], trust=trust)
+        self.last = Estimate(base_height=self._height(trust), base_lin_vel=rot.T @ self.x[3:6], trust=trust)
         return self.last
+
+    def _height(self, trust: np.ndarray) -> float:
+        """The base height the policy observes: above z = 0 on flat ground, else above the stance feet (all four
+        when none is in stance)."""
+        if self.config.flat_ground:
+            return float(self.x[2])
+        weight = trust if trust.sum() >= MIN_TRUST else np.ones(4)
+        feet = self.x[6:18].reshape(4, 3)[:, 2] - self.robot.foot_radius
+        return float(self.x[2] - weight @ feet / weight.sum())
 
     def _initialize(self, feet_world: np.ndarray) -> None:
         height = float(np.mean(self.robot.foot_radius - feet_world[:, 2]))

@@ -19,6 +19,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from metaloco.deploy.estimator import EstimatorConfig
 from metaloco.deploy.play import EpisodeSetup, run_episode
 from metaloco.deploy.sim_robot import MujocoRobot
 from metaloco.envs.falls import CAUSES
@@ -64,8 +65,9 @@ def deployed_terrain_rows(policy_path: Path | str, robots: list[RobotSpec], mode
                     model = copy.copy(field_models[r])
                     set_heights(model, task.terrain.heights(robots[r].nominal_height, FIELD_GRID,
                                                             np.random.default_rng(episode_seed)))
-                parts.append(_walk(model, onnx_path, EpisodeSetup(sensors=sensors, seed=episode_seed),
-                                   robots[r].nominal_height))
+                setup = EpisodeSetup(sensors=sensors, seed=episode_seed,
+                                     estimator=EstimatorConfig(flat_ground=task.terrain.kind == "flat"))
+                parts.append(_walk(model, onnx_path, setup, robots[r].nominal_height))
                 heights.append(robots[r].nominal_height)
                 if advance is not None:
                     advance(1)

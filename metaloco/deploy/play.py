@@ -144,7 +144,8 @@ def play(robot_path: Path | str, policy_path: Path | str, commands: Timeline, du
         raise MetalocoError(f"video must be .mp4 or .gif, got {video}")
     if video is not None and not Path(video).parent.is_dir():
         raise MetalocoError(f"the folder of {video} does not exist")
-    setup = EpisodeSetup(sensors=sensors, seed=seed)
+    flat = terrain is None or terrain.kind == "flat"
+    setup = EpisodeSetup(sensors=sensors, seed=seed, estimator=EstimatorConfig(flat_ground=flat))
     if terrain is None or terrain.kind == "flat":
         robot, model = load_robot_model(robot_path)
     else:
