@@ -28,11 +28,13 @@ WALKERS = {
     "tq_bad_inertia.urdf": {"balance_inertia": True},  # thigh inertias break MuJoCo's triangle rule
     "tq_mesh_collision.urdf": {"primitives_only": True},  # collision meshes not shipped
 }
+# Knees facing each other (ANYmal's layout): they import and stand; the shipped default walks knees-back robots.
+FACING = {"tq_knees_inward.xml": {}, "tq_anymal_style.xml": {}}
 
 
 @pytest.fixture(scope="module")
 def imported():
-    return {name: import_robot(f"{CORPUS}/{name}", **options) for name, options in WALKERS.items()}
+    return {name: import_robot(f"{CORPUS}/{name}", **options) for name, options in {**WALKERS, **FACING}.items()}
 
 
 def test_masses_span_the_target_range(imported):
@@ -41,7 +43,7 @@ def test_masses_span_the_target_range(imported):
     assert min(masses.values()) < 16 and max(masses.values()) > 75
 
 
-@pytest.mark.parametrize("name", list(WALKERS))
+@pytest.mark.parametrize("name", list(WALKERS) + list(FACING))
 def test_stands_on_its_feet(imported, name):
     """From the home keyframe, 1 s of holding the stance: no fall by the fall rule, all four feet down."""
     result = imported[name]

@@ -170,19 +170,9 @@ def test_the_importer_takes_every_layout(tmp_path, legs, layout):
 
 
 @pytest.mark.parametrize("name", ["tq_knees_inward.xml", "tq_anymal_style.xml"])
-def test_anymal_style_descriptions_import_facing_and_stand(name):
-    result = import_robot(f"{CORPUS}/{name}")
-    robot, model = result.spec, result.model
-    assert robot.layout == "facing"
-    data = mujoco.MjData(model)
-    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
-    data.ctrl[:] = robot.stance_pose
-    for _ in range(200):
-        mujoco.mj_step(model, data)
-        base, legs = contacts_above_feet(data.sensordata)
-        assert int(fall_code(base, legs, data.qpos[3:7], np.float64(data.qpos[2]), robot.nominal_height)) == 0
-    feet = [data.sensordata[model.sensor(f"{leg}_foot_contact").adr[0]] for leg in LEGS]
-    assert feet == [1, 1, 1, 1]
+def test_anymal_style_descriptions_import_with_knees_facing(name):
+    robot = import_robot(f"{CORPUS}/{name}").spec  # that they stand: tests/test_corpus.py
+    assert robot.layout == "facing" and robot.knees == (-1, -1, 1, 1)
 
 
 def test_anymal_style_geometry_maps_onto_the_template():
