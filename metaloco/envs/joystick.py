@@ -23,6 +23,7 @@ from collections.abc import Callable
 import torch
 
 from metaloco.envs.config import EnvConfig
+from metaloco.motion.gait import GAIT_NAMES, GAITS, start_clock, switch_due
 from metaloco.motion.reference import gait_index
 
 Uniform = Callable[[int, float, float], torch.Tensor]
@@ -63,6 +64,26 @@ def standing_gait(cfg: EnvConfig, vx: torch.Tensor, vy: torch.Tensor, wz: torch.
 def zero_if_standing(gait: torch.Tensor, *axes: torch.Tensor) -> tuple[torch.Tensor, ...]:
     """The command axes, zero where the gait is ``stand`` (standing means not moving)."""
     return tuple(torch.where(gait == STAND, 0.0, axis) for axis in axes)
+
+
+def switch_ready(clock: torch.Tensor, gait: torch.Tensor, dt: float, period: torch.Tensor) -> torch.Tensor:
+    """Rows whose gait clock (``clock`` s, at ``gait``) passed one of their gait's switch points during the last
+    ``dt`` s (``Gait.switch_points``; the stand gait: always). ``period``: each gait's (``GaitTable.period``)."""
+    now = clock / period[gait]
+    before = now - dt / period[gait]
+    ready = torch.zeros_like(now, dtype=torch.bool)
+    for g, name in enumerate(GAIT_NAMES):
+        ready |= (gait == g) & (switch_due(GAITS[name], before, now) > 0)
+    return ready
+
+
+def gait_clock(clock: torch.Tensor, old: torch.Tensor, new: torch.Tensor, period: torch.Tensor) -> torch.Tensor:
+    """The gait clock (s) rows start ``new`` from when switching from ``old`` at ``clock``: the new gait's switch
+    point nearest the running clock's cycle (``start_clock``); rows that keep their gait keep their clock."""
+    cycles = clock / period[old]
+    for g, name in enumerate(GAIT_NAMES):
+        clock = torch.where((new != old) & (new == g), start_clock(GAITS[name], cycles) * period[g], clock)
+    return clock
 
 
 def draw_change_steps(cfg: EnvConfig, k: int, uniform: Uniform, device: torch.device) -> torch.Tensor:

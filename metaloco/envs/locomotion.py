@@ -26,11 +26,18 @@ import torch
 
 from metaloco.envs.config import ACTION_DIM, EnvConfig
 from metaloco.envs.falls import contacts_above_feet, fall_code
-from metaloco.envs.joystick import STAND, draw_change_steps, draw_commands, standing_gait, zero_if_standing
+from metaloco.envs.joystick import (
+    STAND,
+    draw_change_steps,
+    draw_commands,
+    gait_clock,
+    standing_gait,
+    switch_ready,
+    zero_if_standing,
+)
 from metaloco.envs.math import quat_rotate_inverse, roll_pitch_yaw, to_heading, yaw_quat
 from metaloco.envs.randomization import randomize_model
 from metaloco.envs.rewards import RewardInputs, reward_terms, total_reward
-from metaloco.motion.gait import GAIT_NAMES, GAITS, start_clock, switch_due
 from metaloco.motion.reference import (
     Command,
     Reference,
@@ -188,14 +195,8 @@ class LocomotionEnv:
         tau = (self.step_count[ids] - self.anchor_step[ids]).float() * self.cfg.policy_dt
         cmd = self.cmd.take(ids)
         ref = self.reference(self.params.take(ids), cmd, tau, self._ground_query(ids))
-        clock = cmd.gait_time0 + tau
-        period = self.reference.gaits.period
         changed = gait != cmd.gait
-        if changed.any():
-            cycles = clock / period[cmd.gait]
-            for g, name in enumerate(GAIT_NAMES):
-                rows = changed & (gait == g)
-                clock = torch.where(rows, start_clock(GAITS[name], cycles) * period[g], clock)
+        clock = gait_clock(cmd.gait_time0 + tau, cmd.gait, gait, self.reference.gaits.period)
         new = Command(vx, vy, wz, gait, ref.base_pos[:, :2], ref.base_yaw, clock)
         self.cmd.put(ids, new)
         self.anchor_step[ids] = self.step_count[ids]
@@ -215,14 +216,8 @@ class LocomotionEnv:
         switched = waiting[:0]
         if len(waiting):
             cmd = self.cmd.take(waiting)
-            period = self.reference.gaits.period[cmd.gait]
             tau = (self.step_count[waiting] - self.anchor_step[waiting]).float() * cfg.policy_dt
-            now = (cmd.gait_time0 + tau) / period
-            before = now - cfg.policy_dt / period
-            ready = torch.zeros_like(now, dtype=torch.bool)
-            for g, name in enumerate(GAIT_NAMES):
-                ready |= (cmd.gait == g) & (switch_due(GAITS[name], before, now) > 0)
-            switched = waiting[ready]
+            switched = waiting[switch_ready(cmd.gait_time0 + tau, cmd.gait, cfg.policy_dt, self.reference.gaits.period)]
             if len(switched):
                 target = self.pending_gait[switched]
                 c = self.cmd.take(switched)
