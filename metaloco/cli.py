@@ -434,7 +434,8 @@ def report_cmd(
 
 @app.command("study")
 def study_cmd(
-    study: str = typer.Argument(..., help="arch (gru, mlp, mlp_hist) | robots (gru_32, gru_8, mlp_8) | k (k1, k2, k5)"),
+    study: str = typer.Argument(..., help="arch (gru, mlp, mlp_hist) | robots (gru_32, gru_8, mlp_8) | k (k1, k2, k5) "
+                                          "| layouts (knees_back, mixed; with --preset laptop_layouts)"),
     seeds: int = typer.Option(3, help="Seeds per variant."),
     preset_name: str = typer.Option("laptop", "--preset",
                                     help="smoke | laptop | laptop_sim2real | laptop_terrain | laptop_joystick "

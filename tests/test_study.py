@@ -27,7 +27,13 @@ def test_study_configs():
     assert [(c.policy.arch, c.num_robots, c.seed) for c in runs.values()][::2] == [("gru", 32, 0), ("gru", 8, 0),
                                                                                   ("mlp", 8, 0)]
     ks = [c.env.meta_episode_length for _, c in study_runs("k", 1, "smoke")]
-    assert ks == [1, 2, 5] and set(STUDIES) == {"arch", "robots", "k"}
+    assert ks == [1, 2, 5] and set(STUDIES) == {"arch", "robots", "k", "layouts"}
+    back, mixed = (cfg for _, cfg in study_runs("layouts", 1, "laptop_layouts"))
+    assert back.templates == ("go1", "aliengo") and back.layouts == ("back",)
+    assert mixed.templates == ("go1", "aliengo", "anymal_c") and set(mixed.layouts) == {"back", "forward", "facing",
+                                                                                           "apart"}
+    assert back.total_samples == mixed.total_samples and back.num_robots == mixed.num_robots
+    assert back.init_from == mixed.init_from is not None  # both start from the shipped default
     assert [name for name, _ in study_runs("k", 2, "smoke", variants=("k1",))] == ["k1_seed0", "k1_seed1"]
     with pytest.raises(MetalocoError, match="unknown study"):
         study_runs("size", 1, "smoke")

@@ -18,9 +18,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from metaloco import MetalocoError
-from metaloco.config import TrainConfig, preset
+from metaloco.config import WARM_STARTED, TrainConfig, preset
 from metaloco.evaluation.report import eval_path
-from metaloco.learning.checkpoint import load_checkpoint
+from metaloco.learning.checkpoint import default_policy_path, load_checkpoint
 
 EXECUTORS = ("sequential", "ray")
 
@@ -31,6 +31,8 @@ class Variant:
     arch: str
     num_robots: int | None = None  # None: the preset's
     meta_episode_length: int | None = None  # None: the preset's
+    templates: tuple[str, ...] | None = None  # None: the preset's
+    layouts: tuple[str, ...] | None = None  # None: the preset's
 
 
 STUDIES = {
@@ -38,6 +40,10 @@ STUDIES = {
     "robots": (Variant("gru_32", "gru", 32), Variant("gru_8", "gru", 8), Variant("mlp_8", "mlp", 8)),
     "k": (Variant("k1", "gru", meta_episode_length=1), Variant("k2", "gru", meta_episode_length=2),
           Variant("k5", "gru", meta_episode_length=5)),
+    # What mixing leg layouts costs or gains (with --preset laptop_layouts): the same budget and number of robots
+    # on knees-back Go1 and Aliengo robots only, and on the preset's mix of every layout with ANYmal-C robots.
+    "layouts": (Variant("knees_back", "gru", templates=("go1", "aliengo"), layouts=("back",)),
+                Variant("mixed", "gru")),
 }
 
 
@@ -91,6 +97,12 @@ def study_runs(study: str, seeds: int, preset_name: str, samples: int | None = N
                 cfg.num_robots = variant.num_robots
             if variant.meta_episode_length is not None:
                 cfg.env.meta_episode_length = variant.meta_episode_length
+            if variant.templates is not None:
+                cfg.templates = variant.templates
+            if variant.layouts is not None:
+                cfg.layouts = variant.layouts
+            if preset_name in WARM_STARTED:  # as `metaloco train` starts them: every variant from the same policy
+                cfg.init_from = str(default_policy_path())
             if samples is not None:
                 cfg.total_samples = samples
             runs.append((f"{variant.name}_seed{seed}", cfg))
