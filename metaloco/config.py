@@ -107,10 +107,12 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
     if name == "laptop_terrain":
         # laptop_sim2real on the terrain curriculum (its scenes replace the randomized bumps), warm-started from
         # the shipped default by the CLI (`train --init-from`): the default already walks, the curriculum teaches
-        # it the ground.
+        # it the ground. The critic also reads a height scan around the robot (an asymmetric critic, the standard
+        # choice of blind terrain policies): the value of a state depends on the step ahead, which the blind
+        # actor's observation does not show; the actor stays blind.
         families = tuple(f for f in RANDOMIZATION_FAMILIES if f != "terrain")
         env = EnvConfig(randomization=RandomizationConfig(enabled=True, families=families),
-                        terrain=TerrainConfig(enabled=True))
+                        terrain=TerrainConfig(enabled=True), privileged=("height_scan",))
         return TrainConfig(preset=name, total_samples=12_000_000, env=env, policy=PolicyConfig(arch=arch))
     if name == "laptop_joystick":
         # laptop_sim2real with the full command space (forward, lateral, turning over peers' ranges, standing, the

@@ -33,6 +33,15 @@ OBS_LAYOUTS: dict[str, tuple[tuple[str, int], ...]] = {
 names the one a policy uses; a checkpoint's config says which, so policies of either layout load and run."""
 
 
+SCAN_X = tuple(round(-0.4 + 0.1 * i, 6) for i in range(11))  # m, forward in the heading frame
+SCAN_Y = tuple(round(-0.3 + 0.1 * i, 6) for i in range(7))  # m, to the left
+PRIVILEGED: dict[str, int] = {"height_scan": len(SCAN_X) * len(SCAN_Y)}
+"""What the critic alone may observe (``EnvConfig.privileged``), appended after the policy's observation:
+``height_scan``, the ground on a grid of ``SCAN_X`` x ``SCAN_Y`` around the base (heading frame, x rows), each
+point's height above the ground under the feet (clipped to +-1 m; all zero on flat ground). The deployed policy
+never sees it: the actor reads the observation before it, and export takes the actor."""
+
+
 def obs_layout(name: str) -> tuple[tuple[str, int], ...]:
     if name not in OBS_LAYOUTS:
         raise ValueError(f"unknown observation layout '{name}'; known: {', '.join(OBS_LAYOUTS)}")
@@ -182,12 +191,16 @@ class EnvConfig:
     terrain: TerrainConfig = field(default_factory=TerrainConfig)
     joystick: JoystickConfig = field(default_factory=JoystickConfig)
     observation: str = "forward"  # OBS_LAYOUTS key
+    privileged: tuple[str, ...] = ()  # PRIVILEGED keys: the critic's extra inputs (an asymmetric critic)
     divergence_velocity: float = 100.0  # |qvel| above this counts as a physics divergence
     seed: int = 0
     threads: int | None = None  # physics threads; default: all cores
 
     def __post_init__(self) -> None:
         obs_layout(self.observation)
+        unknown = sorted(set(self.privileged) - set(PRIVILEGED))
+        if unknown:
+            raise ValueError(f"unknown privileged inputs {', '.join(unknown)}; known: {', '.join(PRIVILEGED)}")
         if self.joystick.vy_range != (0.0, 0.0) and not any(n == "vy_cmd" for n, _ in obs_layout(self.observation)):
             raise ValueError(f"lateral commands need an observation with vy_cmd (observation 'joystick'), "
                              f"not '{self.observation}'")
@@ -199,6 +212,15 @@ class EnvConfig:
     @property
     def obs_dim(self) -> int:
         return obs_dim(self.observation)
+
+    @property
+    def critic_layout(self) -> tuple[tuple[str, int], ...]:
+        """What the critic reads: the observation, then the privileged inputs."""
+        return self.layout + tuple((name, PRIVILEGED[name]) for name in self.privileged)
+
+    @property
+    def critic_obs_dim(self) -> int:
+        return sum(n for _, n in self.critic_layout)
 
     @property
     def trained_gaits(self) -> tuple[str, ...]:

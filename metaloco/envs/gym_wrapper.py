@@ -17,7 +17,8 @@ class LocomotionGymEnv(gym.Env):
     def __init__(self, robot: RobotSpec | None = None, cfg: EnvConfig | None = None):
         self.robot = robot or load_template("go1")
         self.base_cfg = cfg or EnvConfig()
-        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (self.base_cfg.obs_dim,), np.float32)
+        # the environment's observation: the policy's, then the critic's privileged inputs where configured
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (self.base_cfg.critic_obs_dim,), np.float32)
         limit = self.base_cfg.action_clip
         self.action_space = gym.spaces.Box(-limit, limit, (ACTION_DIM,), np.float32)
         self._env: LocomotionEnv | None = None

@@ -24,7 +24,7 @@ import mujoco
 import numpy as np
 import torch
 
-from metaloco.envs.config import ACTION_DIM, EnvConfig
+from metaloco.envs.config import ACTION_DIM, SCAN_X, SCAN_Y, EnvConfig
 from metaloco.envs.falls import contacts_above_feet, fall_code
 from metaloco.envs.joystick import (
     STAND,
@@ -103,7 +103,7 @@ class LocomotionEnv:
             raise ValueError("terrain randomization needs models built with a height-field floor "
                              "(build_model(robot, terrain_height))")
         self.robot_params = RobotTensors.from_specs(robots, dev)
-        self.layout, self.obs_dim = cfg.layout, cfg.obs_dim
+        self.layout, self.obs_dim = cfg.layout, cfg.obs_dim  # the policy's; observe() appends the critic's own
         self.default_gait = gait_index(cfg.gait)
         self.reference = ReferenceGenerator(dev)
         self.reachable = reachable_speeds(self.robot_params)  # (robots, gaits), m/s
@@ -140,6 +140,7 @@ class LocomotionEnv:
         self.feet_pos = torch.zeros(n, 4, 3, device=dev)  # world, after the last step's physics
         self.stats = EpisodeStats()
         self._obs_noise = self._noise_vector()
+        self._scan = torch.tensor([(x, y) for x in SCAN_X for y in SCAN_Y], device=dev)
         self.fixed_commands: tuple[torch.Tensor, ...] | None = None
 
     def set_commands(self, vx: torch.Tensor, wz: torch.Tensor, vy: torch.Tensor | None = None,
@@ -516,7 +517,22 @@ class LocomotionEnv:
         obs = torch.cat([parts[name] for name, _ in self.layout], dim=-1)
         if self.cfg.randomization.acts("noise"):
             obs = obs + self._obs_noise * torch.randn(obs.shape, generator=self.torch_gen, device=self.device)
+        if self.cfg.privileged:  # the critic's inputs, after the policy's (never noisy: a simulator's truth)
+            obs = torch.cat((obs, self.height_scan()), dim=-1)
         return obs
+
+    def height_scan(self) -> torch.Tensor:
+        """(B, 77): the ground on the ``SCAN_X`` x ``SCAN_Y`` grid around each base (heading frame), above the
+        ground under its feet, clipped to +-1 m (``envs.config.PRIVILEGED``)."""
+        n = self.num_envs
+        if self.ground.flat:
+            return torch.zeros(n, self._scan.shape[0], device=self.device)
+        _, _, yaw = roll_pitch_yaw(self.qpos[:, 3:7])
+        c, s = torch.cos(yaw)[:, None], torch.sin(yaw)[:, None]
+        x = self.qpos[:, None, 0] + c * self._scan[:, 0] - s * self._scan[:, 1]
+        y = self.qpos[:, None, 1] + s * self._scan[:, 0] + c * self._scan[:, 1]
+        heights = self.ground.height(torch.stack((x, y), dim=-1)) - self.ground.support(self.feet_pos)[:, None]
+        return heights.clamp(-1.0, 1.0)
 
     def _noise_vector(self) -> torch.Tensor:
         scales = []

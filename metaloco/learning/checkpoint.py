@@ -55,7 +55,7 @@ def policy_from_checkpoint(data: dict, expect_arch: str | None = None) -> tuple[
     cfg = TrainConfig.from_dict(data["config"])
     if expect_arch is not None and cfg.policy.arch != expect_arch:
         raise MetalocoError(f"checkpoint holds a '{cfg.policy.arch}' policy, not '{expect_arch}'")
-    policy = ActorCritic(cfg.policy, cfg.env.obs_dim, ACTION_DIM)
+    policy = ActorCritic(cfg.policy, cfg.env.obs_dim, ACTION_DIM, cfg.env.critic_obs_dim - cfg.env.obs_dim)
     try:
         policy.load_state_dict(data["policy"])
     except RuntimeError as err:

@@ -28,4 +28,7 @@ class ObsNormalizer(nn.Module):
         self.count.fill_(total)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return torch.clamp((x - self.mean) / torch.sqrt(self.var + self.eps), -self.clip, self.clip)
+        """``x`` normalized; an input shorter than the statistics (the actor's observation, when the critic reads
+        more) uses their leading entries."""
+        d = x.shape[-1]
+        return torch.clamp((x - self.mean[:d]) / torch.sqrt(self.var[:d] + self.eps), -self.clip, self.clip)

@@ -5,6 +5,10 @@ and deployment treat them alike. Actor and critic each own a memory of the same 
 is separate, so value learning does not shape the actor's memory); the state tensor is
 ``[actor_state, critic_state]``. The action distribution is a Gaussian with a state-independent log-std
 that starts at -1. Observations are normalized inside the policy.
+
+An asymmetric critic (``privileged_dim`` > 0) reads the observation followed by privileged inputs the actor
+never sees (``envs.config.PRIVILEGED``); training passes that longer vector, the actor takes its leading
+``obs_dim`` values, and ``actor_step`` (export, deployment, evaluation) takes either.
 """
 
 from __future__ import annotations
@@ -72,13 +76,13 @@ class Head(nn.Module):
 
 
 class ActorCritic(nn.Module):
-    def __init__(self, cfg: PolicyConfig, obs_dim: int, action_dim: int):
+    def __init__(self, cfg: PolicyConfig, obs_dim: int, action_dim: int, privileged_dim: int = 0):
         super().__init__()
         self.cfg = cfg
         self.obs_dim, self.action_dim = obs_dim, action_dim
-        self.normalizer = ObsNormalizer(obs_dim)
+        self.normalizer = ObsNormalizer(obs_dim + privileged_dim)
         self.actor = Head(cfg, obs_dim, action_dim, out_gain=0.01)
-        self.critic = Head(cfg, obs_dim, 1, out_gain=1.0)
+        self.critic = Head(cfg, obs_dim + privileged_dim, 1, out_gain=1.0)
         self.log_std = nn.Parameter(torch.full((action_dim,), cfg.init_log_std))
         self.actor_state_size = self.actor.memory.state_size
         self.state_size = self.actor_state_size + self.critic.memory.state_size
@@ -93,7 +97,7 @@ class ActorCritic(nn.Module):
         """Action mean (B, A), value (B,) and the next state, for one time step."""
         x = self.normalizer(obs)
         sa, sc = self._split(state)
-        mean, sa = self.actor.step(x, sa)
+        mean, sa = self.actor.step(x[..., :self.obs_dim], sa)
         value, sc = self.critic.step(x, sc)
         return mean, value[:, 0], torch.cat((sa, sc), dim=-1)
 
@@ -104,13 +108,13 @@ class ActorCritic(nn.Module):
 
     def actor_step(self, obs: torch.Tensor, actor_state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Deterministic action and next actor state: what export and deployment run."""
-        return self.actor.step(self.normalizer(obs), actor_state)
+        return self.actor.step(self.normalizer(obs[..., :self.obs_dim]), actor_state)
 
     def sequence(self, obs: torch.Tensor, state0: torch.Tensor, starts: torch.Tensor):
         """Replay sequences: obs (T, N, D), state0 (N, S), starts (T, N) -> mean (T, N, A), value (T, N)."""
         x = self.normalizer(obs)
         sa, sc = self._split(state0)
-        return self.actor.sequence(x, sa, starts), self.critic.sequence(x, sc, starts)[..., 0]
+        return self.actor.sequence(x[..., :self.obs_dim], sa, starts), self.critic.sequence(x, sc, starts)[..., 0]
 
     def distribution(self, mean: torch.Tensor) -> torch.distributions.Normal:
         return torch.distributions.Normal(mean, torch.exp(self.log_std).expand_as(mean))
@@ -119,37 +123,28 @@ class ActorCritic(nn.Module):
 Layout = tuple[tuple[str, int], ...]
 
 
-def grow_observation(weights: dict[str, torch.Tensor], policy: ActorCritic, old: Layout, new: Layout) -> dict:
+def grow_observation(weights: dict[str, torch.Tensor], policy: ActorCritic, old: Layout, new: Layout,
+                     old_critic: Layout | None = None, new_critic: Layout | None = None) -> dict:
     """``weights`` of a policy over observation layout ``old`` made to fit ``policy`` over ``new``, a layout with
-    every entry of ``old`` and more: the inputs it shares keep their weights and statistics, the new ones get zero
-    weight (and a mean of 0, a variance of 1), so the grown policy acts exactly as the old one did until training
-    moves them. GRU and MLP policies (the history policy's stacked input is not grown)."""
+    every entry of ``old`` and more (and the critic's layouts, ``old_critic`` and ``new_critic``, when it reads
+    privileged inputs too; default: the same as the actor's): the inputs they share keep their weights and
+    statistics, the new ones get zero weight (and a mean of 0, a variance of 1), so the grown policy acts and
+    values exactly as the old one did until training moves them. GRU and MLP policies (the history policy's stacked
+    input is not grown)."""
     if policy.cfg.arch not in ("gru", "mlp"):
         raise MetalocoError(f"growing the observation of a '{policy.cfg.arch}' policy is not supported")
-    starts, at = {}, 0
-    for name, size in old:
-        starts[name] = (at, size)
-        at += size
-    missing = [name for name in starts if name not in dict(new)]
-    if missing:
-        raise MetalocoError(f"the new observation lacks {', '.join(missing)}: it must hold every old input")
-    source = []  # for each new input, its index in the old observation or -1
-    for name, size in new:
-        first, old_size = starts.get(name, (-1, size))
-        if old_size != size:
-            raise MetalocoError(f"observation input '{name}' changed size ({old_size} -> {size})")
-        source += [first + i if first >= 0 else -1 for i in range(size)]
-    index = torch.tensor(source)
-    kept = index >= 0
+    actor, critic = _input_map(old, new), _input_map(old_critic or old, new_critic or new)
     grown = dict(weights)
     target = policy.state_dict()
     for key, value in weights.items():
+        index = critic if not key.startswith("actor.") else actor
+        kept = index >= 0
         if key in ("normalizer.mean", "normalizer.var"):
             fill = 1.0 if key.endswith("var") else 0.0
-            out = torch.full((len(source),), fill, dtype=value.dtype)
+            out = torch.full((len(index),), fill, dtype=value.dtype)
             out[kept] = value[index[kept]]
         elif key.endswith("memory.gru.weight_ih_l0") or key.endswith("mlp.0.weight"):
-            obs_from = value.shape[1] - sum(size for _, size in old)  # columns before the observation's
+            obs_from = target[key].shape[1] - len(index)  # columns before the observation's (the memory's output)
             out = value.new_zeros(target[key].shape)
             out[:, :obs_from] = value[:, :obs_from]
             out[:, obs_from + torch.nonzero(kept).squeeze(-1)] = value[:, obs_from + index[kept]]
@@ -157,3 +152,21 @@ def grow_observation(weights: dict[str, torch.Tensor], policy: ActorCritic, old:
             continue
         grown[key] = out
     return grown
+
+
+def _input_map(old: Layout, new: Layout) -> torch.Tensor:
+    """For each input of layout ``new``, its index in layout ``old`` (-1: new)."""
+    starts, at = {}, 0
+    for name, size in old:
+        starts[name] = (at, size)
+        at += size
+    missing = [name for name in starts if name not in dict(new)]
+    if missing:
+        raise MetalocoError(f"the new observation lacks {', '.join(missing)}: it must hold every old input")
+    source = []
+    for name, size in new:
+        first, old_size = starts.get(name, (-1, size))
+        if old_size != size:
+            raise MetalocoError(f"observation input '{name}' changed size ({old_size} -> {size})")
+        source += [first + i if first >= 0 else -1 for i in range(size)]
+    return torch.tensor(source)

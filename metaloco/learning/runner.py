@@ -113,9 +113,10 @@ class Trainer:
         if self.world.distributed:
             env_cfg = dataclasses.replace(cfg.env, seed=cfg.env.seed + self.world.rank)
         self.env = LocomotionEnv(rank_robots(self.robots, self.world), env_cfg, backend=backend, device=self.device)
-        self.policy = ActorCritic(cfg.policy, cfg.env.obs_dim, ACTION_DIM).to(self.device)
+        self.policy = ActorCritic(cfg.policy, cfg.env.obs_dim, ACTION_DIM,
+                                  cfg.env.critic_obs_dim - cfg.env.obs_dim).to(self.device)
         self.ppo = PPO(self.policy, cfg.ppo, self.world)
-        self.storage = RolloutStorage(cfg.ppo.rollout_steps, cfg.env.num_envs, cfg.env.obs_dim, ACTION_DIM,
+        self.storage = RolloutStorage(cfg.ppo.rollout_steps, cfg.env.num_envs, cfg.env.critic_obs_dim, ACTION_DIM,
                                       self.policy.state_size, self.device)
         if cfg.init_from is not None and not resume:
             self._warm_start(Path(cfg.init_from))
@@ -169,7 +170,7 @@ class Trainer:
                 torch.set_num_threads(cfg.torch_threads)
                 t1 = time.monotonic()
                 losses = self.ppo.update(self.storage)
-                self.policy.normalizer.update(self.storage.obs.reshape(-1, cfg.env.obs_dim), self.world)
+                self.policy.normalizer.update(self.storage.obs.reshape(-1, cfg.env.critic_obs_dim), self.world)
                 t2 = time.monotonic()
                 self.iteration += 1
                 self.samples += self.samples_per_iteration
@@ -204,16 +205,18 @@ class Trainer:
         return record
 
     def _warm_start(self, path: Path) -> None:
-        """Start from the policy of checkpoint ``path`` (same architecture; an observation that grew gets the new
-        inputs at zero weight, ``grow_observation``)."""
+        """Start from the policy of checkpoint ``path`` (same architecture; an observation that grew, the actor's or
+        the critic's, gets the new inputs at zero weight, ``grow_observation``)."""
         source = load_checkpoint(path)
         source_cfg = TrainConfig.from_dict(source["config"])
         arch = source_cfg.policy.arch
         if arch != self.cfg.policy.arch:
             raise MetalocoError(f"--init-from {path}: a {arch} policy cannot start a {self.cfg.policy.arch} run")
         weights = source["policy"]
-        if source_cfg.env.observation != self.cfg.env.observation:
-            weights = grow_observation(weights, self.policy, source_cfg.env.layout, self.cfg.env.layout)
+        old, new = source_cfg.env, self.cfg.env
+        if old.critic_layout != new.critic_layout:
+            weights = grow_observation(weights, self.policy, old.layout, new.layout, old.critic_layout,
+                                       new.critic_layout)
         try:
             self.policy.load_state_dict(weights)
         except RuntimeError as err:
