@@ -212,14 +212,18 @@ def test_joystick_config_refuses_what_it_cannot_do():
 
 
 # ---- the policy's observation ----------------------------------------------------------------------------------
-def test_a_grown_policy_acts_exactly_as_the_old_one_until_trained():
-    cfg = preset("smoke")
-    torch.manual_seed(0)
-    old = ActorCritic(cfg.policy, 56, 12)
+def _policy(obs_dim: int, privileged_dim: int = 0, seed: int = 0) -> ActorCritic:
+    """A smoke-preset policy with non-trivial observation statistics (so growing them is checked too)."""
+    torch.manual_seed(seed)
+    policy = ActorCritic(preset("smoke").policy, obs_dim, 12, privileged_dim)
     with torch.no_grad():
-        old.normalizer.mean.uniform_(-0.5, 0.5)
-        old.normalizer.var.uniform_(0.5, 2.0)
-    new = ActorCritic(cfg.policy, 57, 12)
+        policy.normalizer.mean.uniform_(-0.5, 0.5)
+        policy.normalizer.var.uniform_(0.5, 2.0)
+    return policy
+
+
+def test_a_grown_policy_acts_exactly_as_the_old_one_until_trained():
+    old, new = _policy(56), _policy(57, seed=1)
     layouts = EnvConfig().layout, EnvConfig(observation="joystick").layout
     new.load_state_dict(grow_observation(old.state_dict(), new, *layouts))
     obs = torch.randn(5, 57)
@@ -231,6 +235,18 @@ def test_a_grown_policy_acts_exactly_as_the_old_one_until_trained():
     with pytest.raises(MetalocoError, match="lacks"):
         grow_observation(new.state_dict(), old, layouts[1], layouts[0])
     assert obs_dim("joystick") == 57
+
+
+def test_a_critic_grown_to_the_height_scan_values_exactly_as_before():
+    old, new = _policy(56), _policy(56, privileged_dim=77, seed=1)
+    before, after = EnvConfig(), EnvConfig(privileged=("height_scan",))
+    new.load_state_dict(grow_observation(old.state_dict(), new, before.layout, after.layout, before.critic_layout,
+                                         after.critic_layout))
+    obs = torch.randn(3, 56 + 77)
+    state = torch.randn(3, new.state_size)
+    with torch.no_grad():
+        for got, want in zip(new.step(obs, state), old.step(obs[:, :56], state)):
+            assert torch.allclose(got, want, atol=1e-6)
 
 
 # ---- the runtime controller ------------------------------------------------------------------------------------

@@ -1,4 +1,5 @@
-"""The asymmetric critic: a height scan only the critic reads, the actor blind to it, warm starts that grow it."""
+"""The asymmetric critic: a height scan only the critic reads, the actor blind to it (growing a critic to it:
+tests/test_joystick.py)."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ import torch
 from metaloco.config import preset
 from metaloco.envs.config import PRIVILEGED, SCAN_X, SCAN_Y, EnvConfig
 from metaloco.envs.locomotion import LocomotionEnv
-from metaloco.learning.policies import ActorCritic, grow_observation
+from metaloco.learning.policies import ActorCritic
 from metaloco.robots.mjcf import robot_xml
 from metaloco.robots.spec import load_template
 from metaloco.terrain.floor import set_heights, with_field
@@ -58,24 +59,6 @@ def test_the_actor_ignores_the_privileged_inputs_and_the_critic_reads_them():
         assert torch.equal(mean_a, mean_b) and not torch.allclose(value_a, value_b)
         deployed, _ = policy.actor_step(obs[:, :56], state[:, :policy.actor_state_size])
         assert torch.equal(deployed, mean_a)  # export and deployment give the actor the observation alone
-
-
-def test_a_critic_grown_to_the_scan_values_exactly_as_before():
-    cfg = preset("smoke")
-    torch.manual_seed(1)
-    old = ActorCritic(cfg.policy, 56, 12)
-    with torch.no_grad():
-        old.normalizer.mean.uniform_(-0.5, 0.5)
-        old.normalizer.var.uniform_(0.5, 2.0)
-    new = ActorCritic(cfg.policy, 56, 12, privileged_dim=77)
-    before, after = EnvConfig(), EnvConfig(privileged=("height_scan",))
-    new.load_state_dict(grow_observation(old.state_dict(), new, before.layout, after.layout, before.critic_layout,
-                                         after.critic_layout))
-    obs = torch.randn(3, 56 + 77)
-    state = torch.randn(3, new.state_size)
-    with torch.no_grad():
-        for got, want in zip(new.step(obs, state), old.step(obs[:, :56], state)):
-            assert torch.allclose(got, want, atol=1e-6)
 
 
 def test_the_terrain_preset_trains_and_exports_with_the_scan(tmp_path):
