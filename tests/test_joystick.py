@@ -385,3 +385,16 @@ def test_the_estimators_stance_follows_the_commanded_gait(tmp_path):
     ctrl(state)
     phase = ctrl.phase_at(ctrl.gait_time)
     assert ctrl.gait.name == "walk" and (phase >= 0).sum() >= 3  # the walk keeps three feet down or four
+
+
+def test_fixed_commands_stay_fixed_whatever_the_training_changes():
+    """Evaluation fixes the commands: a policy trained with commands that change inside episodes is still
+    evaluated on the command it was given, for the whole episode."""
+    env = _joystick_env(num_envs=8, change_share=1.0)
+    env.set_commands(torch.full((8,), 0.3), torch.zeros(8))
+    env.reset()
+    assert (env.change_step == -1).all()
+    for _ in range(60):
+        env.step(torch.zeros(8, 12))
+    assert env.cmd.vx.tolist() == pytest.approx([0.3] * 8) and (env.cmd.gait == gait_index("trot")).all()
+    env.close()

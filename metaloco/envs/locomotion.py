@@ -373,7 +373,9 @@ class LocomotionEnv:
         self.step_count[ids] = 0
         self.anchor_step[ids] = 0
         self.pending_gait[ids] = -1
-        self.change_step[ids] = draw_change_steps(self.cfg, k, self._uniform, self.device)
+        # fixed commands (evaluation) stay fixed; training's commands may change inside the episode
+        self.change_step[ids] = (draw_change_steps(self.cfg, k, self._uniform, self.device)
+                                 if self.fixed_commands is None else -1)
         self.time_limit[ids] = self.cfg.episode_length
         self.episode_return[ids] = 0.0
         if self.cfg.randomization.acts("delay"):
