@@ -119,13 +119,19 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
         # planner's gaits, commands that change inside episodes), warm-started from the shipped default by the
         # CLI: its inputs keep their weights, the lateral command starts at zero weight. The action std is reset
         # to 0.12 (the default's is about 0.06) so that the new commands are explored.
+        # Two departures from SPEC 8's 128-step episodes and fixed learning rate, both measured on this preset's
+        # first 15.6 M samples: a robot that stands for 2.56 s can creep and tip over after it (stand survival
+        # 0.55 over the field's 11 s, most falls after step 128), so episodes last 10 s as peers' do (legged_gym
+        # and Playground: 20 s); and at the fixed rate the KL per update stayed at 0.04-0.05 with 40% of the
+        # samples clipped while the reward stopped rising after 6 M samples, so the rate adapts to a KL of 0.01
+        # (rsl_rl's schedule; PPOConfig.desired_kl).
         joystick = JoystickConfig(vy_range=(-0.6, 0.6), zero_share=(0.2, 0.5, 0.4), stand_share=0.1,
                                   stand_below=0.05, gaits=("walk", "pace", "bound", "pronk"), gait_share=0.4,
                                   change_share=0.5)
         env = EnvConfig(v_cmd_range=(-1.0, 1.5), w_cmd_range=(-1.2, 1.2), observation="joystick",
-                        joystick=joystick, randomization=RandomizationConfig(enabled=True))
+                        joystick=joystick, randomization=RandomizationConfig(enabled=True), episode_length=500)
         return TrainConfig(preset=name, total_samples=40_000_000, env=env, policy=PolicyConfig(arch=arch),
-                           init_std=0.12)
+                           ppo=PPOConfig(desired_kl=0.01), init_std=0.12)
     if name == "laptop_layouts":
         # laptop_joystick on every leg layout: Go1 and Aliengo robots with their knees drawn back, forward, facing or
         # apart, and ANYmal-C robots (facing), warm-started from the shipped default by the CLI.

@@ -101,6 +101,35 @@ def test_gru_solves_a_memory_task_the_mlp_cannot():
     assert gru > mlp + 0.2
 
 
+def _adapted_rates(desired_kl: float, iterations: int = 3) -> list[float]:
+    torch.manual_seed(0)
+    env = CueTask(32)
+    policy = ActorCritic(PolicyConfig(arch="gru", hidden_sizes=(16,), init_log_std=-0.5), 2, 1)
+    ppo = PPO(policy, PPOConfig(learning_rate=3e-4, rollout_steps=16, desired_kl=desired_kl, epochs=2,
+                                learning_rate_bounds=(1e-5, 1e-3)))
+    storage = RolloutStorage(16, 32, 2, 1, policy.state_size)
+    obs, state = env.reset(), policy.initial_state(32)
+    starts = torch.ones(32, dtype=torch.bool)
+    rates = []
+    for _ in range(iterations):
+        obs, state, starts = collect_rollout(policy, env, storage, obs, state, starts, 0.5, 0.9)
+        rates.append(ppo.update(storage)["learning_rate"])
+    return rates
+
+
+def test_adaptive_learning_rate_follows_the_kl_to_its_bounds():
+    """A target KL no update can stay under divides the rate by 1.5 per minibatch down to the lower bound; one no
+    update reaches multiplies it up to the upper bound; without a target the rate stays as configured. The KL is
+    the one measured in the minibatch's forward pass: the first of an update reads the collecting policy (KL 0,
+    up once), the other 7 of 2 epochs x 4 minibatches read a moved one (down)."""
+    assert _adapted_rates(1e-12, 1)[0] == pytest.approx(3e-4 * 1.5 / 1.5**7)
+    assert _adapted_rates(1e-12)[-1] == pytest.approx(1e-5)
+    assert _adapted_rates(1e6, 1)[0] == pytest.approx(1e-3)
+    torch.manual_seed(0)
+    fixed = PPO(ActorCritic(PolicyConfig(arch="gru", hidden_sizes=(16,)), 2, 1), PPOConfig(learning_rate=3e-4))
+    assert fixed.optimizer.param_groups[0]["lr"] == 3e-4 and fixed.cfg.desired_kl is None
+
+
 def _smoke_cfg(samples_iterations: int) -> TrainConfig:
     cfg = preset("smoke", "gru")
     cfg.total_samples = cfg.samples_per_iteration * samples_iterations

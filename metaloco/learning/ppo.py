@@ -4,6 +4,11 @@ Each update replays the stored sequences through the policy from the recurrent s
 collection time, with the state cleared at meta-episode boundaries inside a sequence, and optimizes the
 clipped surrogate, a clipped value loss and an entropy bonus. The MLP baselines take the same path with
 a zero-sized state.
+
+With ``desired_kl`` set, the learning rate adapts after each minibatch as rsl_rl's "adaptive" schedule does:
+divided by 1.5 when the minibatch's KL from the collecting policy exceeds twice the target, multiplied by 1.5
+when it is below half of it. A fixed rate lets the update outrun a small action std (the KL grows as the std
+shrinks, and most samples end up clipped); the adapted one keeps each step's size in distribution space.
 """
 
 from __future__ import annotations
@@ -31,6 +36,8 @@ class PPOConfig:
     max_grad_norm: float = 1.0
     sequence_length: int = 16
     rollout_steps: int = 32  # per environment and iteration; a multiple of sequence_length
+    desired_kl: float | None = None  # adapt the learning rate toward this KL per minibatch (None: fixed rate)
+    learning_rate_bounds: tuple[float, float] = (1e-5, 1e-3)  # where the adapted rate stays
 
 
 class PPO:
@@ -80,5 +87,22 @@ class PPO:
                     totals["entropy"] += float(entropy)
                     totals["approx_kl"] += float(((ratio - 1) - log_ratio).mean())
                     totals["clip_fraction"] += float(((ratio - 1).abs() > cfg.clip).float().mean())
+                    if cfg.desired_kl is not None:
+                        self._adapt_learning_rate(((ratio - 1) - log_ratio).mean())
                 n_updates += 1
-        return {k: v / max(n_updates, 1) for k, v in totals.items()}
+        out = {k: v / max(n_updates, 1) for k, v in totals.items()}
+        out["learning_rate"] = self.optimizer.param_groups[0]["lr"]
+        return out
+
+    def _adapt_learning_rate(self, kl: torch.Tensor) -> None:
+        """One step of the adaptive schedule (module docstring); every rank sees the pooled KL, so all keep one
+        rate."""
+        kl = float(mean_and_var(kl.reshape(1), self.world)[0]) if self.world.distributed else float(kl)
+        low, high = self.cfg.learning_rate_bounds
+        lr = self.optimizer.param_groups[0]["lr"]
+        if kl > 2.0 * self.cfg.desired_kl:
+            lr = max(low, lr / 1.5)
+        elif kl < 0.5 * self.cfg.desired_kl:
+            lr = min(high, lr * 1.5)
+        for group in self.optimizer.param_groups:
+            group["lr"] = lr
