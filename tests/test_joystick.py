@@ -87,6 +87,41 @@ def test_per_row_gaits_follow_the_planner():
             assert ref.contact[i].tolist() == planner.contact(np.array(0.05 + t)).tolist()
 
 
+def test_the_pronk_flies_a_ballistic_arc_and_every_other_gait_keeps_its_height():
+    """Only the pronk has every leg in the air at once: through its swing the base falls at exactly g from a
+    take-off at g T_f / 2 and lands at its nominal height; through its stance it dips and comes back with position
+    and speed continuous at both ends; the speed is the position's derivative throughout."""
+    assert [name for name in GAIT_NAMES if GAITS[name].flight] == ["pronk"]
+    params = RobotTensors.from_specs([GO1] * len(GAIT_NAMES))
+    n = len(GAIT_NAMES)
+    cmd = Command(torch.full((n,), 0.2), torch.zeros(n), torch.zeros(n), torch.arange(n), torch.zeros(n, 2),
+                  torch.zeros(n), torch.zeros(n))
+    gen = ReferenceGenerator()
+    dt = 1e-3
+    ts = torch.arange(0.0, 0.8, dt, dtype=torch.float64)
+    z, vz = [], []
+    for t in ts.tolist():
+        ref = gen(params, cmd, torch.full((n,), t))
+        z.append(ref.base_pos[:, 2].double() - GO1.nominal_height)
+        vz.append(ref.base_vel[:, 2].double())
+    z, vz = torch.stack(z, 1), torch.stack(vz, 1)
+    pronk = gait_index("pronk")
+    others = [i for i in range(n) if i != pronk]
+    assert z[others].abs().max() < 1e-6 and vz[others].abs().max() == 0.0
+    pronk_gait = GAITS["pronk"]
+    t_flight, t_stance = (1 - pronk_gait.duty) * pronk_gait.period, pronk_gait.duty * pronk_gait.period
+    takeoff = 9.81 * t_flight / 2
+    cycle = (ts / pronk_gait.period) % 1.0
+    airborne = (cycle > 0.02) & (cycle < (1 - pronk_gait.duty) - 0.02)
+    accel = (vz[pronk, 2:] - vz[pronk, :-2]) / (2 * dt)
+    assert accel[airborne[1:-1]].tolist() == pytest.approx([-9.81] * int(airborne[1:-1].sum()), abs=0.05)
+    assert float(vz[pronk, 0]) == pytest.approx(takeoff, abs=1e-4)  # the clock starts at a take-off
+    assert float(z[pronk].max()) == pytest.approx(9.81 * t_flight**2 / 8, abs=1e-4)
+    assert float(z[pronk].min()) == pytest.approx(-takeoff * t_stance / math.pi, abs=1e-4)
+    slope = (z[pronk, 1:] - z[pronk, :-1]) / dt  # continuous position, speed its derivative
+    assert slope.tolist() == pytest.approx(((vz[pronk, 1:] + vz[pronk, :-1]) / 2).tolist(), abs=5e-3)
+
+
 @pytest.mark.parametrize("name", MOVING)
 def test_at_every_switch_point_every_foot_is_on_the_ground(name):
     gait = GAITS[name]

@@ -472,13 +472,13 @@ class LocomotionEnv:
         base = qpos[:, :3]
         feet = sensors[:, _FOOT_POS].reshape(-1, 4, 3)
         feet_vel = sensors[:, _FOOT_VEL].reshape(-1, 4, 3)
-        zero = torch.zeros_like(self.cmd.vx)
         # the base velocity and the feet (relative to the base) into the heading frame in one rotation
         vel_and_feet = to_heading(torch.cat((qvel[:, None, :3], feet - base[:, None, :]), 1), yaw)
         return RewardInputs(
             base_height=self.base_height(qpos, feet), ref_height=ref.base_pos[:, 2] - ref.support,
-            # the reference base moves at v along its own heading: (v, 0, 0) in its heading frame
-            base_vel_heading=vel_and_feet[:, 0], ref_vel_heading=torch.stack((self.cmd.vx, zero, self.cmd.vy), -1),
+            # the reference base moves at (vx, vy) in its own heading frame, vertically only in a flight
+            base_vel_heading=vel_and_feet[:, 0],
+            ref_vel_heading=torch.stack((self.cmd.vx, ref.base_vel[:, 2], self.cmd.vy), -1),
             yaw_rate=self.world_yaw_rate(qpos[:, 3:7], qvel), ref_yaw_rate=ref.yaw_rate,
             feet_heading=vel_and_feet[:, 1:],
             ref_feet_heading=to_heading(ref.feet_pos - ref.base_pos[:, None, :], ref.base_yaw),

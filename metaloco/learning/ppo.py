@@ -37,7 +37,7 @@ class PPOConfig:
     sequence_length: int = 16
     rollout_steps: int = 32  # per environment and iteration; a multiple of sequence_length
     desired_kl: float | None = None  # adapt the learning rate toward this KL per minibatch (None: fixed rate)
-    learning_rate_bounds: tuple[float, float] = (1e-5, 1e-3)  # where the adapted rate stays
+    learning_rate_bounds: tuple[float, float] = (1e-6, 1e-3)  # where the adapted rate stays
 
 
 class PPO:

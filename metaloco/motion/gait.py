@@ -48,6 +48,11 @@ class Gait:
         return {"name": self.name, "period": self.period, "duty": self.duty, "offsets": list(self.offsets)}
 
     @property
+    def flight(self) -> bool:
+        """Every leg swings at once (one shared cycle, duty below 1: the pronk): the body flies through the swing."""
+        return self.duty < 1.0 and len(set(self.offsets)) == 1
+
+    @property
     def switch_points(self) -> tuple[float, ...]:
         """Clock fractions (of ``t / period``, in [0, 1)) at which every foot is on the ground: each leg is in
         stance or just starting its swing. A gait change takes effect at one of these (``switch_due``), so no

@@ -15,6 +15,13 @@ nominal height above ``support``, the mean ground height of the four feet (each 
 same line), so it climbs a step as the feet do rather than when its centre passes the edge. Without a query
 the ground is z = 0 and the reference is exactly the flat one.
 
+A gait whose legs all swing at once (``Gait.flight``: the pronk) flies: through the swing the base follows the
+ballistic arc that lands it at its nominal height, taking off at ``g T_f / 2`` upward (``T_f`` the flight time;
+apex ``g T_f^2 / 8`` above the nominal height), and through the stance it dips by the half sine ``-A sin(pi u)``
+(``u`` the stance fraction) whose ends match the landing and take-off speeds, ``A = g T_f T_s / (2 pi)``. A
+base held at its height through a flight would ask the legs for what no body can do: stay up with no foot down.
+Every other gait keeps a foot on the ground and its base at the nominal height.
+
 The stand gait (duty 1) keeps every foot in stance under its thigh joint; with its zero command the base holds
 still. When and how a gait changes inside an episode (at an instant when every foot is on the ground, the clock
 continuous) is the environment's rule (``LocomotionEnv.change_commands``); the reference only sees the command
@@ -107,13 +114,15 @@ class GaitTable:
     period: torch.Tensor  # (G,)
     duty: torch.Tensor  # (G,)
     offsets: torch.Tensor  # (G, 4)
+    flight: torch.Tensor  # (G,) bool: Gait.flight
 
     @staticmethod
     def build(device: torch.device | str = "cpu") -> GaitTable:
         gaits = [GAITS[name] for name in GAIT_NAMES]
         return GaitTable(torch.tensor([g.period for g in gaits], device=device),
                          torch.tensor([g.duty for g in gaits], device=device),
-                         torch.tensor([g.offsets for g in gaits], device=device))
+                         torch.tensor([g.offsets for g in gaits], device=device),
+                         torch.tensor([g.flight for g in gaits], device=device))
 
 
 def gait_index(name: str) -> int:
@@ -225,10 +234,31 @@ class ReferenceGenerator:
         feet = torch.where(in_swing[..., None], swing, land)
         yaw = yaw[:, 0]
         support = torch.zeros_like(yaw) if foot_ground is None else foot_ground.mean(-1)
-        base_pos = torch.cat((xy[:, 0], (robots.nominal_height + support)[:, None]), dim=-1)
+        lift_z, vz = self._flight(cmd, cycle[:, 0], period[:, 0], duty[:, 0])
+        base_pos = torch.cat((xy[:, 0], (robots.nominal_height + support + lift_z)[:, None]), dim=-1)
         c, s_ = torch.cos(yaw), torch.sin(yaw)
-        base_vel = torch.stack((cmd.vx * c - cmd.vy * s_, cmd.vx * s_ + cmd.vy * c, torch.zeros_like(yaw)), dim=-1)
+        base_vel = torch.stack((cmd.vx * c - cmd.vy * s_, cmd.vx * s_ + cmd.vy * c, vz), dim=-1)
         return Reference(base_pos, yaw, base_vel, cmd.wz.clone(), feet, (~in_swing).float(), phase, support)
+
+
+    def _flight(self, cmd: Command, cycle: torch.Tensor, period: torch.Tensor,
+                duty: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Height (B,) of the base above its nominal one and its vertical speed, for the rows whose gait flies
+        (module docstring; ``cycle``: the legs' shared cycle fraction, swing first); 0 for every other row."""
+        flies = self.gaits.flight[cmd.gait]
+        swing_frac = 1.0 - duty
+        t_flight, t_stance = swing_frac * period, duty * period
+        takeoff = GRAVITY * t_flight / 2
+        airborne = cycle < swing_frac
+        s = cycle * period  # time since take-off
+        u = torch.clamp((cycle - swing_frac) / duty, 0.0, 1.0)  # stance fraction
+        dip = takeoff * t_stance / math.pi
+        z = torch.where(airborne, takeoff * s - 0.5 * GRAVITY * s * s, -dip * torch.sin(math.pi * u))
+        vz = torch.where(airborne, takeoff - GRAVITY * s, -takeoff * torch.cos(math.pi * u))
+        return torch.where(flies, z, 0.0), torch.where(flies, vz, 0.0)
+
+
+GRAVITY = 9.81  # m/s^2: the flight arc's
 
 
 def feet_in_base(ref: Reference) -> torch.Tensor:
