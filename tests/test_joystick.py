@@ -235,6 +235,28 @@ def test_training_commands_change_inside_episodes():
     env.close()
 
 
+def test_training_statistics_split_reward_steps_and_falls_by_the_commanded_gait():
+    env = _joystick_env(8, gait_share=1.0, change_share=0.0)
+    env.reset()
+    rewards, falls, gait_steps = 0.0, 0, torch.zeros(len(GAIT_NAMES))
+    for _ in range(30):
+        gait = env.cmd.gait.clone()
+        _, reward, _, info = env.step(torch.randn(8, 12))
+        rewards += float(reward.sum())
+        falls += int(info["fell"].sum())
+        gait_steps += torch.bincount(gait, minlength=len(GAIT_NAMES)).float()
+    stats = env.pop_stats()
+    steps = {g: stats.gait_sums[f"steps/{g}"] for g in GAIT_NAMES}
+    assert list(steps.values()) == gait_steps.tolist() and sum(steps.values()) == stats.steps == 240
+    assert sum(stats.gait_sums[f"reward/{g}"] for g in GAIT_NAMES) == pytest.approx(rewards, rel=1e-5)
+    assert sum(stats.gait_sums[f"falls/{g}"] for g in GAIT_NAMES) == falls
+    assert len([g for g in GAIT_NAMES if steps[g] > 0]) > 1
+    single = LocomotionEnv([GO1], EnvConfig(num_envs=2, threads=1))  # one gait trained: nothing split
+    single.reset()
+    single.step(torch.zeros(2, 12))
+    assert single.pop_stats().gait_sums == {}
+
+
 def test_joystick_config_refuses_what_it_cannot_do():
     with pytest.raises(ValueError, match="moving gaits"):
         JoystickConfig(gaits=("stand",))

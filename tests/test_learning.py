@@ -228,3 +228,11 @@ def test_cli_train_rejects_bad_snapshot_minutes(tmp_path, value, message):
                                       "--out", str(tmp_path / "run")])
     assert result.exit_code == 2 and message in result.output
     assert not (tmp_path / "run").exists()
+
+
+def test_per_gait_records_divide_each_gaits_sums_by_its_own_steps():
+    from metaloco.learning.runner import _per_gait
+
+    totals = {"gait_sum/reward/trot": 30.0, "gait_sum/steps/trot": 60.0, "gait_sum/falls/trot": 3.0,
+              "gait_sum/reward/walk": 0.0, "gait_sum/steps/walk": 0.0, "gait_sum/falls/walk": 0.0, "steps": 60.0}
+    assert _per_gait(totals) == {"gait/trot/step_reward": 0.5, "gait/trot/falls_per_1k_steps": 50.0}

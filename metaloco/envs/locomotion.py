@@ -38,6 +38,7 @@ from metaloco.envs.joystick import (
 from metaloco.envs.math import quat_rotate_inverse, roll_pitch_yaw, to_heading, yaw_quat
 from metaloco.envs.randomization import randomize_model
 from metaloco.envs.rewards import RewardInputs, reward_terms, total_reward
+from metaloco.motion.gait import GAIT_NAMES
 from metaloco.motion.reference import (
     Command,
     Reference,
@@ -73,6 +74,8 @@ class EpisodeStats:
     steps: int = 0
     term_sums: dict[str, float] = field(default_factory=dict)
     vx_error_sum: float = 0.0
+    gait_sums: dict[str, float] = field(default_factory=dict)  # "reward|steps|falls/<gait>": per commanded gait
+    _per_gait: torch.Tensor | None = None  # (3, gaits): reward, steps, falls, summed until pop_stats
 
 
 class LocomotionEnv:
@@ -568,6 +571,11 @@ class LocomotionEnv:
         sums = torch.stack(list(terms.values())).sum(-1)
         s.term_sums = {k: s.term_sums.get(k, 0.0) + v for k, v in zip(terms, sums)}
         s.vx_error_sum = s.vx_error_sum + (forward_vel - self.cmd.vx).abs().sum()
+        if len(self.cfg.trained_gaits) > 1:
+            if s._per_gait is None:
+                s._per_gait = torch.zeros(3, len(GAIT_NAMES), device=self.device)
+            reward = total_reward(terms)
+            s._per_gait.index_add_(1, self.cmd.gait, torch.stack((reward, torch.ones_like(reward), fell.float())))
         done = fell | timeout
         if done.any():
             s.returns += self.episode_return[done].tolist()
@@ -580,6 +588,10 @@ class LocomotionEnv:
         stats, self.stats = self.stats, EpisodeStats()
         stats.term_sums = {k: float(v) for k, v in stats.term_sums.items()}
         stats.vx_error_sum = float(stats.vx_error_sum)
+        if stats._per_gait is not None:
+            stats.gait_sums = {f"{kind}/{gait}": float(value) for kind, row in zip(("reward", "steps", "falls"),
+                                                                                  stats._per_gait.tolist())
+                               for gait, value in zip(GAIT_NAMES, row)}
         return stats
 
     def close(self) -> None:

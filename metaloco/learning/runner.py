@@ -258,6 +258,7 @@ class Trainer:
             **{k: v / steps for k, v in totals.items() if k.startswith("term/")},
             **{k: v for k, v in totals.items() if k.startswith("loss/")},
             **self.env.terrain_stats(),  # this rank's slots
+            **_per_gait(totals),
         }
         if not self.world.main:
             return record
@@ -274,6 +275,7 @@ class Trainer:
         totals = {"returns": sum(stats.returns), "lengths": sum(stats.lengths), "episodes": len(stats.lengths),
                   "falls": stats.falls, "divergences": stats.divergences, "steps": stats.steps,
                   "vx_error": stats.vx_error_sum, **{f"term/{k}": v for k, v in sorted(stats.term_sums.items())},
+                  **{f"gait_sum/{k}": v for k, v in sorted(stats.gait_sums.items())},
                   **{f"loss/{k}": v / self.world.size for k, v in losses.items()}}
         if self.world.distributed:
             pooled = self.world.all_sum(torch.tensor(list(totals.values()), dtype=torch.float64))
@@ -299,6 +301,17 @@ def _write_json(path: Path, data) -> None:
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(json.dumps(data, indent=2))
     os.replace(tmp, path)
+
+
+def _per_gait(totals: dict[str, float]) -> dict[str, float]:
+    """Each commanded gait's reward per step and falls per 1000 of its steps (runs that train several gaits)."""
+    out = {}
+    for key, steps in totals.items():
+        if key.startswith("gait_sum/steps/") and steps > 0:
+            gait = key.rsplit("/", 1)[1]
+            out[f"gait/{gait}/step_reward"] = totals[f"gait_sum/reward/{gait}"] / steps
+            out[f"gait/{gait}/falls_per_1k_steps"] = 1000.0 * totals[f"gait_sum/falls/{gait}"] / steps
+    return out
 
 
 class _ProgressBar:
