@@ -29,7 +29,7 @@ WALKERS = {
     "tq_mesh_collision.urdf": {"primitives_only": True},  # collision meshes not shipped
 }
 # Knees facing each other (ANYmal's layout): they import and stand; the shipped default walks knees-back robots.
-FACING = {"tq_knees_inward.xml": {}, "tq_anymal_style.xml": {}}
+FACING = {"tq_knees_inward.xml": {}, "tq_anymal_style.xml": {}, "tq_anymal_b_style.urdf": {}}
 
 
 @pytest.fixture(scope="module")

@@ -169,7 +169,7 @@ def test_the_importer_takes_every_layout(tmp_path, legs, layout):
     assert ((lo <= data.qpos[7:19] + 1e-9) & (data.qpos[7:19] <= hi + 1e-9)).all()
 
 
-@pytest.mark.parametrize("name", ["tq_knees_inward.xml", "tq_anymal_style.xml"])
+@pytest.mark.parametrize("name", ["tq_knees_inward.xml", "tq_anymal_style.xml", "tq_anymal_b_style.urdf"])
 def test_anymal_style_descriptions_import_with_knees_facing(name):
     robot = import_robot(f"{CORPUS}/{name}").spec  # that they stand: tests/test_corpus.py
     assert robot.layout == "facing" and robot.knees == (-1, -1, 1, 1)
@@ -181,6 +181,20 @@ def test_anymal_style_geometry_maps_onto_the_template():
     assert robot.calf_length == pytest.approx(np.hypot(0.088, 0.315), abs=1e-4)  # the shank's foot offset
     assert robot.hip_offset == pytest.approx(0.084 + 0.1 + 0.013, abs=1e-6)  # thigh and shank step outward
     assert robot.total_mass == pytest.approx(19.2 + 4 * (2.78 + 3.07 + 0.34 + 0.25), abs=1e-6)
+
+
+def test_an_anymal_b_style_urdf_maps_its_fixed_foot_chain_onto_the_template():
+    """Legs written hind first, HAA/HFE/KFE with +-9.42 rad 'limits', visuals on meshes that are not shipped, and
+    the foot at the end of shank -> adapter -> foot fixed joints: the calf runs from the knee to the foot sphere's
+    centre (0.1 m ahead of the knee in front, behind it at the rear; 0.32 - 0.023 m down)."""
+    result = import_robot(f"{CORPUS}/tq_anymal_b_style.urdf")
+    robot = result.spec
+    assert robot.thigh_length == pytest.approx(0.255)
+    assert robot.calf_length == pytest.approx(np.hypot(0.1, 0.32 - 0.023), abs=1e-6)
+    assert robot.hip_offset == pytest.approx(0.043 + 0.105 - 0.02, abs=1e-6)
+    assert robot.total_mass == pytest.approx(17.4 + 4 * (1.45 + 1.62 + 0.21 + 0.14 + 0.05), abs=1e-6)
+    assert [result.mapping["legs"][leg]["foot"] for leg in ("FR", "FL", "RR", "RL")] == [
+        "RF_FOOT", "LF_FOOT", "RH_FOOT", "LH_FOOT"]
 
 
 # ---- test sets ----------------------------------------------------------------------------------------------------
