@@ -124,10 +124,13 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
         # 0.55 over the field's 11 s, most falls after step 128), so episodes last 10 s as peers' do (legged_gym
         # and Playground: 20 s); and at the fixed rate the KL per update stayed at 0.04-0.05 with 40% of the
         # samples clipped while the reward stopped rising after 6 M samples, so the rate adapts to a KL of 0.01
-        # (rsl_rl's schedule; PPOConfig.desired_kl).
+        # (rsl_rl's schedule; PPOConfig.desired_kl). The walk, pace, bound and pronk had each 10% of the moving
+        # commands at the trot's speeds (up to 1.5 m/s and 1.2 rad/s) and still fell every 60-200 steps at
+        # 0.2 m/s: they now take half of the moving commands, at 0.4 of those speeds (vx -0.4..0.6 m/s, vy
+        # +-0.24, wz +-0.48), the range they are driven at.
         joystick = JoystickConfig(vy_range=(-0.6, 0.6), zero_share=(0.2, 0.5, 0.4), stand_share=0.1,
-                                  stand_below=0.05, gaits=("walk", "pace", "bound", "pronk"), gait_share=0.4,
-                                  change_share=0.5)
+                                  stand_below=0.05, gaits=("walk", "pace", "bound", "pronk"), gait_share=0.5,
+                                  gait_command_scale=0.4, change_share=0.5)
         env = EnvConfig(v_cmd_range=(-1.0, 1.5), w_cmd_range=(-1.2, 1.2), observation="joystick",
                         joystick=joystick, randomization=RandomizationConfig(enabled=True), episode_length=500)
         return TrainConfig(preset=name, total_samples=40_000_000, env=env, policy=PolicyConfig(arch=arch),

@@ -213,7 +213,12 @@ def test_drawn_commands_follow_the_shares_and_the_old_draws_are_unchanged():
     assert 0.45 < (vy == 0).float().mean() < 0.6 and vy.abs().max() <= 0.6
     moving = gait[~standing]
     others = (moving != gait_index("trot")).float().mean()
-    assert 0.35 < others < 0.45 and set(moving.unique().tolist()) == {gait_index(g) for g in MOVING}
+    assert 0.45 < others < 0.55 and set(moving.unique().tolist()) == {gait_index(g) for g in MOVING}
+    other = gait != gait_index("trot")  # the other gaits at 0.4 of the trot's ranges, the trot at its own
+    assert vx[other].min() >= -0.4 and vx[other].max() <= 0.6 and wz[other].abs().max() <= 0.48
+    assert vy[other].abs().max() <= 0.24 and vx[other].max() > 0.55 and wz[other].abs().max() > 0.45
+    trot = gait == gait_index("trot")
+    assert vx[trot].max() > 1.4 and vx[trot].min() < -0.9 and wz[trot].abs().max() > 1.1
     old, fresh = EnvConfig(), torch.Generator().manual_seed(1)
     gen.manual_seed(1)
     vx, vy, wz, gait = draw_commands(old, 100, uniform)
@@ -262,6 +267,8 @@ def test_joystick_config_refuses_what_it_cannot_do():
         JoystickConfig(gaits=("stand",))
     with pytest.raises(ValueError, match="share"):
         JoystickConfig(stand_share=1.5)
+    with pytest.raises(ValueError, match="gait_command_scale"):
+        JoystickConfig(gait_command_scale=0.0)
     with pytest.raises(ValueError, match="vy_cmd"):
         EnvConfig(joystick=JoystickConfig(vy_range=(-0.5, 0.5)))  # the 56-value observation has no lateral input
     with pytest.raises(ValueError, match="unknown observation layout"):

@@ -158,6 +158,7 @@ class JoystickConfig:
     stand_below: float = 0.0  # |(vx, vy)| (m/s) and |wz| (rad/s) both below this: the stand gait; 0: never
     gaits: tuple[str, ...] = ()  # moving gaits drawn, besides EnvConfig.gait, for gait_share of the commands
     gait_share: float = 0.0
+    gait_command_scale: float = 1.0  # the other gaits' drawn vx, vy and wz, times this
     change_share: float = 0.0  # episodes whose command is drawn anew once, at a uniform step inside them
 
     def __post_init__(self) -> None:
@@ -169,6 +170,8 @@ class JoystickConfig:
             value = getattr(self, name)
             if not 0.0 <= value <= 1.0:
                 raise ValueError(f"{name} must be a share in [0, 1], got {value}")
+        if not 0.0 < self.gait_command_scale <= 1.0:
+            raise ValueError(f"gait_command_scale must be in (0, 1], got {self.gait_command_scale}")
         if self.gait_share > 0 and not self.gaits:
             raise ValueError("gait_share > 0 needs gaits to draw")
 

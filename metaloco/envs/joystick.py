@@ -4,7 +4,8 @@ A command is ``(vx, vy, wz, gait)``. Forward speed and turning rate are drawn un
 ranges, the lateral speed from ``JoystickConfig.vy_range``; each axis is zeroed in its ``zero_share`` of the
 draws (as MuJoCo Playground does: commands along one axis at a time are what a joystick mostly sends), and
 ``stand_share`` of them are zero altogether. The gait is ``EnvConfig.gait`` or, in ``gait_share`` of the draws,
-one of ``JoystickConfig.gaits``.
+one of ``JoystickConfig.gaits``, its speeds and turning rate scaled by ``gait_command_scale`` (the other gaits are
+asked for at the walking speeds they are used at, not at the trot's sprint).
 
 Standing is a gait: below ``stand_below`` (speed and turning rate both) the command's gait is ``stand`` (every
 foot in stance, the base still), so a zero command asks for a robot that stands rather than one that marches in
@@ -46,6 +47,9 @@ def draw_commands(cfg: EnvConfig, k: int, uniform: Uniform) -> tuple[torch.Tenso
         others = torch.tensor([gait_index(g) for g in j.gaits], device=vx.device)
         pick = (uniform(k, 0.0, 1.0) * len(others)).long().clamp(max=len(others) - 1)
         gait = torch.where(uniform(k, 0.0, 1.0) < j.gait_share, others[pick], gait)
+        if j.gait_command_scale != 1.0:
+            other = gait != gait_index(cfg.gait)
+            vx, vy, wz = (torch.where(other, axis * j.gait_command_scale, axis) for axis in (vx, vy, wz))
     gait = standing_gait(cfg, vx, vy, wz, gait)
     return (*zero_if_standing(gait, vx, vy, wz), gait)
 
