@@ -352,6 +352,11 @@ def eval_cmd(
     sensors: str = typer.Option("truth", help="With --protocol field: also run its terrain rows through the "
                                               "deployment path, the policy seeing ideal | realistic sensors "
                                               "through the state estimator (one episode at a time: slow)."),
+    field_rows: str | None = typer.Option(None, help="With --protocol field: only these rows, comma-separated: "
+                                                     "groups (terrain, yaw, lateral, forward, gait, gait_switch, "
+                                                     "stand, sequence) or row names and their prefixes "
+                                                     "(yaw/+0.3, terrain/stairs_up, gait/walk). Default: every "
+                                                     "row."),
     progress: bool = typer.Option(True, help="Show the progress bar (on stderr)."),
     as_json: bool = typer.Option(False, "--json"),
 ) -> None:
@@ -377,7 +382,8 @@ def eval_cmd(
         episodes=episodes, test_robots=test_robots,
         test_templates=tuple(_split(test_templates)) if test_templates else None, test_seed=test_seed,
         robots_dir=robots_dir, robot_path=robot, seed=seed, progress=progress and not as_json,
-        walk_speeds=walk_speeds, backend=backend, device=device, sensors=sensors, test_set=test_set)
+        walk_speeds=walk_speeds, backend=backend, device=device, sensors=sensors, test_set=test_set,
+        field_rows=tuple(_split(field_rows)) if field_rows is not None else None)
     json_path, md_path = write_eval(results, out)
     lines = []
     for name, table in results["protocols"].items():

@@ -292,3 +292,34 @@ def test_eval_sensors_need_the_field_test():
     assert isinstance(result.exception, MetalocoError) and "add --protocol field" in str(result.exception)
     bad = CliRunner().invoke(app, ["eval", "--protocol", "field", "--sensors", "perfect"])
     assert bad.exit_code == 2 and "unknown sensors 'perfect'" in bad.output
+
+
+def test_field_rows_are_selected_by_group_row_or_prefix():
+    names = [t.name for t in field.select_tasks(("stand", "yaw/+0.3", "terrain/stairs_up", "gait/walk/"))]
+    stairs = [t.name for t in field.field_tasks() if t.name.startswith("terrain/stairs_up/")]
+    # report order; a row's name is also the prefix of its variants (standing and at vx 0.4)
+    assert names == [*stairs, "yaw/+0.3", "yaw/+0.3/vx0.4", "gait/walk/0.2", "gait/walk/0.5", "stand"]
+    assert [t.group for t in field.select_tasks(("gait",))] == ["gait"] * 10  # gait_switch is its own group
+    assert field.select_tasks(None) == field.field_tasks()
+    for bad in (("stairs",), ("yaw/+0.4",), ()):
+        with pytest.raises(MetalocoError, match="no field row matches"):
+            field.select_tasks(bad)
+
+
+def test_cli_field_rows_run_and_report_only_those_rows(tmp_path):
+    out = tmp_path / "eval"
+    result = CliRunner().invoke(app, ["eval", "--protocol", "field", "--field-rows", "stand,yaw/+0.3/vx0.4",
+                                      "--test-robots", "1", "--episodes", "1", "--out", str(out), "--no-progress"])
+    assert result.exit_code == 0, result.output
+    evaluation = json.loads((out / "eval.json").read_text())
+    assert [r["name"] for r in evaluation["protocols"]["field"]["rows"]] == ["yaw/+0.3/vx0.4", "stand"]
+    assert evaluation["settings"]["field_rows"] == ["stand", "yaw/+0.3/vx0.4"]
+    md = (out / "eval.md").read_text()
+    assert "Standing" in md and "Turning" in md and "Terrain" not in md and not (out / "field_terrain.png").exists()
+    assert "stand    surv" in result.output and "success by terrain" not in result.output
+    for args, message in ((["--protocol", "walk", "--field-rows", "stand"], "add --protocol field"),
+                          (["--protocol", "field", "--field-rows", "stairs"], "no field row matches 'stairs'"),
+                          (["--protocol", "field", "--field-rows", "stand", "--sensors", "ideal"],
+                           "--field-rows selects none")):
+        bad = CliRunner().invoke(app, ["eval", *args, "--test-robots", "1", "--episodes", "1", "--no-progress"])
+        assert isinstance(bad.exception, MetalocoError) and message in str(bad.exception), bad.output

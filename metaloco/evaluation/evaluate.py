@@ -67,9 +67,11 @@ def evaluate_checkpoint(policy_path: Path, protocols: tuple[str, ...] = DEFAULT_
                         robots_dir: Path | None = None, robot_path: Path | None = None, seed: int = 0,
                         batch_size: int = BATCH_SIZE, progress: bool = False,
                         walk_speeds: tuple[float, ...] = WALK_SPEEDS, backend: str = "cpu",
-                        device: str = "cpu", sensors: str = "truth", test_set: str = "default") -> dict:
+                        device: str = "cpu", sensors: str = "truth", test_set: str = "default",
+                        field_rows: tuple[str, ...] | None = None) -> dict:
     """The evaluation results of one checkpoint (JSON-able). ``sensors`` other than ``truth`` also runs the field
-    test's terrain rows through the deployment path with those sensors (``deploy.field``)."""
+    test's terrain rows through the deployment path with those sensors (``deploy.field``); ``field_rows`` picks
+    the field test's rows (``field.select_tasks``; default every one)."""
     unknown = [p for p in protocols if p not in PROTOCOL_NAMES]
     if unknown or not protocols:
         raise MetalocoError(f"unknown protocol '{','.join(unknown)}'; known: {', '.join(PROTOCOL_NAMES)}, all")
@@ -81,6 +83,15 @@ def evaluate_checkpoint(policy_path: Path, protocols: tuple[str, ...] = DEFAULT_
         raise MetalocoError(f"batch size must be positive, got {batch_size}")
     if sensors != "truth" and FIELD not in protocols:
         raise MetalocoError("--sensors applies to the field test: add --protocol field")
+    if field_rows is not None and FIELD not in protocols:
+        raise MetalocoError("--field-rows applies to the field test: add --protocol field")
+    terrain_tasks = None
+    if FIELD in protocols:
+        from metaloco.evaluation.field import select_tasks
+
+        terrain_tasks = [t for t in select_tasks(field_rows) if t.group == "terrain"]  # refuses unknown rows early
+        if sensors != "truth" and not terrain_tasks:
+            raise MetalocoError("--sensors runs the field test's terrain rows: --field-rows selects none")
     data = load_checkpoint(policy_path)
     policy, cfg = policy_from_checkpoint(data, expect_arch=arch)
     robots, models, robot_set = select_robots(data["robots"], test_robots, test_templates, test_seed, robots_dir,
@@ -92,13 +103,13 @@ def evaluate_checkpoint(policy_path: Path, protocols: tuple[str, ...] = DEFAULT_
 
         field_models = scene_models(robots, [load_robot_spec(robot_path)[1]] if robot_path is not None else None)
     tables = run_protocols(policy, cfg.env, robots, models, list(protocols), episodes, seed, batch_size, progress,
-                           walk_speeds, backend, device, field_models)
+                           walk_speeds, backend, device, field_models, field_rows)
     if sensors != "truth":
         from metaloco.deploy.field import deployed_terrain_rows
         from metaloco.evaluation.field import episodes_per_row
 
         tables[FIELD]["deployed"] = deployed_terrain_rows(policy_path, robots, models, field_models, sensors,
-                                                          episodes_per_row(episodes), seed)
+                                                          episodes_per_row(episodes), seed, tasks=terrain_tasks)
     return {
         "format": EVAL_FORMAT,
         "code_version": __version__,
@@ -108,7 +119,8 @@ def evaluate_checkpoint(policy_path: Path, protocols: tuple[str, ...] = DEFAULT_
                      "meta_episode_length": cfg.env.meta_episode_length, **data["progress"]},
         "test_set": robot_set,
         "settings": {"episodes": episodes, "seed": seed, "batch_size": batch_size, "walk_speeds": list(walk_speeds),
-                     "backend": backend, "device": device, "sensors": sensors},
+                     "backend": backend, "device": device, "sensors": sensors,
+                     **({"field_rows": list(field_rows)} if field_rows is not None else {})},
         "protocols": tables,
     }
 

@@ -119,6 +119,25 @@ def field_tasks() -> list[Task]:
     return tasks
 
 
+def select_tasks(selectors: tuple[str, ...] | None) -> list[Task]:
+    """The rows ``selectors`` name (``eval --field-rows``), in report order: a group (``gait``, ``stand``), a row
+    (``yaw/+0.3``) or the rows under a prefix (``terrain/stairs_up``, ``gait/walk``); None: every row."""
+    tasks = field_tasks()
+    if selectors is None:
+        return tasks
+    chosen = [t for t in tasks if any(_selects(s, t) for s in selectors)]
+    unknown = [s for s in selectors if not any(_selects(s, t) for t in tasks)]
+    if unknown or not selectors:
+        groups = ", ".join(dict.fromkeys(t.group for t in tasks))
+        raise MetalocoError(f"no field row matches '{','.join(unknown)}': name a group ({groups}), a row (yaw/+0.3) "
+                            f"or a prefix (terrain/stairs_up, gait/walk)")
+    return chosen
+
+
+def _selects(selector: str, task: Task) -> bool:
+    return selector in (task.group, task.name) or task.name.startswith(selector.rstrip("/") + "/")
+
+
 def switch_timeline(gaits: tuple[str, ...] = MOVING_GAITS) -> Timeline:
     """Walking at ``SWITCH_SPEED``, a gait every ``SWITCH_SEGMENT_S``, in an order that takes every ordered pair of
     ``gaits`` once (an Euler circuit of the complete directed graph, from and back to the first)."""
@@ -410,9 +429,11 @@ def field_jobs(tasks: list[Task], num_robots: int, env_cfg: EnvConfig, per_row: 
     return jobs
 
 
-def total_steps(num_robots: int, env_cfg: EnvConfig, per_row: int = EPISODES_PER_ROW) -> int:
-    """Environment steps of the whole protocol at most (terrain episodes end early when every robot is done)."""
-    tasks = field_tasks()
+def total_steps(num_robots: int, env_cfg: EnvConfig, per_row: int = EPISODES_PER_ROW,
+                tasks: list[Task] | None = None) -> int:
+    """Environment steps of the rows (default: every one) at most (terrain episodes end early when every robot is
+    done)."""
+    tasks = tasks or field_tasks()
     jobs = field_jobs(tasks, num_robots, env_cfg, per_row)
     return sum(round(tasks[j.task].seconds / env_cfg.policy_dt) for j in jobs)
 

@@ -72,7 +72,8 @@ def field_tables(groups: Groups) -> str:
         if deployed[label]:
             header.append(f"{label} success deployed ({', '.join(sorted(sensors))} sensors)")
     lines = []
-    for name in _names(groups, "terrain"):
+    terrain = _names(groups, "terrain")
+    for name in terrain:
         per = _rows(groups, name)
         any_row = next(r for rows in per.values() for r in rows)
         cells = [name, _level_label(any_row)]
@@ -82,8 +83,9 @@ def field_tables(groups: Groups) -> str:
             if deployed[label]:
                 cells.append(_cell([r["success"] for r in deployed[label] if r["name"] == name], 3))
         lines.append(cells)
-    parts.append(_table(f"Terrain: walk {first['distance']:g} m at {first['speed']:g} m/s within "
-                        f"{first['terrain_seconds']:g} s (success: got there without a fall)", header, lines))
+    if terrain:
+        parts.append(_table(f"Terrain: walk {first['distance']:g} m at {first['speed']:g} m/s within "
+                            f"{first['terrain_seconds']:g} s (success: got there without a fall)", header, lines))
     header = ["row", "vx [m/s]", "wz [rad/s]"]
     for label in groups:
         header += [f"{label} survival", f"{label} yaw-rate error [rad/s]", f"{label} within 0.1"]
@@ -96,7 +98,8 @@ def field_tables(groups: Groups) -> str:
             cells += [_cell([r["survival"] for r in rows], 3), _cell([r["score"] for r in rows], 3),
                       _cell([r["success"] for r in rows], 3)]
         lines.append(cells)
-    parts.append(_table("Turning: mean |yaw rate - command| after 1 s", header, lines))
+    if lines:
+        parts.append(_table("Turning: mean |yaw rate - command| after 1 s", header, lines))
     parts.append(_tracking_table(groups, "lateral", "Sideways: mean |v_lateral - command| after 1 s (success: "
                                  "survived, within 0.08 m/s)"))
     parts.append(_tracking_table(groups, "forward", "Forward and back beyond the walk test: mean |vx - command| "
@@ -106,6 +109,14 @@ def field_tables(groups: Groups) -> str:
                                  "are not commanded it"))
     parts.append(_tracking_table(groups, "gait_switch", "Gait switches while walking at 0.3 m/s, every ordered "
                                  "pair of moving gaits (success: survived)"))
+    if _names(groups, "stand"):
+        parts.append(_stand_table(groups))
+    if _names(groups, "sequence"):
+        parts.append(_sequence_table(groups))
+    return "\n".join(parts)
+
+
+def _stand_table(groups: Groups) -> str:
     header = ["group", "survival", "drift [m]", "foot lift-offs / episode", "feet lifted [share]",
               "base height error [m]", "success"]
     lines = []
@@ -113,8 +124,11 @@ def field_tables(groups: Groups) -> str:
         lines.append([label, _cell([r["survival"] for r in rows], 3), _cell([r["score"] for r in rows], 3),
                       _cell([r["lift_offs"] for r in rows], 1), _cell([r["lifted_share"] for r in rows], 3),
                       _cell([r["height_error"] for r in rows], 4), _cell([r["success"] for r in rows], 3)])
-    parts.append(_table("Standing: 2 s walking, then 10 s at a zero command, measured after 1 s (success: no "
-                        "lift-off, drift <= 2 cm, height within 1 cm)", header, lines))
+    return _table("Standing: 2 s walking, then 10 s at a zero command, measured after 1 s (success: no lift-off, "
+                  "drift <= 2 cm, height within 1 cm)", header, lines)
+
+
+def _sequence_table(groups: Groups) -> str:
     header = ["segment from [s]", "command (vx, wz)"]
     for label in groups:
         header += [f"{label} vx error [m/s]", f"{label} wz error [rad/s]", f"{label} settled",
@@ -130,9 +144,8 @@ def field_tables(groups: Groups) -> str:
         lines.append(cells)
     survival = "; ".join(f"{label}: survival {_cell([r['survival'] for r in rows], 3)}, all settled within 1 s "
                          f"{_cell([r['success'] for r in rows], 3)}" for label, rows in per.items())
-    parts.append(_table("Command sequence: stand, walk, turn while walking, walk back, stand (errors after 1 s "
-                        "of each segment)", header, lines) + f"\n{survival}.\n")
-    return "\n".join(parts)
+    return _table("Command sequence: stand, walk, turn while walking, walk back, stand (errors after 1 s of each "
+                  "segment)", header, lines) + f"\n{survival}.\n"
 
 
 def _tracking_table(groups: Groups, group: str, title: str) -> str:
@@ -162,7 +175,8 @@ def _tracking_table(groups: Groups, group: str, title: str) -> str:
 def plot_field_terrain(groups: Groups, path: Path) -> bool:
     """Success against terrain level, one panel per kind, a line per group."""
     kinds = [k for k in KINDS if k != "flat"]
-    if not any("field" in e["protocols"] for evs in groups.values() for e in evs):
+    if not any(r.get("kind") in kinds for evs in groups.values() for e in evs
+               for r in e["protocols"].get("field", {}).get("rows", ())):
         return False
     from metaloco.evaluation.report import _figure, _save
 
@@ -197,22 +211,25 @@ def field_summary_lines(table: dict) -> list[str]:
     def line(group: str, fmt) -> str:
         return f"{'':>6}  {group:<8} " + " | ".join(fmt(r) for r in rows if r["group"] == group)
 
-    terrain = line("terrain", lambda r: f"{r['name'][8:]} {r['success']:.2f}")
-    yaw = line("yaw", lambda r: f"{r['name'][4:]} err {r['score']:.2f}")
     def tracked(prefix: int):
         return lambda r: (f"{r['name'][prefix:]} " + (f"ok {r['success']:.2f}" if r["supported"] else "n/a"))
 
-    lateral = line("lateral", tracked(8))
-    forward = line("forward", tracked(8))
-    gaits = line("gait", tracked(5))
-    switch = line("gait_switch", lambda r: f"surv {r['survival']:.2f}" if r["supported"] else "n/a")
-    stand = next(r for r in rows if r["group"] == "stand")
-    seq = next(r for r in rows if r["group"] == "sequence")
-    lines = [" field  success by terrain (got 4 m without a fall):", terrain]
+    groups = {r["group"] for r in rows}
+    lines = [" field" + ("  success by terrain (got 4 m without a fall):" if "terrain" in groups else "")]
+    if "terrain" in groups:
+        lines.append(line("terrain", lambda r: f"{r['name'][8:]} {r['success']:.2f}"))
     if "deployed" in table:
         lines.append(f"{'':>6}  deployed ({table['deployed']['sensors']} sensors) "
                      + " | ".join(f"{r['name'][8:]} {r['success']:.2f}" for r in table["deployed"]["rows"]))
-    return [*lines, yaw, lateral, forward, gaits, switch,
-            f"{'':>6}  stand    surv {stand['survival']:.2f}, drift {stand['score']:.3f} m, "
-            f"{stand['lift_offs']:.1f} lift-offs, height error {stand['height_error']:.4f} m",
-            f"{'':>6}  sequence surv {seq['survival']:.2f}, every change settled within 1 s: {seq['success']:.2f}"]
+    formats = {"yaw": lambda r: f"{r['name'][4:]} err {r['score']:.2f}", "lateral": tracked(8), "forward": tracked(8),
+               "gait": tracked(5),
+               "gait_switch": lambda r: f"surv {r['survival']:.2f}" if r["supported"] else "n/a"}
+    lines += [line(group, fmt) for group, fmt in formats.items() if group in groups]
+    for r in rows:
+        if r["group"] == "stand":
+            lines.append(f"{'':>6}  stand    surv {r['survival']:.2f}, drift {r['score']:.3f} m, "
+                         f"{r['lift_offs']:.1f} lift-offs, height error {r['height_error']:.4f} m")
+        elif r["group"] == "sequence":
+            lines.append(f"{'':>6}  sequence surv {r['survival']:.2f}, every change settled within 1 s: "
+                         f"{r['success']:.2f}")
+    return lines

@@ -363,10 +363,12 @@ DEFAULT_PROTOCOLS = ("walk", "mass", "roll")
 def run_protocols(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec], models: list[mujoco.MjModel],
                   names: list[str], episodes: int = DEFAULT_EPISODES, seed: int = 0, batch_size: int = BATCH_SIZE,
                   progress: bool = False, walk_speeds: tuple[float, ...] = WALK_SPEEDS, backend: str = "cpu",
-                  device: str = "cpu", field_models: list[mujoco.MjModel] | None = None) -> dict:
+                  device: str = "cpu", field_models: list[mujoco.MjModel] | None = None,
+                  field_rows: tuple[str, ...] | None = None) -> dict:
     """Run the named protocols on ``robots`` (physics on ``backend``, env and policy on ``device``); returns
     ``{protocol: tables}``. ``field_models``: the robots' models with a field floor for the field test (default:
-    built from generated robots' specs; ``field.scene_models``)."""
+    built from generated robots' specs; ``field.scene_models``); ``field_rows``: the field rows to run
+    (``field.select_tasks``; default every one)."""
     from metaloco.evaluation import field
 
     if FIELD in names and (backend != "cpu" or device != "cpu"):
@@ -375,8 +377,9 @@ def run_protocols(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpe
     plans = {name: table[name].jobs(len(robots), episodes) for name in names if name != FIELD}
     total = sum(len(jobs) * table[name].steps for name, jobs in plans.items())
     if FIELD in names:
+        tasks = field.select_tasks(field_rows)
         field_models = field_models or field.scene_models(robots)
-        total += field.total_steps(len(robots), env_cfg, field.episodes_per_row(episodes))
+        total += field.total_steps(len(robots), env_cfg, field.episodes_per_row(episodes), tasks)
     results = {}
     with _Bar(total, progress) as bar:
         for i, (name, jobs) in enumerate(plans.items()):
@@ -395,7 +398,8 @@ def run_protocols(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpe
             results[name] = protocol.tables(jobs, res, robots)
         if FIELD in names:
             results[FIELD] = field.run_field(policy, env_cfg, robots, models, field_models, seed + 1000 * len(plans),
-                                             batch_size, bar.advance, bar.describe, field.episodes_per_row(episodes))
+                                             batch_size, bar.advance, bar.describe, field.episodes_per_row(episodes),
+                                             tasks)
     return {name: results[name] for name in names}
 
 
