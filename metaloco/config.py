@@ -8,7 +8,14 @@ import typing
 from dataclasses import dataclass, field
 
 from metaloco import MetalocoError
-from metaloco.envs.config import RANDOMIZATION_FAMILIES, EnvConfig, JoystickConfig, RandomizationConfig, TerrainConfig
+from metaloco.envs.config import (
+    RANDOMIZATION_FAMILIES,
+    EnvConfig,
+    JoystickConfig,
+    RandomizationConfig,
+    RewardSigmas,
+    TerrainConfig,
+)
 from metaloco.learning.policies import ARCHS, PolicyConfig
 from metaloco.learning.ppo import PPOConfig
 
@@ -131,8 +138,11 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
         joystick = JoystickConfig(vy_range=(-0.6, 0.6), zero_share=(0.2, 0.5, 0.4), stand_share=0.1,
                                   stand_below=0.05, gaits=("walk", "pace", "bound", "pronk"), gait_share=0.5,
                                   gait_command_scale=0.4, change_share=0.5)
+        # And the reward follows the contact schedule (RewardSigmas.swing_contact): the gaits' policies stood
+        # while their references stepped (a foot down through 90-100% of its swings).
         env = EnvConfig(v_cmd_range=(-1.0, 1.5), w_cmd_range=(-1.2, 1.2), observation="joystick",
-                        joystick=joystick, randomization=RandomizationConfig(enabled=True), episode_length=500)
+                        joystick=joystick, randomization=RandomizationConfig(enabled=True), episode_length=500,
+                        sigmas=RewardSigmas(swing_contact=1.0))
         return TrainConfig(preset=name, total_samples=40_000_000, env=env, policy=PolicyConfig(arch=arch),
                            ppo=PPOConfig(desired_kl=0.01), init_std=0.12)
     if name == "laptop_layouts":

@@ -88,6 +88,22 @@ def test_kernels_match_their_formula_on_constructed_errors():
         assert others == pytest.approx([1.0] * len(others))
 
 
+def test_the_contact_schedule_kernel_charges_feet_down_in_their_swing():
+    from metaloco.motion.reference import swing_lift
+
+    phase = torch.tensor([[-math.pi / 2, -math.pi, -math.pi / 4, 1.0]])  # mid-swing, lift-off, late swing, stance
+    lift = swing_lift(phase)
+    assert lift[0].tolist() == pytest.approx([1.0, 0.0, 0.5, 0.0], abs=1e-6)
+    s = RewardSigmas(swing_contact=0.5)
+    x = _inputs(1)
+    x.ref_lift, x.feet_contact = lift, torch.ones(1, 4)  # every foot on the ground
+    terms = reward_terms(x, s)
+    assert float(terms["swing_contact"][0]) == pytest.approx(math.exp(-1.5 / 0.5), rel=1e-6)
+    x.feet_contact = torch.tensor([[0.0, 1.0, 0.0, 1.0]])  # the swinging feet up: nothing to pay
+    assert float(reward_terms(x, s)["swing_contact"][0]) == pytest.approx(1.0)
+    assert "swing_contact" not in reward_terms(x, RewardSigmas())  # off: SPEC 7's reward as it was
+
+
 def test_slip_counts_only_reference_stance_feet():
     x = _inputs(feet_vel=torch.tensor([0.5, 0.0]))
     x.ref_contact[:] = 0.0

@@ -66,6 +66,7 @@ class RewardSigmas:
     action_rate: float = 1.5
     feet_slip: float = 0.1
     roll_pitch: float = 0.5
+    swing_contact: float | None = None  # the contact-schedule kernel (envs/rewards.py); None: SPEC 7's reward
 
 
 RANDOMIZATION_FAMILIES = ("friction", "gravity", "joint_dynamics", "masses", "delay", "noise", "terrain", "pushes")

@@ -47,6 +47,7 @@ from metaloco.motion.reference import (
     limit_to_reach,
     reachable_speeds,
     reference_joint_angles,
+    swing_lift,
 )
 from metaloco.robots.batch import RobotTensors
 from metaloco.robots.mjcf import SENSOR_LAYOUT, build_model, robot_xml
@@ -59,6 +60,7 @@ from metaloco.terrain.scenes import TRAIN_GRID
 
 _FOOT_POS = slice(*SENSOR_LAYOUT["foot_pos"])
 _FOOT_VEL = slice(*SENSOR_LAYOUT["foot_vel"])
+_FOOT_CONTACT = slice(*SENSOR_LAYOUT["foot_contact"])
 _RATE_STEP = 1e-3  # s: the reference's joint rates at an episode start, by finite difference over this
 
 
@@ -486,7 +488,8 @@ class LocomotionEnv:
             feet_heading=vel_and_feet[:, 1:],
             ref_feet_heading=to_heading(ref.feet_pos - ref.base_pos[:, None, :], ref.base_yaw),
             action=action, prev_action=self.prev_action, feet_vel=feet_vel[..., :2], ref_contact=ref.contact,
-            roll=roll, pitch=pitch,
+            roll=roll, pitch=pitch, feet_contact=(sensors[:, _FOOT_CONTACT] > 0).float(),
+            ref_lift=swing_lift(ref.phase),
         )
 
     @staticmethod

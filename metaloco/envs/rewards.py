@@ -3,6 +3,13 @@
 ``r = (r_h r_v r_ee r_yawrate) (r_da r_slip r_rollpitch)``, each ``exp(-sum_i (e_i / sigma_i)^2)``. The
 feet term averages the squared, sigma-scaled error over the four feet before the exponential. Every
 term is 1 at zero error, so the per-step reward lies in (0, 1] and an episode of N steps collects at most N.
+
+With ``RewardSigmas.swing_contact`` set, one more kernel follows the contact schedule, as walk-these-ways' gait
+rewards do: ``exp(-sum_feet lift * contact / sigma)``, ``lift`` the reference swing's height as a fraction of
+its apex (0 in stance and at lift-off and touch-down, 1 mid-swing) and ``contact`` 1 where the foot touches the
+ground. A foot left down through the middle of its swing costs ``exp(-1 / sigma)``. Without it a policy that
+stood while the reference walked, paced or bounded lost only the feet term's share of one raised foot, and the
+policies trained on the planner's gaits did stand: feet down through 90-100% of their swings.
 """
 
 from __future__ import annotations
@@ -30,6 +37,8 @@ class RewardInputs:
     ref_contact: torch.Tensor  # (B, 4) 1 where the reference foot is in stance
     roll: torch.Tensor  # (B,)
     pitch: torch.Tensor  # (B,)
+    feet_contact: torch.Tensor | None = None  # (B, 4) 1 where a foot touches the ground
+    ref_lift: torch.Tensor | None = None  # (B, 4) the reference swing's height over its apex, in [0, 1]
 
 
 def reward_terms(x: RewardInputs, s: RewardSigmas) -> dict[str, torch.Tensor]:
@@ -38,7 +47,7 @@ def reward_terms(x: RewardInputs, s: RewardSigmas) -> dict[str, torch.Tensor]:
     feet_sigma = x.feet_heading.new_tensor(s.feet_pos)
     feet_err = (((x.feet_heading - x.ref_feet_heading) / feet_sigma) ** 2).sum(-1).mean(-1)
     slip = ((x.feet_vel**2).sum(-1) * x.ref_contact).sum(-1) / s.feet_slip**2
-    return {
+    terms = {
         "base_height": torch.exp(-(((x.base_height - x.ref_height) / s.base_height) ** 2)),
         "base_vel": torch.exp(-(((x.base_vel_heading - x.ref_vel_heading) / vel_sigma) ** 2).sum(-1)),
         "feet_pos": torch.exp(-feet_err),
@@ -47,6 +56,9 @@ def reward_terms(x: RewardInputs, s: RewardSigmas) -> dict[str, torch.Tensor]:
         "feet_slip": torch.exp(-slip),
         "roll_pitch": torch.exp(-(x.roll**2 + x.pitch**2) / s.roll_pitch**2),
     }
+    if s.swing_contact is not None:
+        terms["swing_contact"] = torch.exp(-(x.ref_lift * x.feet_contact).sum(-1) / s.swing_contact)
+    return terms
 
 
 def total_reward(terms: dict[str, torch.Tensor]) -> torch.Tensor:
