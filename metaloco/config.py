@@ -139,7 +139,7 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
                                   stand_below=0.05, gaits=("walk", "pace", "bound", "pronk"), gait_share=0.5,
                                   gait_command_scale=0.4, change_share=0.5)
         # And the reward follows the contact schedule (RewardSigmas.swing_contact): the gaits' policies stood
-        # while their references stepped (a foot down through 90-100% of its swings).
+        # while their references stepped (86-93% of the mid-swing samples with the foot down; the trot's 0.5%).
         env = EnvConfig(v_cmd_range=(-1.0, 1.5), w_cmd_range=(-1.2, 1.2), observation="joystick",
                         joystick=joystick, randomization=RandomizationConfig(enabled=True), episode_length=500,
                         sigmas=RewardSigmas(swing_contact=1.0))

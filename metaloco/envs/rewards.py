@@ -9,7 +9,9 @@ rewards do: ``exp(-sum_feet lift * contact / sigma)``, ``lift`` the reference sw
 its apex (0 in stance and at lift-off and touch-down, 1 mid-swing) and ``contact`` 1 where the foot touches the
 ground. A foot left down through the middle of its swing costs ``exp(-1 / sigma)``. Without it a policy that
 stood while the reference walked, paced or bounded lost only the feet term's share of one raised foot, and the
-policies trained on the planner's gaits did stand: feet down through 90-100% of their swings.
+policies trained on the planner's gaits did stand: after 27.6 M samples of the joystick preset, 86-93% of the
+mid-swing samples (lift above one half) of the walk, pace, bound and pronk at 0.2 m/s had the foot down, 0.5%
+of the trot's.
 """
 
 from __future__ import annotations
