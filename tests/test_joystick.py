@@ -462,3 +462,18 @@ def test_fixed_commands_stay_fixed_whatever_the_training_changes():
         env.step(torch.zeros(8, 12))
     assert env.cmd.vx.tolist() == pytest.approx([0.3] * 8) and (env.cmd.gait == gait_index("trot")).all()
     env.close()
+
+
+def test_the_contact_schedule_kernel_is_in_the_environments_reward_only_where_configured():
+    cfg = EnvConfig(num_envs=2, threads=1, seed=4, sigmas=preset("laptop_joystick").env.sigmas)
+    env = LocomotionEnv([GO1], cfg)
+    env.set_commands(torch.full((2,), 0.3), torch.zeros(2))
+    env.reset()
+    for _ in range(20):  # the legs held at the stance while the reference trots: swing feet stay down
+        env.step(torch.zeros(2, 12))
+    kernel = env.pop_stats().term_sums["swing_contact"] / (20 * 2)
+    assert 0.0 < kernel < 0.9
+    plain = LocomotionEnv([GO1], replace(cfg, sigmas=EnvConfig().sigmas))
+    plain.reset()
+    plain.step(torch.zeros(2, 12))
+    assert "swing_contact" not in plain.pop_stats().term_sums

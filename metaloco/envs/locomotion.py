@@ -488,9 +488,14 @@ class LocomotionEnv:
             feet_heading=vel_and_feet[:, 1:],
             ref_feet_heading=to_heading(ref.feet_pos - ref.base_pos[:, None, :], ref.base_yaw),
             action=action, prev_action=self.prev_action, feet_vel=feet_vel[..., :2], ref_contact=ref.contact,
-            roll=roll, pitch=pitch, feet_contact=(sensors[:, _FOOT_CONTACT] > 0).float(),
-            ref_lift=swing_lift(ref.phase),
+            roll=roll, pitch=pitch, **self._contact_schedule(sensors, ref),
         )
+
+    def _contact_schedule(self, sensors: torch.Tensor, ref: Reference) -> dict[str, torch.Tensor]:
+        """The contact-schedule kernel's inputs, where the reward has one (``RewardSigmas.swing_contact``)."""
+        if self.cfg.sigmas.swing_contact is None:
+            return {}
+        return {"feet_contact": (sensors[:, _FOOT_CONTACT] > 0).float(), "ref_lift": swing_lift(ref.phase)}
 
     @staticmethod
     def world_yaw_rate(quat: torch.Tensor, qvel: torch.Tensor) -> torch.Tensor:
