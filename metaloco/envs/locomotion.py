@@ -451,7 +451,7 @@ class LocomotionEnv:
         self.prev_action.copy_(action)
         self.phase.copy_(ref.phase)
         self.episode_return += reward
-        self._record(terms, fell, timeout, diverged, inputs.base_vel_heading[:, 0])
+        self._record(terms, reward, fell, timeout, diverged, inputs.base_vel_heading[:, 0])
 
         obs = self.observe()
         info = {"fell": fell, "fall_cause": cause, "timeout": timeout, "diverged": diverged, "terms": terms,
@@ -573,7 +573,7 @@ class LocomotionEnv:
         qvel[:, 1] += speed * torch.sin(angle)
         self.backend.set_state(pushed, self.qpos[pushed], qvel)
 
-    def _record(self, terms, fell, timeout, diverged, forward_vel) -> None:
+    def _record(self, terms, reward, fell, timeout, diverged, forward_vel) -> None:
         s = self.stats
         s.steps += self.num_envs
         sums = torch.stack(list(terms.values())).sum(-1)
@@ -582,7 +582,6 @@ class LocomotionEnv:
         if len(self.cfg.trained_gaits) > 1:
             if s._per_gait is None:
                 s._per_gait = torch.zeros(3, len(GAIT_NAMES), device=self.device)
-            reward = total_reward(terms)
             s._per_gait.index_add_(1, self.cmd.gait, torch.stack((reward, torch.ones_like(reward), fell.float())))
         done = fell | timeout
         if done.any():

@@ -85,10 +85,11 @@ class PPO:
                     totals["policy_loss"] += float(policy_loss)
                     totals["value_loss"] += float(value_loss)
                     totals["entropy"] += float(entropy)
-                    totals["approx_kl"] += float(((ratio - 1) - log_ratio).mean())
+                    kl = ((ratio - 1) - log_ratio).mean()
+                    totals["approx_kl"] += float(kl)
                     totals["clip_fraction"] += float(((ratio - 1).abs() > cfg.clip).float().mean())
                     if cfg.desired_kl is not None:
-                        self._adapt_learning_rate(((ratio - 1) - log_ratio).mean())
+                        self._adapt_learning_rate(kl)
                 n_updates += 1
         out = {k: v / max(n_updates, 1) for k, v in totals.items()}
         out["learning_rate"] = self.optimizer.param_groups[0]["lr"]
@@ -97,7 +98,7 @@ class PPO:
     def _adapt_learning_rate(self, kl: torch.Tensor) -> None:
         """One step of the adaptive schedule (module docstring); every rank sees the pooled KL, so all keep one
         rate."""
-        kl = float(mean_and_var(kl.reshape(1), self.world)[0]) if self.world.distributed else float(kl)
+        kl = float(mean_and_var(kl.reshape(1), self.world)[0])
         low, high = self.cfg.learning_rate_bounds
         lr = self.optimizer.param_groups[0]["lr"]
         if kl > 2.0 * self.cfg.desired_kl:
