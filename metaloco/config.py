@@ -146,12 +146,17 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
         return TrainConfig(preset=name, total_samples=40_000_000, env=env, policy=PolicyConfig(arch=arch),
                            ppo=PPOConfig(desired_kl=0.01), init_std=0.12)
     if name == "laptop_layouts":
-        # laptop_joystick on every leg layout: Go1 and Aliengo robots with their knees drawn back, forward, facing or
-        # apart, and ANYmal-C robots (facing), warm-started from the shipped default by the CLI.
-        cfg = preset("laptop_joystick", arch)
+        # The shipped default's settings (laptop_sim2real: its command space and randomization) on every leg layout:
+        # Go1 and Aliengo robots with their knees drawn back, forward, facing or apart, and ANYmal-C robots
+        # (facing), warm-started from the default by the CLI. The default's command space rather than the
+        # joystick's, so the layouts are learned, and judged, on the walk the default already does; the joystick
+        # preset then extends whichever default is shipped. The action std is reset to 0.15 (the default's is
+        # about 0.06): a knees-forward leg flexes its knee where a knees-back one extends it, a motion the
+        # default's narrow distribution would not find (the terrain run's std reset to 0.15 is what moved it).
+        cfg = preset("laptop_sim2real", arch)
         cfg.preset, cfg.templates, cfg.layouts = name, ("go1", "aliengo", "anymal_c"), ("back", "forward", "facing",
                                                                                         "apart")
-        cfg.num_robots = 48
+        cfg.num_robots, cfg.total_samples, cfg.init_std = 48, 16_000_000, 0.15
         return cfg
     if name in ("paper", "sim2real"):
         # The paper's budget and hyperparameters; minibatches are 512 sequences of 16 steps (SPEC 8 leaves

@@ -21,9 +21,10 @@ from metaloco.learning.policies import ActorCritic
 from metaloco.robots.spec import load_template
 
 
-def _checkpoint(path, arch: str):
+def _checkpoint(path, arch: str, swing_offset=(0.0, 0.0, 0.0)):
     torch.manual_seed(0)
     cfg = preset("smoke", arch)
+    cfg.env.swing_offset = swing_offset
     policy = ActorCritic(cfg.policy, 56, 12)
     with torch.no_grad():  # a non-trivial normalizer, so its presence in the graph is checked too
         policy.normalizer.mean.uniform_(-0.5, 0.5)
@@ -32,8 +33,8 @@ def _checkpoint(path, arch: str):
     return path
 
 
-def _env(v: float = 0.4, w: float = 0.1) -> LocomotionEnv:
-    env = LocomotionEnv([load_template("go1")], EnvConfig(num_envs=1, threads=1, seed=3))
+def _env(v: float = 0.4, w: float = 0.1, swing_offset=(0.0, 0.0, 0.0)) -> LocomotionEnv:
+    env = LocomotionEnv([load_template("go1")], EnvConfig(num_envs=1, threads=1, seed=3, swing_offset=swing_offset))
     env.set_commands(torch.tensor([v]), torch.tensor([w]))
     return env
 
@@ -73,20 +74,25 @@ def test_onnx_matches_torch_over_rollout(tmp_path, arch):
     assert worst < 1e-5
 
 
-def test_controller_rebuilds_env_observations(tmp_path):
-    export_onnx(_checkpoint(tmp_path / "c.pt", "gru"), tmp_path / "policy.onnx")
+@pytest.mark.parametrize("swing_offset", [(0.0, 0.0, 0.0), (0.0, 0.24, -0.52)])
+def test_controller_rebuilds_env_observations_and_targets(tmp_path, swing_offset):
+    export_onnx(_checkpoint(tmp_path / "c.pt", "gru", swing_offset), tmp_path / "policy.onnx")
     ctrl = Controller(tmp_path / "policy.onnx")
-    env = _env(0.4, 0.1)
+    env = _env(0.4, 0.1, swing_offset)
     obs = env.reset()
     ctrl.reset(gait_time=float(env.cmd.gait_time0[0]))
     ctrl.set_command(0.4, wz=0.1)
+    lifted = 0
     for step in range(60):
         state = state_from_qpos_qvel(env.qpos[0].numpy(), env.qvel[0].numpy())
         np.testing.assert_allclose(ctrl.observation(state), obs[0].numpy(), atol=2e-5, err_msg=f"step {step}")
-        ctrl(state)
+        targets = ctrl(state)
+        lifted += bool(np.abs(ctrl._swing_shift).max() > 0.1)
         obs, _, done, _ = env.step(torch.from_numpy(ctrl.prev_action)[None].float())
+        np.testing.assert_allclose(targets, env.prev_targets[0].numpy(), atol=2e-5, err_msg=f"step {step}")
         assert not done.any()
     env.close()
+    assert lifted > 20 if any(swing_offset) else lifted == 0  # the trot has a leg near its apex half the time
 
 
 def test_controller_imports_no_torch():

@@ -89,7 +89,7 @@ def test_kernels_match_their_formula_on_constructed_errors():
 
 
 def test_the_contact_schedule_kernel_charges_feet_down_in_their_swing():
-    from metaloco.motion.reference import swing_lift
+    from metaloco.motion.gait import swing_lift
 
     phase = torch.tensor([[-math.pi / 2, -math.pi, -math.pi / 4, 1.0]])  # mid-swing, lift-off, late swing, stance
     lift = swing_lift(phase)

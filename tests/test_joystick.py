@@ -477,3 +477,31 @@ def test_the_contact_schedule_kernel_is_in_the_environments_reward_only_where_co
     plain.reset()
     plain.step(torch.zeros(2, 12))
     assert "swing_contact" not in plain.pop_stats().term_sums
+
+
+@pytest.mark.parametrize("layout", ["back", "facing"])
+def test_a_zero_action_with_the_swing_offset_steps_the_feet_by_the_schedule(layout):
+    # Without the offset a zero action holds the stance, so the feet stay down through their swing; with it, each
+    # foot is up through the middle of its swing and down through its stance, on knees-back and knees-forward legs.
+    from metaloco.motion.gait import swing_lift
+
+    robot = replace(GO1, layout=layout)
+    up_in_swing, up_in_stance = {}, {}
+    for offset in ((0.0, 0.0, 0.0), (0.0, 0.24, -0.52)):
+        env = LocomotionEnv([robot], EnvConfig(num_envs=1, threads=1, seed=2, swing_offset=offset))
+        env.set_commands(torch.zeros(1), torch.zeros(1), gait=torch.tensor([gait_index("pace")]))
+        env.reset()
+        swing = stance = swing_up = stance_up = 0
+        for _ in range(25):  # half a second, two pace cycles
+            lift = swing_lift(env.phase[0])  # the phase this action is sent at
+            _, _, done, _ = env.step(torch.zeros(1, 12))
+            assert not done.any()
+            up = env.feet_pos[0, :, 2] > robot.foot_radius + 0.01
+            swing += int((lift > 0.5).sum())
+            swing_up += int((up & (lift > 0.5)).sum())
+            stance += int((lift == 0).sum())
+            stance_up += int((up & (lift == 0)).sum())
+        env.close()
+        up_in_swing[offset[1]], up_in_stance[offset[1]] = swing_up / swing, stance_up / stance
+    assert up_in_swing[0.0] < 0.1 and up_in_swing[0.24] > 0.7, up_in_swing
+    assert up_in_stance[0.24] < 0.2, up_in_stance

@@ -40,7 +40,7 @@ import onnxruntime as ort
 from metaloco import MetalocoError
 from metaloco.deploy.estimator import Estimate, StateEstimator
 from metaloco.deploy.sensors import SensorReading
-from metaloco.motion.gait import Gait, start_clock, switch_due
+from metaloco.motion.gait import Gait, start_clock, swing_lift, switch_due
 
 
 @dataclass
@@ -116,6 +116,8 @@ class Controller:
         mirror = np.array([m for k in knees for m in (1.0, -k, -k)])
         self.action_offset = offset * mirror
         self._layout_shift = self.action_offset - offset  # the graph's targets assume knees-back legs
+        # older policies have no swing offset: their zero action holds the stance in swing too
+        self.swing_offset = np.tile(np.asarray(meta.get("swing_offset", (0.0, 0.0, 0.0)), dtype=np.float64), 4) * mirror
         self.action_scale = float(meta["action_scale"])
         self.lateral = any(name == "vy_cmd" for name, _ in self.layout)
         self.command = (0.0, 0.0, 0.0)  # vx, vy, wz
@@ -216,6 +218,7 @@ class Controller:
         self._last_clock = clock
         phase = self.phase_at(clock)
         phase = np.full(4, math.pi / 2) if phase is None else phase
+        self._swing_shift = np.repeat(swing_lift(phase), 3) * self.swing_offset
         joint_pos = np.asarray(s.joint_pos, dtype=np.float64)
         if self.latency:
             joint_pos = joint_pos + self.latency * np.asarray(s.joint_vel, dtype=np.float64)
@@ -238,7 +241,7 @@ class Controller:
         if self.prev_action is not None:
             return self.prev_action
         q = np.asarray(s.joint_pos, dtype=np.float64).reshape(-1)
-        return (q - self.action_offset) / self.action_scale if q.shape == (12,) else q
+        return (q - self.action_offset - self._swing_shift) / self.action_scale if q.shape == (12,) else q
 
     def __call__(self, robot_state: RobotState | SensorReading | Mapping, t: float | None = None) -> np.ndarray:
         """Joint position targets (12,) for this tick; advances the gait clock by one control period.
@@ -254,7 +257,7 @@ class Controller:
         if self.state_size:
             feed["state"] = self.state
         out = self.session.run(None, feed)
-        targets, self.prev_action = out[0][0] + self._layout_shift, out[1][0]
+        targets, self.prev_action = out[0][0] + self._layout_shift + self._swing_shift, out[1][0]
         if self.state_size:
             self.state = out[2]
         self.steps += 1

@@ -69,7 +69,9 @@ def policy_metadata(cfg: TrainConfig, state_size: int, source: str) -> dict:
         "action_offset": list(env.action_offset),
         "action_scale": env.action_scale,
         "action_clip": env.action_clip,
-        "targets": "joint_targets = action_offset (per leg) + action_scale * clip(action, -action_clip, action_clip)",
+        "swing_offset": list(env.swing_offset),
+        "targets": "joint_targets = action_offset (per leg) + action_scale * clip(action, -action_clip, action_clip); "
+                   "the runtime adds swing_offset (per leg) * swing_lift(phase), sin(phase)^2 in swing, 0 in stance",
         "gait": get_gait(env.gait).to_dict(),
         "commands": command_metadata(env),
         "control_rate_hz": round(1.0 / env.policy_dt, 6),

@@ -188,6 +188,10 @@ class EnvConfig:
     policy_dt: float = 0.02  # 50 Hz
     physics_steps: int = 4  # 200 Hz PD, 0.005 s each
     action_offset: tuple[float, float, float] = (0.0, 0.75, -1.5)  # hip, thigh, calf; shared by every robot
+    # Added to the offset of each leg in swing, times its planner lift (motion.gait.swing_lift: 0 in stance, 1 at
+    # the swing's apex), so a zero action steps every foot by the gait's schedule; shared by every robot
+    # (a knees-back leg's; mirrored on knees-forward ones) and known to the runtime. (0, 0, 0): SPEC 7's action.
+    swing_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
     action_scale: float = 0.5
     action_clip: float = 10.0
     sigmas: RewardSigmas = field(default_factory=RewardSigmas)

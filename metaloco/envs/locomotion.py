@@ -38,7 +38,7 @@ from metaloco.envs.joystick import (
 from metaloco.envs.math import quat_rotate_inverse, roll_pitch_yaw, to_heading, yaw_quat
 from metaloco.envs.randomization import randomize_model
 from metaloco.envs.rewards import RewardInputs, reward_terms, total_reward
-from metaloco.motion.gait import GAIT_NAMES
+from metaloco.motion.gait import GAIT_NAMES, swing_lift
 from metaloco.motion.reference import (
     Command,
     Reference,
@@ -47,7 +47,6 @@ from metaloco.motion.reference import (
     limit_to_reach,
     reachable_speeds,
     reference_joint_angles,
-    swing_lift,
 )
 from metaloco.robots.batch import RobotTensors
 from metaloco.robots.mjcf import SENSOR_LAYOUT, build_model, robot_xml
@@ -123,9 +122,7 @@ class LocomotionEnv:
         self.backend = backend
         self.ground = Ground([backend.model(i) for i in range(n)], dev)
         self.params = self.robot_params.take(self.env_robot)
-        # the knees-back offset, mirrored on knees-forward legs: zero action is each robot's own kind of stance
-        self.base_offset = torch.tensor(cfg.action_offset * 4, dtype=torch.float32, device=dev)
-        self.action_offset = self.base_offset * self.params.joint_mirror  # (B, 12)
+        self._mirror_offsets()
         self.step_count = torch.zeros(n, dtype=torch.long, device=dev)
         self.anchor_step = torch.zeros(n, dtype=torch.long, device=dev)  # the step the reference is anchored at
         self.time_limit = torch.full((n,), cfg.episode_length, dtype=torch.long, device=dev)  # steps to time-out
@@ -280,13 +277,21 @@ class LocomotionEnv:
             self.env_robot[ids] = torch.randint(0, self.num_robots, (len(ids),), generator=self.torch_gen,
                                                 device=self.device)
 
+    def _mirror_offsets(self) -> None:
+        """The action and swing offsets (B, 12) of each slot's robot: the knees-back ones, mirrored on
+        knees-forward legs, so a zero action is each robot's own kind of stance (and of swing)."""
+        cfg, mirror = self.cfg, self.params.joint_mirror
+        self.action_offset = torch.tensor(cfg.action_offset * 4, dtype=torch.float32, device=self.device) * mirror
+        self.swing_offset = (torch.tensor(cfg.swing_offset * 4, dtype=torch.float32, device=self.device) * mirror
+                             if any(cfg.swing_offset) else None)
+
     def _load_robots(self, ids: torch.Tensor) -> None:
         if not self.pinned:  # pinned slots keep the models the backend was built with
             models = [self._slot_model(r, i) for i, r in zip(ids.tolist(), self.env_robot[ids].tolist())]
             self.backend.set_models(ids, models)
             self.ground.update(ids, models)
         self.params = self.robot_params.take(self.env_robot)
-        self.action_offset = self.base_offset * self.params.joint_mirror
+        self._mirror_offsets()
         if self.cfg.randomization.acts("gravity"):
             g = torch.tensor(np.stack([self.backend.model(i).opt.gravity for i in ids.tolist()]), dtype=torch.float32,
                              device=self.device)
@@ -374,7 +379,7 @@ class LocomotionEnv:
         self.phase[ids] = ref0.phase
         self.feet_pos[ids] = ref0.feet_pos
         self.prev_targets[ids] = q0
-        self.prev_action[ids] = (q0 - self.action_offset[ids]) / self.cfg.action_scale
+        self.prev_action[ids] = (q0 - self._targets_at_zero(ids)) / self.cfg.action_scale
         self.step_count[ids] = 0
         self.anchor_step[ids] = 0
         self.pending_gait[ids] = -1
@@ -387,12 +392,21 @@ class LocomotionEnv:
             lo, hi = self.cfg.randomization.actuator_delay_steps
             self.delay[ids] = torch.randint(lo, hi + 1, (k,), generator=self.torch_gen, device=self.device)
 
+    def _targets_at_zero(self, ids: torch.Tensor | None = None) -> torch.Tensor:
+        """The joint targets of a zero action in slots ``ids`` (all: None) now: the action offset, and the swing
+        offset of each leg as far as its phase has it lifted (``EnvConfig.swing_offset``)."""
+        offset = self.action_offset if ids is None else self.action_offset[ids]
+        if self.swing_offset is None:
+            return offset
+        phase, swing = (self.phase, self.swing_offset) if ids is None else (self.phase[ids], self.swing_offset[ids])
+        return offset + swing_lift(phase).repeat_interleave(3, dim=-1) * swing
+
     # ---- step ---------------------------------------------------------------------------------------
     @torch.inference_mode()
     def step(self, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, dict]:
         cfg = self.cfg
         action = torch.nan_to_num(action.detach().float(), 0.0).clamp(-cfg.action_clip, cfg.action_clip)
-        targets = self.action_offset + cfg.action_scale * action
+        targets = self._targets_at_zero() + cfg.action_scale * action
         control = targets[:, None, :].expand(-1, cfg.physics_steps, -1)
         if cfg.randomization.acts("delay"):
             substep = torch.arange(cfg.physics_steps, device=self.device)[None, :, None]

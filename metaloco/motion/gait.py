@@ -64,6 +64,19 @@ class Gait:
         return tuple(p for p in points if all(_on_ground((p + o) % 1.0, swing) for o in self.offsets))
 
 
+def swing_lift(phase):
+    """A swinging foot's height above its ground line as a fraction of the swing's apex, from its contact phase:
+    the reference's bump ``(1 - cos 2 pi s) / 2`` at swing fraction ``s = (phase + pi) / pi``, which is
+    ``sin(phase)^2``; 0 in stance. numpy or torch alike."""
+    if hasattr(phase, "sin"):
+        sine = phase.sin()
+    else:
+        import numpy as np
+
+        sine = np.sin(phase)
+    return (phase < 0) * sine * sine
+
+
 _SWITCH_EPS = 1e-5  # cycles
 
 

@@ -261,13 +261,6 @@ class ReferenceGenerator:
 GRAVITY = 9.81  # m/s^2: the flight arc's
 
 
-def swing_lift(phase: torch.Tensor) -> torch.Tensor:
-    """The reference foot's height above its ground line as a fraction of the swing's apex, from its phase (the
-    bump ``(1 - cos 2 pi s) / 2`` at swing fraction ``s``; 0 in stance)."""
-    s = (phase + math.pi) / math.pi
-    return torch.where(phase < 0, 0.5 * (1.0 - torch.cos(2 * math.pi * s)), 0.0)
-
-
 def feet_in_base(ref: Reference) -> torch.Tensor:
     """Reference feet (B, 4, 3) in the reference base frame (heading only, no roll or pitch)."""
     rel = ref.feet_pos - ref.base_pos[:, None, :]
