@@ -140,9 +140,15 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
                                   gait_command_scale=0.4, change_share=0.5)
         # And the reward follows the contact schedule (RewardSigmas.swing_contact): the gaits' policies stood
         # while their references stepped (86-93% of the mid-swing samples with the foot down; the trot's 0.5%).
+        # Neither that kernel nor an action std reset to 0.2 made them lift their feet within 5-6 M samples each, so a
+        # zero action now steps each foot by its gait's schedule (EnvConfig.swing_offset): the reference's apex minus
+        # mid-stance joint angles, by its IK on the 32 training robots at a zero command, thigh +0.24 (sd 0.13),
+        # calf -0.52 (sd 0.04). The 15.6 M-sample policy of the line (v4) with it added and no training: trot
+        # survival 0.975 / 0.925 at 0.2 / 0.5 m/s (0.975 / 0.975 without), contact matched 0.895 (0.852); bound
+        # and pronk survival at 0.2 m/s 0.375 and 0.45 (0.125), walk contact matched 0.754 (0.673).
         env = EnvConfig(v_cmd_range=(-1.0, 1.5), w_cmd_range=(-1.2, 1.2), observation="joystick",
                         joystick=joystick, randomization=RandomizationConfig(enabled=True), episode_length=500,
-                        sigmas=RewardSigmas(swing_contact=1.0))
+                        sigmas=RewardSigmas(swing_contact=1.0), swing_offset=(0.0, 0.24, -0.52))
         return TrainConfig(preset=name, total_samples=40_000_000, env=env, policy=PolicyConfig(arch=arch),
                            ppo=PPOConfig(desired_kl=0.01), init_std=0.12)
     if name == "laptop_layouts":
