@@ -144,6 +144,36 @@ def test_mass_rows(test_robots):
     assert all(0.0 <= r["mer"] <= 400 and 0.0 <= r["survival"] <= 1.0 for r in mass["rows"])
 
 
+def test_walk_and_mass_tables_split_by_leg_layout_when_the_test_set_mixes_them():
+    import dataclasses
+
+    from metaloco.evaluation.report import eval_markdown
+    from metaloco.robots.spec import load_template
+
+    go1 = load_template("go1")
+    robots = [go1, dataclasses.replace(go1, name="go1_forward", layout="forward"),
+              dataclasses.replace(go1, name="go1_facing", layout="facing")]
+    jobs = protocols.walk_jobs(3, 24)  # 6 per speed: robots 0, 0, 1, 1, 2, 2
+    res = protocols.EpisodeResults.empty(len(jobs))
+    res.alive_steps[:] = 10.0
+    res.vx_error_sum[:] = [1.0 if j.robot == 1 else 0.5 for j in jobs]  # 0.1 and 0.05 m/s
+    res.fell[:] = [j.robot == 2 and j.v > 0 for j in jobs]  # the facing robot falls going forward
+    tables = protocols.walk_tables(jobs, res, robots)
+    by_layout = tables["layouts"]
+    assert list(by_layout) == ["back", "forward", "facing"]
+    assert [r["robots"] for r in by_layout["back"]] == [1] * 4 and [r["episodes"] for r in by_layout["back"]] == [2] * 4
+    assert [r["survival"] for r in by_layout["facing"]] == [0.5] * 4
+    assert [r["tracking_error"] for r in by_layout["forward"]] == pytest.approx([0.1] * 4)
+    assert [r["tracking_error"] for r in by_layout["back"]] == pytest.approx([0.05] * 4)
+    assert protocols.walk_tables(jobs, res, [go1] * 3)["layouts"] == {}  # one layout: no split
+    md = eval_markdown({"arch": "gru", "policy": "p.pt", "training": {"samples": 1, "num_robots": 1},
+                        "settings": {"episodes": 24},
+                        "test_set": {"source": "generated", "robots": [r.name for r in robots], "templates": ["go1"],
+                                     "seed": 0},
+                        "protocols": {"walk": tables}})
+    assert "| facing | 1 | 0.500 / 0.050 / 0.0 |" in md and "Walk test (4 s) per leg layout" in md
+
+
 # ---- test set ----------------------------------------------------------------------------------------------------
 def test_test_set_disjoint_from_training():
     training = [r.to_dict() for r in training_robots(preset("laptop"))]

@@ -94,6 +94,22 @@ def protocol_table(protocol: str, groups: dict[str, list[dict]]) -> str:
     return f"### {spec.title}\n\n" + "\n".join(lines) + "\n"
 
 
+def layout_table(protocol: str, table: dict) -> str:
+    """Per leg layout of the test robots: survival / tracking error [m/s] / MER at each of the protocol's keys."""
+    spec = TABLES[protocol]
+    header = ["layout", "robots"] + [_key_label(protocol, k) for k in spec.keys]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for layout, rows in table["layouts"].items():
+        cells = [layout, str(rows[0]["robots"])]
+        for key in spec.keys:
+            r = next(r for r in rows if math.isclose(r[spec.key], key))
+            cells.append("-" if r["episodes"] == 0 else
+                         f"{r['survival']:.3f} / {r['tracking_error']:.3f} / {r[spec.metric]:.1f}")
+        lines.append("| " + " | ".join(cells) + " |")
+    return (f"### {spec.title.split(':')[0]} per leg layout: survival / tracking error [m/s] / MER ({spec.key_header})"
+            "\n\n" + "\n".join(lines) + "\n")
+
+
 EXTRA_TABLES = {
     "speed": ("Whole command range (4 s, one signed command per row); episodes beyond the robot's reach apart",
               "speed", "v_cmd [m/s]"),
@@ -148,6 +164,9 @@ def eval_markdown(evaluation: dict) -> str:
     for protocol in EXTRA_TABLES:
         if protocol in evaluation["protocols"]:
             lines.append(extra_table(protocol, {label: [evaluation]}))
+    for protocol in ("walk", "mass"):
+        if evaluation["protocols"].get(protocol, {}).get("layouts"):
+            lines.append(layout_table(protocol, evaluation["protocols"][protocol]))
     if "field" in evaluation["protocols"]:
         lines.append(field_tables({label: [evaluation]}))
     roll = evaluation["protocols"].get("roll")
