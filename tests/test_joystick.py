@@ -251,15 +251,17 @@ def test_training_statistics_split_reward_steps_and_falls_by_the_commanded_gait(
         falls += int(info["fell"].sum())
         gait_steps += torch.bincount(gait, minlength=len(GAIT_NAMES)).float()
     stats = env.pop_stats()
-    steps = {g: stats.gait_sums[f"steps/{g}"] for g in GAIT_NAMES}
+    steps = {g: stats.group_sums[f"gait/steps/{g}"] for g in GAIT_NAMES}
     assert list(steps.values()) == gait_steps.tolist() and sum(steps.values()) == stats.steps == 240
-    assert sum(stats.gait_sums[f"reward/{g}"] for g in GAIT_NAMES) == pytest.approx(rewards, rel=1e-5)
-    assert sum(stats.gait_sums[f"falls/{g}"] for g in GAIT_NAMES) == falls
+    assert sum(stats.group_sums[f"gait/reward/{g}"] for g in GAIT_NAMES) == pytest.approx(rewards, rel=1e-5)
+    assert sum(stats.group_sums[f"gait/falls/{g}"] for g in GAIT_NAMES) == falls
     assert len([g for g in GAIT_NAMES if steps[g] > 0]) > 1
-    single = LocomotionEnv([GO1], EnvConfig(num_envs=2, threads=1))  # one gait trained: nothing split
+    assert stats.group_sums["layout/steps/back"] == 240  # Go1 and Aliengo: every knee back
+    assert stats.group_sums["layout/reward/back"] == pytest.approx(rewards, rel=1e-5)
+    single = LocomotionEnv([GO1], EnvConfig(num_envs=2, threads=1))  # one gait trained: not split by gait
     single.reset()
     single.step(torch.zeros(2, 12))
-    assert single.pop_stats().gait_sums == {}
+    assert not any(k.startswith("gait/") for k in single.pop_stats().group_sums)
 
 
 def test_joystick_config_refuses_what_it_cannot_do():
@@ -315,8 +317,9 @@ def test_a_critic_grown_to_the_height_scan_values_exactly_as_before():
 
 # ---- the runtime controller ------------------------------------------------------------------------------------
 def _joystick_checkpoint(path):
+    # without the swing offset, whose targets test_deploy compares: with it this untrained policy falls in the bound
     cfg = preset("smoke")
-    cfg.env = replace(preset("laptop_joystick").env, num_envs=1, threads=1)
+    cfg.env = replace(preset("laptop_joystick").env, num_envs=1, threads=1, swing_offset=(0.0, 0.0, 0.0))
     torch.manual_seed(0)
     policy = ActorCritic(cfg.policy, cfg.env.obs_dim, 12)
     save_checkpoint(path, policy, None, cfg, [GO1], {"iteration": 0, "samples": 0, "wall_time": 0.0})

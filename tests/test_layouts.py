@@ -210,3 +210,22 @@ def test_the_layout_test_sets_are_unseen_and_hold_what_they_say():
     assert len(set(seeds)) == len(seeds) and 1 not in seeds
     default = unseen_robot_set(training)  # the paper's 40 robots are what they were
     assert {r.layout for r in default} == {"back"} and default == generate_robots(["go1", "aliengo"], 40, 1000)
+
+
+def test_training_statistics_split_by_leg_layout():
+    robots = [_with_layout(GO1, layout) for layout in KNEE_LAYOUTS]
+    assignment = [0, 1, 2, 3, 3, 2, 1, 0]
+    env = LocomotionEnv(robots, EnvConfig(num_envs=8, threads=1, seed=3), robot_assignment=assignment)
+    env.reset()
+    per_slot, falls = torch.zeros(8), torch.zeros(8)
+    for _ in range(12):
+        _, reward, _, info = env.step(0.3 * torch.randn(8, 12))
+        per_slot += reward
+        falls += info["fell"].float()
+    sums = env.pop_stats().group_sums
+    for i, layout in enumerate(KNEE_LAYOUTS):
+        mine = torch.tensor([a == i for a in assignment])
+        assert sums[f"layout/steps/{layout}"] == 24
+        assert sums[f"layout/reward/{layout}"] == pytest.approx(float(per_slot[mine].sum()), rel=1e-5, abs=1e-7)
+        assert sums[f"layout/falls/{layout}"] == float(falls[mine].sum())
+    env.close()

@@ -230,9 +230,12 @@ def test_cli_train_rejects_bad_snapshot_minutes(tmp_path, value, message):
     assert not (tmp_path / "run").exists()
 
 
-def test_per_gait_records_divide_each_gaits_sums_by_its_own_steps():
-    from metaloco.learning.runner import _per_gait
+def test_per_group_records_divide_each_groups_sums_by_its_own_steps():
+    from metaloco.learning.runner import _per_group
 
-    totals = {"gait_sum/reward/trot": 30.0, "gait_sum/steps/trot": 60.0, "gait_sum/falls/trot": 3.0,
-              "gait_sum/reward/walk": 0.0, "gait_sum/steps/walk": 0.0, "gait_sum/falls/walk": 0.0, "steps": 60.0}
-    assert _per_gait(totals) == {"gait/trot/step_reward": 0.5, "gait/trot/falls_per_1k_steps": 50.0}
+    totals = {"group_sum/gait/reward/trot": 30.0, "group_sum/gait/steps/trot": 60.0,
+              "group_sum/gait/falls/trot": 3.0, "group_sum/gait/reward/walk": 0.0, "group_sum/gait/steps/walk": 0.0,
+              "group_sum/gait/falls/walk": 0.0, "group_sum/layout/reward/facing": 6.0,
+              "group_sum/layout/steps/facing": 20.0, "group_sum/layout/falls/facing": 0.0, "steps": 60.0}
+    assert _per_group(totals) == {"gait/trot/step_reward": 0.5, "gait/trot/falls_per_1k_steps": 50.0,
+                                  "layout/facing/step_reward": 0.3, "layout/facing/falls_per_1k_steps": 0.0}

@@ -50,7 +50,7 @@ from metaloco.motion.reference import (
 )
 from metaloco.robots.batch import RobotTensors
 from metaloco.robots.mjcf import SENSOR_LAYOUT, build_model, robot_xml
-from metaloco.robots.spec import RobotSpec
+from metaloco.robots.spec import KNEE_LAYOUTS, RobotSpec
 from metaloco.sim.backend import PhysicsBackend, make_backend
 from metaloco.terrain.curriculum import TerrainCurriculum, progress_along
 from metaloco.terrain.floor import set_heights, with_field
@@ -59,6 +59,7 @@ from metaloco.terrain.scenes import TRAIN_GRID
 
 _FOOT_POS = slice(*SENSOR_LAYOUT["foot_pos"])
 _FOOT_VEL = slice(*SENSOR_LAYOUT["foot_vel"])
+LAYOUT_NAMES = tuple(KNEE_LAYOUTS)
 _FOOT_CONTACT = slice(*SENSOR_LAYOUT["foot_contact"])
 _RATE_STEP = 1e-3  # s: the reference's joint rates at an episode start, by finite difference over this
 
@@ -75,8 +76,10 @@ class EpisodeStats:
     steps: int = 0
     term_sums: dict[str, float] = field(default_factory=dict)
     vx_error_sum: float = 0.0
-    gait_sums: dict[str, float] = field(default_factory=dict)  # "reward|steps|falls/<gait>": per commanded gait
-    _per_gait: torch.Tensor | None = None  # (3, gaits): reward, steps, falls, summed until pop_stats
+    # "<group>/reward|steps|falls/<name>": per leg layout of the robot ("layout") and, where the env trains several,
+    # per commanded gait ("gait")
+    group_sums: dict[str, float] = field(default_factory=dict)
+    _per_group: dict[str, torch.Tensor] = field(default_factory=dict)  # group -> (3, names), until pop_stats
 
 
 class LocomotionEnv:
@@ -116,6 +119,7 @@ class LocomotionEnv:
         self.pinned = robot_assignment is not None
         assignment = robot_assignment if self.pinned else [i % self.num_robots for i in range(n)]
         self.env_robot = torch.tensor(assignment, dtype=torch.long, device=dev)
+        self.robot_layout = torch.tensor([LAYOUT_NAMES.index(r.layout) for r in robots], dtype=torch.long, device=dev)
         if backend is None or isinstance(backend, str):
             backend = make_backend(backend or "cpu", [self._slot_model(int(r), i) for i, r in enumerate(assignment)],
                                    cfg.threads, dev)
@@ -593,10 +597,9 @@ class LocomotionEnv:
         sums = torch.stack(list(terms.values())).sum(-1)
         s.term_sums = {k: s.term_sums.get(k, 0.0) + v for k, v in zip(terms, sums)}
         s.vx_error_sum = s.vx_error_sum + (forward_vel - self.cmd.vx).abs().sum()
-        if len(self.cfg.trained_gaits) > 1:
-            if s._per_gait is None:
-                s._per_gait = torch.zeros(3, len(GAIT_NAMES), device=self.device)
-            s._per_gait.index_add_(1, self.cmd.gait, torch.stack((reward, torch.ones_like(reward), fell.float())))
+        for group, (index, names) in self._groups().items():
+            sums = s._per_group.setdefault(group, torch.zeros(3, len(names), device=self.device))
+            sums.index_add_(1, index, torch.stack((reward, torch.ones_like(reward), fell.float())))
         done = fell | timeout
         if done.any():
             s.returns += self.episode_return[done].tolist()
@@ -609,11 +612,20 @@ class LocomotionEnv:
         stats, self.stats = self.stats, EpisodeStats()
         stats.term_sums = {k: float(v) for k, v in stats.term_sums.items()}
         stats.vx_error_sum = float(stats.vx_error_sum)
-        if stats._per_gait is not None:
-            stats.gait_sums = {f"{kind}/{gait}": float(value) for kind, row in zip(("reward", "steps", "falls"),
-                                                                                  stats._per_gait.tolist())
-                               for gait, value in zip(GAIT_NAMES, row)}
+        names = {group: names for group, (_, names) in self._groups().items()}
+        stats.group_sums = {f"{group}/{kind}/{name}": float(value) for group, sums in stats._per_group.items()
+                            for kind, row in zip(("reward", "steps", "falls"), sums.tolist())
+                            for name, value in zip(names[group], row)}
         return stats
+
+    def _groups(self) -> dict[str, tuple[torch.Tensor, tuple[str, ...]]]:
+        """The groups training statistics are split by, each slot's index into the group's names: the robot's leg
+        layout, and the commanded gait where several are trained. (Layouts always: under torchrun a rank's share of
+        the robots may hold one layout where another's holds several, and every rank must report the same sums.)"""
+        groups = {"layout": (self.robot_layout[self.env_robot], LAYOUT_NAMES)}
+        if len(self.cfg.trained_gaits) > 1:
+            groups["gait"] = (self.cmd.gait, GAIT_NAMES)
+        return groups
 
     def close(self) -> None:
         close = getattr(self.backend, "close", None)

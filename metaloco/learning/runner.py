@@ -258,7 +258,7 @@ class Trainer:
             **{k: v / steps for k, v in totals.items() if k.startswith("term/")},
             **{k: v for k, v in totals.items() if k.startswith("loss/")},
             **self.env.terrain_stats(),  # this rank's slots
-            **_per_gait(totals),
+            **_per_group(totals),
         }
         if not self.world.main:
             return record
@@ -275,7 +275,7 @@ class Trainer:
         totals = {"returns": sum(stats.returns), "lengths": sum(stats.lengths), "episodes": len(stats.lengths),
                   "falls": stats.falls, "divergences": stats.divergences, "steps": stats.steps,
                   "vx_error": stats.vx_error_sum, **{f"term/{k}": v for k, v in sorted(stats.term_sums.items())},
-                  **{f"gait_sum/{k}": v for k, v in sorted(stats.gait_sums.items())},
+                  **{f"group_sum/{k}": v for k, v in sorted(stats.group_sums.items())},
                   **{f"loss/{k}": v / self.world.size for k, v in losses.items()}}
         if self.world.distributed:
             pooled = self.world.all_sum(torch.tensor(list(totals.values()), dtype=torch.float64))
@@ -303,14 +303,15 @@ def _write_json(path: Path, data) -> None:
     os.replace(tmp, path)
 
 
-def _per_gait(totals: dict[str, float]) -> dict[str, float]:
-    """Each commanded gait's reward per step and falls per 1000 of its steps (runs that train several gaits)."""
+def _per_group(totals: dict[str, float]) -> dict[str, float]:
+    """Reward per step and falls per 1000 steps of each leg layout trained on (``layout/<name>/...``) and each
+    commanded gait (``gait/<name>/...``, runs that train several), from their own steps."""
     out = {}
     for key, steps in totals.items():
-        if key.startswith("gait_sum/steps/") and steps > 0:
-            gait = key.rsplit("/", 1)[1]
-            out[f"gait/{gait}/step_reward"] = totals[f"gait_sum/reward/{gait}"] / steps
-            out[f"gait/{gait}/falls_per_1k_steps"] = 1000.0 * totals[f"gait_sum/falls/{gait}"] / steps
+        group, kind, name = key.removeprefix("group_sum/").split("/") if key.startswith("group_sum/") else ("",) * 3
+        if kind == "steps" and steps > 0:
+            out[f"{group}/{name}/step_reward"] = totals[f"group_sum/{group}/reward/{name}"] / steps
+            out[f"{group}/{name}/falls_per_1k_steps"] = 1000.0 * totals[f"group_sum/{group}/falls/{name}"] / steps
     return out
 
 
