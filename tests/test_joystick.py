@@ -442,12 +442,17 @@ def test_the_estimators_stance_follows_the_commanded_gait(tmp_path):
     export_onnx(tmp_path / "c.pt", tmp_path / "policy.onnx")
     ctrl = Controller(tmp_path / "policy.onnx")
     state = state_from_qpos_qvel(np.r_[0, 0, 0.3, 1, 0, 0, 0, GO1.stance_pose], np.zeros(18))
+    ctrl.set_command(0.3)
+    ctrl(state)  # trotting
     ctrl.set_command(0.0)  # a zero command stands once the trot reaches a switch point (every 0.25 s)
     ticks = 0
     while ctrl.gait.name != "stand" and ticks < 20:
         ctrl(state)
         ticks += 1
     assert 1 <= ticks <= 14 and ctrl.phase_at(0.3) is None  # standing: every foot in stance for the estimator
+    fresh = Controller(tmp_path / "policy.onnx")
+    fresh.set_command(0.0)  # before the first action a command's gait acts at once, as an episode starts in it
+    assert fresh.gait.name == "stand" and fresh.pending is None
     ctrl.set_command(0.0, gait="walk")  # from standing a gait starts at once, from its switch point
     ctrl(state)
     phase = ctrl.phase_at(ctrl.gait_time)

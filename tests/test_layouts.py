@@ -12,11 +12,11 @@ import pytest
 import torch
 
 from metaloco import LEGS, MetalocoError
-from metaloco.envs.config import EnvConfig
+from metaloco.envs.config import EnvConfig, RandomizationConfig
 from metaloco.envs.falls import contacts_above_feet, fall_code
 from metaloco.envs.locomotion import LocomotionEnv
 from metaloco.evaluation.robots import TEST_SETS, unseen_robot_set
-from metaloco.motion.reference import Command, ReferenceGenerator, feet_in_base, reference_joint_angles
+from metaloco.motion.reference import Command, ReferenceGenerator, feet_in_base, gait_index, reference_joint_angles
 from metaloco.robots.batch import RobotTensors
 from metaloco.robots.generator import generate_robot, generate_robots
 from metaloco.robots.importer import import_robot
@@ -137,6 +137,43 @@ def test_the_controller_mirrors_the_offset_on_knees_forward_legs(tmp_path):
         Controller(tmp_path / "p.onnx", knees=(1, 0, 1, 1))
 
 
+def test_the_controller_follows_a_facing_robot_started_in_a_gait_with_the_swing_offset(tmp_path):
+    from metaloco.config import preset
+    from metaloco.deploy.controller import Controller, state_from_qpos_qvel
+    from metaloco.deploy.export import export_onnx
+    from metaloco.learning.checkpoint import save_checkpoint
+    from metaloco.learning.policies import ActorCritic
+
+    cfg = preset("smoke")
+    cfg.env = dataclasses.replace(preset("laptop_joystick").env, num_envs=1, threads=1, episode_length=100,
+                                  randomization=RandomizationConfig(), seed=2)
+    cfg.env.joystick = dataclasses.replace(cfg.env.joystick, change_share=0.0)
+    torch.manual_seed(0)
+    save_checkpoint(tmp_path / "c.pt", ActorCritic(cfg.policy, cfg.env.obs_dim, 12), None, cfg, [GO1],
+                    {"iteration": 0, "samples": 0, "wall_time": 0.0})
+    export_onnx(tmp_path / "c.pt", tmp_path / "p.onnx")
+    facing = _with_layout(GO1, "facing")
+    env = LocomotionEnv([facing], cfg.env, robot_assignment=[0])
+    env.set_commands(torch.tensor([0.2]), torch.tensor([0.0]), gait=torch.tensor([gait_index("pace")]))
+    obs = env.reset()
+    ctrl = Controller(tmp_path / "p.onnx", knees=facing.knees)
+    ctrl.reset(gait_time=float(env.cmd.gait_time0[0]))
+    ctrl.set_command(0.2, gait="pace")  # before the first action: in the pace at once, as the episode is
+    assert ctrl.gait.name == "pace"
+    lifted = 0
+    for step in range(30):
+        state = state_from_qpos_qvel(env.qpos[0].numpy(), env.qvel[0].numpy())
+        np.testing.assert_allclose(ctrl.observation(state), obs[0].numpy(), atol=5e-5, err_msg=f"step {step}")
+        targets = ctrl(state)
+        lifted += bool(np.abs(ctrl._swing_shift).max() > 0.1)
+        obs, _, done, _ = env.step(torch.from_numpy(ctrl.prev_action)[None].float())
+        np.testing.assert_allclose(targets, env.prev_targets[0].numpy(), atol=5e-5, err_msg=f"step {step}")
+        if done.any():
+            break
+    env.close()
+    assert step >= 15 and lifted >= step // 3
+
+
 # ---- the importer -----------------------------------------------------------------------------------------------
 def _go1_with_knees(tmp_path, legs):
     root = ET.fromstring(robot_xml(GO1))
@@ -228,4 +265,22 @@ def test_training_statistics_split_by_leg_layout():
         assert sums[f"layout/steps/{layout}"] == 24
         assert sums[f"layout/reward/{layout}"] == pytest.approx(float(per_slot[mine].sum()), rel=1e-5, abs=1e-7)
         assert sums[f"layout/falls/{layout}"] == float(falls[mine].sum())
+    env.close()
+
+
+def test_layout_statistics_follow_the_robot_that_stepped_across_robot_switches():
+    # K = 1: every episode end draws the slot a new robot before the step is recorded; the step still counts for
+    # the robot that took it
+    robots = [_with_layout(GO1, layout) for layout in KNEE_LAYOUTS]
+    env = LocomotionEnv(robots, EnvConfig(num_envs=8, threads=1, seed=5, episode_length=3, meta_episode_length=1))
+    env.reset()
+    steps, rewards = torch.zeros(4), torch.zeros(4)
+    for _ in range(12):
+        stepping = env.robot_layout[env.env_robot].clone()
+        _, reward, _, _ = env.step(0.3 * torch.randn(8, 12))
+        steps.index_add_(0, stepping, torch.ones(8))
+        rewards.index_add_(0, stepping, reward)
+    sums = env.pop_stats().group_sums
+    assert [sums[f"layout/steps/{name}"] for name in KNEE_LAYOUTS] == steps.tolist()
+    assert [sums[f"layout/reward/{name}"] for name in KNEE_LAYOUTS] == pytest.approx(rewards.tolist(), rel=1e-5)
     env.close()

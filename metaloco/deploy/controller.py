@@ -158,6 +158,9 @@ class Controller:
             vx = vy = wz = 0.0
         self.command = (vx, vy, wz)
         target = self.gaits[gait]
+        if self.steps == 0:  # before the first action the gait starts at once, as an environment episode does
+            self.gait, self.pending = target, None
+            return
         self.pending = None if target is self.gait else target  # from standing it acts at the next tick
         self._armed = False  # a moving gait waits for a switch point after this tick, as the environment's does
 

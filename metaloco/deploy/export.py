@@ -4,7 +4,9 @@ Graph inputs: ``obs`` (batch, D: 56 or 57 values, the policy's observation layou
 policies, ``state`` (batch, S). Outputs:
 ``joint_targets`` (batch, 12) = offset + scale * action, ``action`` (batch, 12) = the clipped action mean
 (what the next observation's ``prev_action`` holds) and, with a state, ``next_state`` (batch, S). The
-sidecar (and the ONNX metadata key ``metaloco``) describes the observation layout, gait and rates.
+sidecar (and the ONNX metadata key ``metaloco``) describes the observation layout, gait and rates. A policy
+trained with a swing offset (``EnvConfig.swing_offset``) has it in the metadata: the runtime adds
+``swing_offset * swing_lift(phase)`` per leg, at the observation's phase, to ``joint_targets``.
 """
 
 from __future__ import annotations

@@ -60,6 +60,8 @@ from metaloco.terrain.scenes import TRAIN_GRID
 _FOOT_POS = slice(*SENSOR_LAYOUT["foot_pos"])
 _FOOT_VEL = slice(*SENSOR_LAYOUT["foot_vel"])
 LAYOUT_NAMES = tuple(KNEE_LAYOUTS)
+GROUP_NAMES = {"layout": LAYOUT_NAMES, "gait": GAIT_NAMES}
+"""What training statistics are split by (``EpisodeStats.group_sums``) and the names of each."""
 _FOOT_CONTACT = slice(*SENSOR_LAYOUT["foot_contact"])
 _RATE_STEP = 1e-3  # s: the reference's joint rates at an episode start, by finite difference over this
 
@@ -126,6 +128,7 @@ class LocomotionEnv:
         self.backend = backend
         self.ground = Ground([backend.model(i) for i in range(n)], dev)
         self.params = self.robot_params.take(self.env_robot)
+        self.slot_layout = self.robot_layout[self.env_robot]  # the robot each slot steps (env_robot runs ahead of it)
         self._mirror_offsets()
         self.step_count = torch.zeros(n, dtype=torch.long, device=dev)
         self.anchor_step = torch.zeros(n, dtype=torch.long, device=dev)  # the step the reference is anchored at
@@ -295,6 +298,7 @@ class LocomotionEnv:
             self.backend.set_models(ids, models)
             self.ground.update(ids, models)
         self.params = self.robot_params.take(self.env_robot)
+        self.slot_layout = self.robot_layout[self.env_robot]
         self._mirror_offsets()
         if self.cfg.randomization.acts("gravity"):
             g = torch.tensor(np.stack([self.backend.model(i).opt.gravity for i in ids.tolist()]), dtype=torch.float32,
@@ -597,9 +601,11 @@ class LocomotionEnv:
         sums = torch.stack(list(terms.values())).sum(-1)
         s.term_sums = {k: s.term_sums.get(k, 0.0) + v for k, v in zip(terms, sums)}
         s.vx_error_sum = s.vx_error_sum + (forward_vel - self.cmd.vx).abs().sum()
-        for group, (index, names) in self._groups().items():
-            sums = s._per_group.setdefault(group, torch.zeros(3, len(names), device=self.device))
-            sums.index_add_(1, index, torch.stack((reward, torch.ones_like(reward), fell.float())))
+        counts = torch.stack((reward, torch.ones_like(reward), fell.float()))
+        for group, index in self._groups().items():
+            if group not in s._per_group:
+                s._per_group[group] = torch.zeros(3, len(GROUP_NAMES[group]), device=self.device)
+            s._per_group[group].index_add_(1, index, counts)
         done = fell | timeout
         if done.any():
             s.returns += self.episode_return[done].tolist()
@@ -612,19 +618,19 @@ class LocomotionEnv:
         stats, self.stats = self.stats, EpisodeStats()
         stats.term_sums = {k: float(v) for k, v in stats.term_sums.items()}
         stats.vx_error_sum = float(stats.vx_error_sum)
-        names = {group: names for group, (_, names) in self._groups().items()}
         stats.group_sums = {f"{group}/{kind}/{name}": float(value) for group, sums in stats._per_group.items()
                             for kind, row in zip(("reward", "steps", "falls"), sums.tolist())
-                            for name, value in zip(names[group], row)}
+                            for name, value in zip(GROUP_NAMES[group], row)}
         return stats
 
-    def _groups(self) -> dict[str, tuple[torch.Tensor, tuple[str, ...]]]:
-        """The groups training statistics are split by, each slot's index into the group's names: the robot's leg
-        layout, and the commanded gait where several are trained. (Layouts always: under torchrun a rank's share of
-        the robots may hold one layout where another's holds several, and every rank must report the same sums.)"""
-        groups = {"layout": (self.robot_layout[self.env_robot], LAYOUT_NAMES)}
+    def _groups(self) -> dict[str, torch.Tensor]:
+        """The groups training statistics are split by (``GROUP_NAMES``), each slot's index into the group's names:
+        the leg layout of the robot it steps, and the commanded gait where several are trained. (Layouts always:
+        under torchrun a rank's share of the robots may hold one layout where another's holds several, and every
+        rank must report the same sums.)"""
+        groups = {"layout": self.slot_layout}
         if len(self.cfg.trained_gaits) > 1:
-            groups["gait"] = (self.cmd.gait, GAIT_NAMES)
+            groups["gait"] = self.cmd.gait
         return groups
 
     def close(self) -> None:

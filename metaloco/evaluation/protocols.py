@@ -264,7 +264,7 @@ def _by_layout(jobs: list[Job], res: EpisodeResults, robots: list[RobotSpec], ke
         return {}
     return {name: [{key: x, "robots": len({j.robot for j in jobs if robots[j.robot].layout == name}),
                     **summarize(res.subset((layout == name) & np.isclose(values, x)))} for x in rows]
-            for name in dict.fromkeys(r.layout for r in robots)}
+            for name in dict.fromkeys(layout.tolist())}
 
 
 def walk_jobs(num_robots: int, episodes: int, speeds: tuple[float, ...] = WALK_SPEEDS) -> list[Job]:

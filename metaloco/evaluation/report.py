@@ -97,14 +97,12 @@ def protocol_table(protocol: str, groups: dict[str, list[dict]]) -> str:
 def layout_table(protocol: str, table: dict) -> str:
     """Per leg layout of the test robots: survival / tracking error [m/s] / MER at each of the protocol's keys."""
     spec = TABLES[protocol]
-    header = ["layout", "robots"] + [_key_label(protocol, k) for k in spec.keys]
+    keys = [r[spec.key] for r in next(iter(table["layouts"].values()))]  # the run's own (eval --speeds)
+    header = ["layout", "robots"] + [_key_label(protocol, k) for k in keys]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for layout, rows in table["layouts"].items():
         cells = [layout, str(rows[0]["robots"])]
-        for key in spec.keys:
-            r = next(r for r in rows if math.isclose(r[spec.key], key))
-            cells.append("-" if r["episodes"] == 0 else
-                         f"{r['survival']:.3f} / {r['tracking_error']:.3f} / {r[spec.metric]:.1f}")
+        cells += [f"{r['survival']:.3f} / {r['tracking_error']:.3f} / {r[spec.metric]:.1f}" for r in rows]
         lines.append("| " + " | ".join(cells) + " |")
     return (f"### {spec.title.split(':')[0]} per leg layout: survival / tracking error [m/s] / MER ({spec.key_header})"
             "\n\n" + "\n".join(lines) + "\n")
