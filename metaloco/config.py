@@ -146,9 +146,11 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
         # calf -0.52 (sd 0.04). The 15.6 M-sample policy of the line (v4) with it added and no training: trot
         # survival 0.975 / 0.925 at 0.2 / 0.5 m/s (0.975 / 0.975 without), contact matched 0.895 (0.852); bound
         # and pronk survival at 0.2 m/s 0.375 and 0.45 (0.125), walk contact matched 0.754 (0.673).
+        # A standing robot is held where it stood (RewardSigmas.stand_hold, 5 cm): standing, the line's policy crept
+        # 10.6 cm in 10 s, a speed no velocity kernel of SPEC 7 sees.
         env = EnvConfig(v_cmd_range=(-1.0, 1.5), w_cmd_range=(-1.2, 1.2), observation="joystick",
                         joystick=joystick, randomization=RandomizationConfig(enabled=True), episode_length=500,
-                        sigmas=RewardSigmas(swing_contact=1.0), swing_offset=(0.0, 0.24, -0.52))
+                        sigmas=RewardSigmas(swing_contact=1.0, stand_hold=0.05), swing_offset=(0.0, 0.24, -0.52))
         return TrainConfig(preset=name, total_samples=40_000_000, env=env, policy=PolicyConfig(arch=arch),
                            ppo=PPOConfig(desired_kl=0.01), init_std=0.12)
     if name == "laptop_layouts":

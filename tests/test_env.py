@@ -104,6 +104,14 @@ def test_the_contact_schedule_kernel_charges_feet_down_in_their_swing():
     assert "swing_contact" not in reward_terms(x, RewardSigmas())  # off: SPEC 7's reward as it was
 
 
+def test_the_stand_hold_kernel_charges_the_distance_from_where_the_robot_stood():
+    x = _inputs(2)
+    x.hold_error = torch.tensor([0.0, 0.02])
+    terms = reward_terms(x, RewardSigmas(stand_hold=0.05))
+    assert terms["stand_hold"].tolist() == pytest.approx([1.0, math.exp(-0.16)], rel=1e-6)
+    assert "stand_hold" not in reward_terms(x, RewardSigmas())  # off: SPEC 7's reward as it was
+
+
 def test_slip_counts_only_reference_stance_feet():
     x = _inputs(feet_vel=torch.tensor([0.5, 0.0]))
     x.ref_contact[:] = 0.0

@@ -168,6 +168,24 @@ def test_a_zero_command_stands_and_a_command_from_standing_walks_at_once():
     env.close()
 
 
+def test_a_standing_robot_is_held_where_it_stood_since_its_last_command():
+    env = _joystick_env()
+    env.cfg.sigmas = replace(env.cfg.sigmas, stand_hold=0.05)
+    env.set_commands(torch.tensor([0.0, 0.4]), torch.zeros(2))  # slot 0 stands, slot 1 trots
+    env.reset()
+    start = env.qpos[:, :2].clone()
+    for _ in range(5):
+        _, _, _, info = env.step(torch.zeros(2, 12))
+    moved = torch.linalg.vector_norm(env.qpos[:, :2] - start, dim=-1)
+    expected = math.exp(-((float(moved[0]) / 0.05) ** 2))
+    assert float(info["terms"]["stand_hold"][0]) == pytest.approx(expected, rel=1e-4)
+    assert float(info["terms"]["stand_hold"][1]) == 1.0 and float(moved[1]) > 0.02  # walking: not held
+    ids = torch.arange(2)
+    env.change_commands(ids, torch.zeros(2), torch.zeros(2))  # both stand from here: held where they are now
+    assert torch.equal(env.hold_xy, env.qpos[:, :2])
+    env.close()
+
+
 def test_a_gait_change_waits_for_a_switch_point_and_keeps_the_base_and_clock():
     env = _joystick_env()
     env.set_commands(torch.full((2,), 0.3), torch.zeros(2))

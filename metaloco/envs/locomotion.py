@@ -141,6 +141,7 @@ class LocomotionEnv:
         self.change_step = torch.full((n,), -1, dtype=torch.long, device=dev)  # when each episode's command changes
         self.gravity_dir = torch.tensor([0.0, 0.0, -1.0], device=dev).expand(n, 3).clone()
         self.phase = torch.zeros(n, 4, device=dev)  # each leg's gait phase now (the reference's, for the observation)
+        self.hold_xy = torch.zeros(n, 2, device=dev)  # the base at the last command change (RewardSigmas.stand_hold)
         self.delay = torch.zeros(n, dtype=torch.long, device=dev)
         self.push_timer = torch.zeros(n, dtype=torch.long, device=dev)  # policy steps to each slot's next push
         self.episode_return = torch.zeros(n, device=dev)
@@ -210,6 +211,7 @@ class LocomotionEnv:
         new = Command(vx, vy, wz, gait, ref.base_pos[:, :2], ref.base_yaw, clock)
         self.cmd.put(ids, new)
         self.anchor_step[ids] = self.step_count[ids]
+        self.hold_xy[ids] = self.qpos[ids, :2]
         if changed.any():  # the observation's phases are the new gait's from now on
             self.phase[ids] = self.reference(self.params.take(ids), new, torch.zeros_like(tau),
                                              self._ground_query(ids)).phase
@@ -384,6 +386,7 @@ class LocomotionEnv:
         self.backend.set_state(ids, qpos, qvel)
         self.qpos[ids] = qpos
         self.qvel[ids] = qvel
+        self.hold_xy[ids] = qpos[:, :2]
         self.phase[ids] = ref0.phase
         self.feet_pos[ids] = ref0.feet_pos
         self.prev_targets[ids] = q0
@@ -510,7 +513,7 @@ class LocomotionEnv:
             feet_heading=vel_and_feet[:, 1:],
             ref_feet_heading=to_heading(ref.feet_pos - ref.base_pos[:, None, :], ref.base_yaw),
             action=action, prev_action=self.prev_action, feet_vel=feet_vel[..., :2], ref_contact=ref.contact,
-            roll=roll, pitch=pitch, **self._contact_schedule(sensors, ref),
+            roll=roll, pitch=pitch, **self._contact_schedule(sensors, ref), **self._stand_hold(qpos),
         )
 
     def _contact_schedule(self, sensors: torch.Tensor, ref: Reference) -> dict[str, torch.Tensor]:
@@ -518,6 +521,13 @@ class LocomotionEnv:
         if self.cfg.sigmas.swing_contact is None:
             return {}
         return {"feet_contact": (sensors[:, _FOOT_CONTACT] > 0).float(), "ref_lift": swing_lift(ref.phase)}
+
+    def _stand_hold(self, qpos: torch.Tensor) -> dict[str, torch.Tensor]:
+        """The stand-hold kernel's input, where the reward has one (``RewardSigmas.stand_hold``)."""
+        if self.cfg.sigmas.stand_hold is None:
+            return {}
+        moved = torch.linalg.vector_norm(qpos[:, :2] - self.hold_xy, dim=-1)
+        return {"hold_error": torch.where(self.cmd.gait == STAND, moved, 0.0)}
 
     @staticmethod
     def world_yaw_rate(quat: torch.Tensor, qvel: torch.Tensor) -> torch.Tensor:

@@ -12,6 +12,12 @@ stood while the reference walked, paced or bounded lost only the feet term's sha
 policies trained on the planner's gaits did stand: after 27.6 M samples of the joystick preset, 86-93% of the
 mid-swing samples (lift above one half) of the walk, pace, bound and pronk at 0.2 m/s had the foot down, 0.5%
 of the trot's.
+
+With ``RewardSigmas.stand_hold`` set, a standing robot (the ``stand`` gait) is held where it stood:
+``exp(-(d / sigma)^2)``, ``d`` the horizontal distance of its base from where it was when its command last changed
+(or its episode began); 1 for every other gait. SPEC 7's kernels compare velocities, and a creep of a few
+millimetres a second is invisible at their widths (0.3 m/s, 0.1 m/s for a foot's slip), yet over 10 s it is the
+drift a robot left standing must not have (the joystick policy crept 10.6 cm in 10 s on average).
 """
 
 from __future__ import annotations
@@ -41,6 +47,7 @@ class RewardInputs:
     pitch: torch.Tensor  # (B,)
     feet_contact: torch.Tensor | None = None  # (B, 4) 1 where a foot touches the ground
     ref_lift: torch.Tensor | None = None  # (B, 4) the reference swing's height over its apex, in [0, 1]
+    hold_error: torch.Tensor | None = None  # (B,) m: a standing base's distance from where it stood; 0 if moving
 
 
 def reward_terms(x: RewardInputs, s: RewardSigmas) -> dict[str, torch.Tensor]:
@@ -60,6 +67,8 @@ def reward_terms(x: RewardInputs, s: RewardSigmas) -> dict[str, torch.Tensor]:
     }
     if s.swing_contact is not None:
         terms["swing_contact"] = torch.exp(-(x.ref_lift * x.feet_contact).sum(-1) / s.swing_contact)
+    if s.stand_hold is not None:
+        terms["stand_hold"] = torch.exp(-((x.hold_error / s.stand_hold) ** 2))
     return terms
 
 
