@@ -144,7 +144,7 @@ def test_mass_rows(test_robots):
     assert all(0.0 <= r["mer"] <= 400 and 0.0 <= r["survival"] <= 1.0 for r in mass["rows"])
 
 
-def test_walk_and_mass_tables_split_by_leg_layout_when_the_test_set_mixes_them():
+def test_walk_and_mass_tables_split_by_leg_layout_and_template_when_the_test_set_mixes_them():
     import dataclasses
 
     from metaloco.evaluation.report import eval_markdown
@@ -152,7 +152,7 @@ def test_walk_and_mass_tables_split_by_leg_layout_when_the_test_set_mixes_them()
 
     go1 = load_template("go1")
     robots = [go1, dataclasses.replace(go1, name="go1_forward", layout="forward"),
-              dataclasses.replace(go1, name="go1_facing", layout="facing")]
+              dataclasses.replace(go1, name="other_facing", layout="facing", template="other")]
     jobs = protocols.walk_jobs(3, 24)  # 6 per speed: robots 0, 0, 1, 1, 2, 2
     res = protocols.EpisodeResults.empty(len(jobs))
     res.alive_steps[:] = 10.0
@@ -165,13 +165,17 @@ def test_walk_and_mass_tables_split_by_leg_layout_when_the_test_set_mixes_them()
     assert [r["survival"] for r in by_layout["facing"]] == [0.5] * 4
     assert [r["tracking_error"] for r in by_layout["forward"]] == pytest.approx([0.1] * 4)
     assert [r["tracking_error"] for r in by_layout["back"]] == pytest.approx([0.05] * 4)
-    assert protocols.walk_tables(jobs, res, [go1] * 3)["layouts"] == {}  # one layout: no split
+    by_template = tables["templates"]
+    assert list(by_template) == ["go1", "other"] and [r["survival"] for r in by_template["go1"]] == [1.0] * 4
+    assert [r["robots"] for r in by_template["go1"]] == [2] * 4
+    assert "layouts" not in protocols.walk_tables(jobs, res, [go1] * 3)  # one layout, one template: no split
     md = eval_markdown({"arch": "gru", "policy": "p.pt", "training": {"samples": 1, "num_robots": 1},
                         "settings": {"episodes": 24},
                         "test_set": {"source": "generated", "robots": [r.name for r in robots], "templates": ["go1"],
                                      "seed": 0},
                         "protocols": {"walk": tables}})
     assert "| facing | 1 | 0.500 / 0.050 / 0.0 |" in md and "Walk test (4 s) per leg layout" in md
+    assert "| other | 1 | 0.500 / 0.050 / 0.0 |" in md and "Walk test (4 s) per template" in md
 
 
 # ---- test set ----------------------------------------------------------------------------------------------------

@@ -255,16 +255,19 @@ def _by_command(jobs: list[Job], res: EpisodeResults) -> list[dict]:
     return [{"v": float(x), **summarize(res.subset(np.isclose(v, x)))} for x in sorted(set(v.tolist()))]
 
 
-def _by_layout(jobs: list[Job], res: EpisodeResults, robots: list[RobotSpec], key: str,
-               values: np.ndarray, rows: tuple[float, ...]) -> dict:
-    """Per leg layout of the test robots (``RobotSpec.layout``), the protocol's rows (``key`` = each of ``rows``,
-    matched against the per-episode ``values``); empty when the robots share one layout."""
-    layout = np.array([robots[j.robot].layout for j in jobs])
-    if len(set(layout.tolist())) < 2:
-        return {}
-    return {name: [{key: x, "robots": len({j.robot for j in jobs if robots[j.robot].layout == name}),
-                    **summarize(res.subset((layout == name) & np.isclose(values, x)))} for x in rows]
-            for name in dict.fromkeys(layout.tolist())}
+def _split(jobs: list[Job], res: EpisodeResults, robots: list[RobotSpec], key: str, values: np.ndarray,
+           rows: tuple[float, ...]) -> dict:
+    """The protocol's rows (``key`` = each of ``rows``, matched against the per-episode ``values``) per leg layout
+    (``layouts``) and per template (``templates``) of the test robots, each where the robots have more than one."""
+    out = {}
+    for group, attr in (("layouts", "layout"), ("templates", "template")):
+        kind = np.array([getattr(robots[j.robot], attr) for j in jobs])
+        if len(set(kind.tolist())) < 2:
+            continue
+        out[group] = {name: [{key: x, "robots": len({j.robot for j in jobs if getattr(robots[j.robot], attr) == name}),
+                              **summarize(res.subset((kind == name) & np.isclose(values, x)))} for x in rows]
+                      for name in dict.fromkeys(kind.tolist())}
+    return out
 
 
 def walk_jobs(num_robots: int, episodes: int, speeds: tuple[float, ...] = WALK_SPEEDS) -> list[Job]:
@@ -277,7 +280,7 @@ def walk_tables(jobs: list[Job], res: EpisodeResults, robots: list[RobotSpec],
     speed = np.array([abs(j.v) for j in jobs])
     rows = [{"speed": x, **summarize(res.subset(np.isclose(speed, x)))} for x in speeds]
     return {"steps": WALK_STEPS, "rows": rows, "commands": _by_command(jobs, res),
-            "layouts": _by_layout(jobs, res, robots, "speed", speed, speeds)}
+            **_split(jobs, res, robots, "speed", speed, speeds)}
 
 
 def speed_jobs(num_robots: int, episodes: int) -> list[Job]:
@@ -332,7 +335,7 @@ def mass_tables(jobs: list[Job], res: EpisodeResults, robots: list[RobotSpec]) -
     rows = [{"s_m": s, **summarize(res.subset(np.isclose(scale, s)))} for s in MASS_SCALES]
     return {"steps": MASS_STEPS, "speed": MASS_SPEED, "interval_steps": MASS_INTERVAL_STEPS,
             "factors": "s_m, s_m^2, s_m^3 at 2, 4, 6 s", "rows": rows, "commands": _by_command(jobs, res),
-            "layouts": _by_layout(jobs, res, robots, "s_m", scale, MASS_SCALES)}
+            **_split(jobs, res, robots, "s_m", scale, MASS_SCALES)}
 
 
 def roll_jobs(num_robots: int, episodes: int) -> list[Job]:

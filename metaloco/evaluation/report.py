@@ -94,18 +94,22 @@ def protocol_table(protocol: str, groups: dict[str, list[dict]]) -> str:
     return f"### {spec.title}\n\n" + "\n".join(lines) + "\n"
 
 
-def layout_table(protocol: str, table: dict) -> str:
-    """Per leg layout of the test robots: survival / tracking error [m/s] / MER at each of the protocol's keys."""
+_SPLITS = {"layouts": "leg layout", "templates": "template"}
+
+
+def split_table(protocol: str, table: dict, group: str) -> str:
+    """Per leg layout or template of the test robots (``group``: ``layouts`` or ``templates``): survival /
+    tracking error [m/s] / MER at each of the protocol's keys."""
     spec = TABLES[protocol]
-    keys = [r[spec.key] for r in next(iter(table["layouts"].values()))]  # the run's own (eval --speeds)
-    header = ["layout", "robots"] + [_key_label(protocol, k) for k in keys]
+    keys = [r[spec.key] for r in next(iter(table[group].values()))]  # the run's own (eval --speeds)
+    header = [_SPLITS[group], "robots"] + [_key_label(protocol, k) for k in keys]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    for layout, rows in table["layouts"].items():
-        cells = [layout, str(rows[0]["robots"])]
+    for name, rows in table[group].items():
+        cells = [name, str(rows[0]["robots"])]
         cells += [f"{r['survival']:.3f} / {r['tracking_error']:.3f} / {r[spec.metric]:.1f}" for r in rows]
         lines.append("| " + " | ".join(cells) + " |")
-    return (f"### {spec.title.split(':')[0]} per leg layout: survival / tracking error [m/s] / MER ({spec.key_header})"
-            "\n\n" + "\n".join(lines) + "\n")
+    return (f"### {spec.title.split(':')[0]} per {_SPLITS[group]}: survival / tracking error [m/s] / MER "
+            f"({spec.key_header})\n\n" + "\n".join(lines) + "\n")
 
 
 EXTRA_TABLES = {
@@ -163,8 +167,9 @@ def eval_markdown(evaluation: dict) -> str:
         if protocol in evaluation["protocols"]:
             lines.append(extra_table(protocol, {label: [evaluation]}))
     for protocol in ("walk", "mass"):
-        if evaluation["protocols"].get(protocol, {}).get("layouts"):
-            lines.append(layout_table(protocol, evaluation["protocols"][protocol]))
+        for group in ("layouts", "templates"):
+            if group in evaluation["protocols"].get(protocol, {}):
+                lines.append(split_table(protocol, evaluation["protocols"][protocol], group))
     if "field" in evaluation["protocols"]:
         lines.append(field_tables({label: [evaluation]}))
     roll = evaluation["protocols"].get("roll")
