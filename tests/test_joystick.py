@@ -15,7 +15,7 @@ from metaloco import MetalocoError
 from metaloco.config import preset
 from metaloco.deploy.controller import Controller, state_from_qpos_qvel
 from metaloco.deploy.export import export_onnx
-from metaloco.envs.config import EnvConfig, JoystickConfig, obs_dim
+from metaloco.envs.config import EnvConfig, JoystickConfig, RandomizationConfig, obs_dim
 from metaloco.envs.joystick import STAND, draw_commands
 from metaloco.envs.locomotion import LocomotionEnv
 from metaloco.learning.checkpoint import save_checkpoint
@@ -168,22 +168,30 @@ def test_a_zero_command_stands_and_a_command_from_standing_walks_at_once():
     env.close()
 
 
-def test_a_standing_robot_is_held_where_it_stood_since_its_last_command():
+def test_a_standing_robot_is_held_where_it_stood_after_settling_and_is_not_pushed():
     env = _joystick_env()
     env.cfg.sigmas = replace(env.cfg.sigmas, stand_hold=0.05)
     env.set_commands(torch.tensor([0.0, 0.4]), torch.zeros(2))  # slot 0 stands, slot 1 trots
     env.reset()
-    start = env.qpos[:, :2].clone()
-    for _ in range(5):
+    for _ in range(50):  # the first second: settling, not held
         _, _, _, info = env.step(torch.zeros(2, 12))
-    moved = torch.linalg.vector_norm(env.qpos[:, :2] - start, dim=-1)
-    expected = math.exp(-((float(moved[0]) / 0.05) ** 2))
-    assert float(info["terms"]["stand_hold"][0]) == pytest.approx(expected, rel=1e-4)
-    assert float(info["terms"]["stand_hold"][1]) == 1.0 and float(moved[1]) > 0.02  # walking: not held
-    ids = torch.arange(2)
-    env.change_commands(ids, torch.zeros(2), torch.zeros(2))  # both stand from here: held where they are now
-    assert torch.equal(env.hold_xy, env.qpos[:, :2])
+        assert info["terms"]["stand_hold"].tolist() == [1.0, 1.0]
+    settled = env.qpos[0, :2].clone()
+    assert torch.equal(env.hold_xy[0], settled)  # taken at 1 s
+    for _ in range(10):
+        _, _, _, info = env.step(torch.zeros(2, 12))
+    moved = float(torch.linalg.vector_norm(env.qpos[0, :2] - settled))
+    assert float(info["terms"]["stand_hold"][0]) == pytest.approx(math.exp(-((moved / 0.05) ** 2)), rel=1e-4)
+    assert float(info["terms"]["stand_hold"][1]) == 1.0  # walking: not held
     env.close()
+    pushed = LocomotionEnv([GO1], replace(env.cfg, randomization=RandomizationConfig(
+        enabled=True, families=("pushes",), push_velocity=(1.0, 1.0), push_interval_s=(0.02, 0.02))))
+    pushed.set_commands(torch.tensor([0.0, 0.4]), torch.zeros(2))
+    pushed.reset()
+    pushed.step(torch.zeros(2, 12))
+    vel = torch.linalg.vector_norm(pushed.qvel[:, :2], dim=-1)
+    assert float(vel[0]) < 0.2 < float(vel[1])  # the trotting slot took its 1 m/s push, the standing one none
+    pushed.close()
 
 
 def test_a_gait_change_waits_for_a_switch_point_and_keeps_the_base_and_clock():

@@ -67,7 +67,7 @@ class RewardSigmas:
     feet_slip: float = 0.1
     roll_pitch: float = 0.5
     swing_contact: float | None = None  # the contact-schedule kernel (envs/rewards.py); None: SPEC 7's reward
-    stand_hold: float | None = None  # m: the standing robot's base held where it stood (envs/rewards.py); None: off
+    stand_hold: float | None = None  # m: a standing base held where it settled (envs/rewards.py); None: off
 
 
 RANDOMIZATION_FAMILIES = ("friction", "gravity", "joint_dynamics", "masses", "delay", "noise", "terrain", "pushes")

@@ -60,6 +60,7 @@ from metaloco.terrain.scenes import TRAIN_GRID
 _FOOT_POS = slice(*SENSOR_LAYOUT["foot_pos"])
 _FOOT_VEL = slice(*SENSOR_LAYOUT["foot_vel"])
 LAYOUT_NAMES = tuple(KNEE_LAYOUTS)
+STAND_SETTLE_S = 1.0  # s: a stand's settling time, after which RewardSigmas.stand_hold holds the base
 GROUP_NAMES = {"layout": LAYOUT_NAMES, "gait": GAIT_NAMES}
 """What training statistics are split by (``EpisodeStats.group_sums``) and the names of each."""
 _FOOT_CONTACT = slice(*SENSOR_LAYOUT["foot_contact"])
@@ -141,7 +142,7 @@ class LocomotionEnv:
         self.change_step = torch.full((n,), -1, dtype=torch.long, device=dev)  # when each episode's command changes
         self.gravity_dir = torch.tensor([0.0, 0.0, -1.0], device=dev).expand(n, 3).clone()
         self.phase = torch.zeros(n, 4, device=dev)  # each leg's gait phase now (the reference's, for the observation)
-        self.hold_xy = torch.zeros(n, 2, device=dev)  # the base at the last command change (RewardSigmas.stand_hold)
+        self.hold_xy = torch.zeros(n, 2, device=dev)  # where a standing base settled (RewardSigmas.stand_hold)
         self.delay = torch.zeros(n, dtype=torch.long, device=dev)
         self.push_timer = torch.zeros(n, dtype=torch.long, device=dev)  # policy steps to each slot's next push
         self.episode_return = torch.zeros(n, device=dev)
@@ -211,7 +212,6 @@ class LocomotionEnv:
         new = Command(vx, vy, wz, gait, ref.base_pos[:, :2], ref.base_yaw, clock)
         self.cmd.put(ids, new)
         self.anchor_step[ids] = self.step_count[ids]
-        self.hold_xy[ids] = self.qpos[ids, :2]
         if changed.any():  # the observation's phases are the new gait's from now on
             self.phase[ids] = self.reference(self.params.take(ids), new, torch.zeros_like(tau),
                                              self._ground_query(ids)).phase
@@ -386,7 +386,6 @@ class LocomotionEnv:
         self.backend.set_state(ids, qpos, qvel)
         self.qpos[ids] = qpos
         self.qvel[ids] = qvel
-        self.hold_xy[ids] = qpos[:, :2]
         self.phase[ids] = ref0.phase
         self.feet_pos[ids] = ref0.feet_pos
         self.prev_targets[ids] = q0
@@ -523,11 +522,18 @@ class LocomotionEnv:
         return {"feet_contact": (sensors[:, _FOOT_CONTACT] > 0).float(), "ref_lift": swing_lift(ref.phase)}
 
     def _stand_hold(self, qpos: torch.Tensor) -> dict[str, torch.Tensor]:
-        """The stand-hold kernel's input, where the reward has one (``RewardSigmas.stand_hold``)."""
+        """The stand-hold kernel's input, where the reward has one (``RewardSigmas.stand_hold``): a standing base's
+        distance from where it stood ``STAND_SETTLE_S`` after its stand began (the field test's settling time);
+        the place is taken here, when that time comes."""
         if self.cfg.sigmas.stand_hold is None:
             return {}
+        standing = self.cmd.gait == STAND
+        since = self.step_count - self.anchor_step  # a stand begins with a command change or an episode
+        settle = round(STAND_SETTLE_S / self.cfg.policy_dt)
+        arrived = standing & (since == settle)
+        self.hold_xy[arrived] = qpos[arrived, :2]
         moved = torch.linalg.vector_norm(qpos[:, :2] - self.hold_xy, dim=-1)
-        return {"hold_error": torch.where(self.cmd.gait == STAND, moved, 0.0)}
+        return {"hold_error": torch.where(standing & (since >= settle), moved, 0.0)}
 
     @staticmethod
     def world_yaw_rate(quat: torch.Tensor, qvel: torch.Tensor) -> torch.Tensor:
@@ -598,6 +604,8 @@ class LocomotionEnv:
         if len(pushed) == 0:
             return
         self.push_timer[pushed] = self._push_intervals(len(pushed))
+        if self.cfg.sigmas.stand_hold is not None:  # a standing robot held where it stood is not pushed off it
+            pushed = pushed[self.cmd.gait[pushed] != STAND]
         angle = self._uniform(len(pushed), 0.0, 2 * math.pi)
         speed = self._uniform(len(pushed), *r.push_velocity)
         qvel = self.qvel[pushed].clone()

@@ -14,10 +14,12 @@ mid-swing samples (lift above one half) of the walk, pace, bound and pronk at 0.
 of the trot's.
 
 With ``RewardSigmas.stand_hold`` set, a standing robot (the ``stand`` gait) is held where it stood:
-``exp(-(d / sigma)^2)``, ``d`` the horizontal distance of its base from where it was when its command last changed
-(or its episode began); 1 for every other gait. SPEC 7's kernels compare velocities, and a creep of a few
-millimetres a second is invisible at their widths (0.3 m/s, 0.1 m/s for a foot's slip), yet over 10 s it is the
-drift a robot left standing must not have (the joystick policy crept 10.6 cm in 10 s on average).
+``exp(-(d / sigma)^2)``, ``d`` the horizontal distance of its base from where it was 1 s into its stand (the field
+test's settling time: a robot walking at 1 m/s cannot stop where the command came); 1 before that and for every
+other gait. Standing robots are not pushed (domain randomization's pushes) while the kernel is on. SPEC 7's
+kernels compare velocities, and a creep of a few millimetres a second is invisible at their widths (0.3 m/s,
+0.1 m/s for a foot's slip), yet over 10 s it is the drift a robot left standing must not have (the joystick
+policy crept 10.6 cm in 10 s on average).
 """
 
 from __future__ import annotations
