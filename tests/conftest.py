@@ -24,3 +24,30 @@ def train_robots():
     from metaloco.robots.generator import generate_robots
 
     return generate_robots(["go1", "aliengo"], 4, 1)
+
+
+@pytest.fixture(scope="session")
+def lockstep():
+    """``run(ctrl, env, obs, steps, atol, until_fall=False)``: a runtime Controller and a one-slot env driven side
+    by side, the env stepping with the controller's actions; each step's observation and joint targets must
+    agree. Returns the steps run and how many of them had a leg lifted by the swing offset. A fall ends the run
+    where ``until_fall`` allows one, and fails it elsewhere."""
+    import numpy as np
+
+    from metaloco.deploy.controller import state_from_qpos_qvel
+
+    def run(ctrl, env, obs, steps: int, atol: float, until_fall: bool = False) -> tuple[int, int]:
+        lifted = 0
+        for step in range(steps):
+            state = state_from_qpos_qvel(env.qpos[0].numpy(), env.qvel[0].numpy())
+            np.testing.assert_allclose(ctrl.observation(state), obs[0].numpy(), atol=atol, err_msg=f"step {step}")
+            targets = ctrl(state)
+            lifted += bool(np.abs(ctrl._swing_shift).max() > 0.1)
+            obs, _, done, _ = env.step(torch.from_numpy(ctrl.prev_action)[None].float())
+            np.testing.assert_allclose(targets, env.prev_targets[0].numpy(), atol=atol, err_msg=f"step {step}")
+            if done.any():
+                assert until_fall, f"fell at step {step}"
+                return step + 1, lifted
+        return steps, lifted
+
+    return run

@@ -75,22 +75,14 @@ def test_onnx_matches_torch_over_rollout(tmp_path, arch):
 
 
 @pytest.mark.parametrize("swing_offset", [(0.0, 0.0, 0.0), (0.0, 0.24, -0.52)])
-def test_controller_rebuilds_env_observations_and_targets(tmp_path, swing_offset):
+def test_controller_rebuilds_env_observations_and_targets(tmp_path, swing_offset, lockstep):
     export_onnx(_checkpoint(tmp_path / "c.pt", "gru", swing_offset), tmp_path / "policy.onnx")
     ctrl = Controller(tmp_path / "policy.onnx")
     env = _env(0.4, 0.1, swing_offset)
     obs = env.reset()
     ctrl.reset(gait_time=float(env.cmd.gait_time0[0]))
     ctrl.set_command(0.4, wz=0.1)
-    lifted = 0
-    for step in range(60):
-        state = state_from_qpos_qvel(env.qpos[0].numpy(), env.qvel[0].numpy())
-        np.testing.assert_allclose(ctrl.observation(state), obs[0].numpy(), atol=2e-5, err_msg=f"step {step}")
-        targets = ctrl(state)
-        lifted += bool(np.abs(ctrl._swing_shift).max() > 0.1)
-        obs, _, done, _ = env.step(torch.from_numpy(ctrl.prev_action)[None].float())
-        np.testing.assert_allclose(targets, env.prev_targets[0].numpy(), atol=2e-5, err_msg=f"step {step}")
-        assert not done.any()
+    _, lifted = lockstep(ctrl, env, obs, 60, 2e-5)
     env.close()
     assert lifted > 20 if any(swing_offset) else lifted == 0  # the trot has a leg near its apex half the time
 

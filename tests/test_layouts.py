@@ -137,9 +137,9 @@ def test_the_controller_mirrors_the_offset_on_knees_forward_legs(tmp_path):
         Controller(tmp_path / "p.onnx", knees=(1, 0, 1, 1))
 
 
-def test_the_controller_follows_a_facing_robot_started_in_a_gait_with_the_swing_offset(tmp_path):
+def test_the_controller_follows_a_facing_robot_started_in_a_gait_with_the_swing_offset(tmp_path, lockstep):
     from metaloco.config import preset
-    from metaloco.deploy.controller import Controller, state_from_qpos_qvel
+    from metaloco.deploy.controller import Controller
     from metaloco.deploy.export import export_onnx
     from metaloco.learning.checkpoint import save_checkpoint
     from metaloco.learning.policies import ActorCritic
@@ -160,18 +160,9 @@ def test_the_controller_follows_a_facing_robot_started_in_a_gait_with_the_swing_
     ctrl.reset(gait_time=float(env.cmd.gait_time0[0]))
     ctrl.set_command(0.2, gait="pace")  # before the first action: in the pace at once, as the episode is
     assert ctrl.gait.name == "pace"
-    lifted = 0
-    for step in range(30):
-        state = state_from_qpos_qvel(env.qpos[0].numpy(), env.qvel[0].numpy())
-        np.testing.assert_allclose(ctrl.observation(state), obs[0].numpy(), atol=5e-5, err_msg=f"step {step}")
-        targets = ctrl(state)
-        lifted += bool(np.abs(ctrl._swing_shift).max() > 0.1)
-        obs, _, done, _ = env.step(torch.from_numpy(ctrl.prev_action)[None].float())
-        np.testing.assert_allclose(targets, env.prev_targets[0].numpy(), atol=5e-5, err_msg=f"step {step}")
-        if done.any():
-            break
+    steps, lifted = lockstep(ctrl, env, obs, 30, 5e-5, until_fall=True)
     env.close()
-    assert step >= 15 and lifted >= step // 3
+    assert steps >= 15 and lifted >= steps // 3
 
 
 # ---- the importer -----------------------------------------------------------------------------------------------
