@@ -59,12 +59,12 @@ from metaloco.terrain.scenes import TRAIN_GRID
 
 _FOOT_POS = slice(*SENSOR_LAYOUT["foot_pos"])
 _FOOT_VEL = slice(*SENSOR_LAYOUT["foot_vel"])
+_FOOT_CONTACT = slice(*SENSOR_LAYOUT["foot_contact"])
+_RATE_STEP = 1e-3  # s: the reference's joint rates at an episode start, by finite difference over this
 LAYOUT_NAMES = tuple(KNEE_LAYOUTS)
 STAND_SETTLE_S = 1.0  # s: a stand's settling time, after which RewardSigmas.stand_hold holds the base
 GROUP_NAMES = {"layout": LAYOUT_NAMES, "gait": GAIT_NAMES}
 """What training statistics are split by (``EpisodeStats.group_sums``) and the names of each."""
-_FOOT_CONTACT = slice(*SENSOR_LAYOUT["foot_contact"])
-_RATE_STEP = 1e-3  # s: the reference's joint rates at an episode start, by finite difference over this
 
 
 @dataclass
