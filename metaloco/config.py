@@ -147,10 +147,14 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
         # survival 0.975 / 0.925 at 0.2 / 0.5 m/s (0.975 / 0.975 without), contact matched 0.895 (0.852); bound
         # and pronk survival at 0.2 m/s 0.375 and 0.45 (0.125), walk contact matched 0.754 (0.673).
         # A standing robot is held where it stood (RewardSigmas.stand_hold, 5 cm): standing, the line's policy crept
-        # 10.6 cm in 10 s, a speed no velocity kernel of SPEC 7 sees.
+        # 10.6 cm in 10 s, a speed no velocity kernel of SPEC 7 sees. After 55 M samples (v6), per step at 0.2 m/s on
+        # the 40 unseen robots: trot 0.69, walk 0.18, pace 0.08, bound 0.08, pronk 0.008, the pronk's base-velocity
+        # kernel 0.047: its 1 m/s take-off against a 0.1 m/s width, so the pronk's vertical width is 0.5 m/s
+        # (RewardSigmas.flight_vertical_vel); and the walk's reference now sways over its support (Gait.sway).
         env = EnvConfig(v_cmd_range=(-1.0, 1.5), w_cmd_range=(-1.2, 1.2), observation="joystick",
                         joystick=joystick, randomization=RandomizationConfig(enabled=True), episode_length=500,
-                        sigmas=RewardSigmas(swing_contact=1.0, stand_hold=0.05), swing_offset=(0.0, 0.24, -0.52))
+                        sigmas=RewardSigmas(swing_contact=1.0, stand_hold=0.05, flight_vertical_vel=0.5),
+                        swing_offset=(0.0, 0.24, -0.52))
         return TrainConfig(preset=name, total_samples=40_000_000, env=env, policy=PolicyConfig(arch=arch),
                            ppo=PPOConfig(desired_kl=0.01), init_std=0.12)
     if name == "laptop_layouts":

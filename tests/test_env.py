@@ -112,6 +112,14 @@ def test_the_stand_hold_kernel_charges_the_distance_from_where_the_robot_stood()
     assert "stand_hold" not in reward_terms(x, RewardSigmas())  # off: SPEC 7's reward as it was
 
 
+def test_a_flying_gait_has_its_own_vertical_velocity_width():
+    x = _inputs(2, base_vel_heading=torch.tensor([0.0, 0.5, 0.0]))
+    x.flight = torch.tensor([True, False])
+    terms = reward_terms(x, RewardSigmas(flight_vertical_vel=0.5))
+    assert terms["base_vel"].tolist() == pytest.approx([math.exp(-1.0), math.exp(-25.0)], rel=1e-5)
+    assert reward_terms(x, RewardSigmas())["base_vel"].tolist() == pytest.approx([math.exp(-25.0)] * 2, rel=1e-5)
+
+
 def test_slip_counts_only_reference_stance_feet():
     x = _inputs(feet_vel=torch.tensor([0.5, 0.0]))
     x.ref_contact[:] = 0.0

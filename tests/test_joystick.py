@@ -122,6 +122,74 @@ def test_the_pronk_flies_a_ballistic_arc_and_every_other_gait_keeps_its_height()
     assert slope.tolist() == pytest.approx(((vz[pronk, 1:] + vz[pronk, :-1]) / 2).tolist(), abs=5e-3)
 
 
+def _support_margin(xy: np.ndarray, feet: np.ndarray) -> float:
+    """Signed distance of point ``xy`` inside the convex polygon of ``feet`` (k, 2), k >= 3: > 0 inside."""
+    centre = feet.mean(0)
+    order = np.argsort(np.arctan2(feet[:, 1] - centre[1], feet[:, 0] - centre[0]))
+    ring = feet[order]
+    margins = []
+    for a, b in zip(ring, np.roll(ring, -1, axis=0)):
+        edge = b - a
+        inward = np.array([-edge[1], edge[0]]) / np.linalg.norm(edge)  # counter-clockwise ring: left is inside
+        margins.append(float(inward @ (xy - a)))
+    return min(margins)
+
+
+def _walk_margins(gait_name: str, robot, vx: float) -> tuple[np.ndarray, np.ndarray]:
+    """Gait clock fractions with three feet down over two cycles, and the reference base's margin inside them."""
+    params = RobotTensors.from_specs([robot])
+    gen = ReferenceGenerator()
+    period = GAITS[gait_name].period
+    clocks, margins = [], []
+    for c in np.linspace(0.0, 2.0, 401)[:-1]:
+        ref = gen(params, Command.at_origin(torch.tensor([vx]), torch.zeros(1), gait=gait_name),
+                  torch.tensor([float(c * period)]))
+        down = ref.contact[0] > 0
+        if int(down.sum()) == 3:
+            clocks.append(c % 1.0)
+            margins.append(_support_margin(ref.base_pos[0, :2].numpy(), ref.feet_pos[0, down, :2].numpy()))
+    return np.array(clocks), np.array(margins)
+
+
+@pytest.mark.parametrize("template", ["go1", "anymal_c"])
+@pytest.mark.parametrize("vx, inside", [(0.0, 0.01), (0.2, 0.005)])
+def test_the_walks_base_sways_over_the_three_feet_down(template, vx, inside, monkeypatch):
+    """Static stability of the walk's reference: with three feet down the base is never outside their triangle,
+    and through the middle half of each swing inside it by ``inside`` (m; less when walking: the feet stay
+    behind while the base moves on). Held on the centre line it lay on the triangle's edge throughout, and
+    outside it when walking. (A lift-off and the touch-down before it change which side of the diagonal the
+    base must be on; with the walk's duty of 0.75 there is no four-foot phase between them.)"""
+    robot = load_template(template)
+    clocks, margins = _walk_margins("walk", robot, vx)
+    assert margins.min() > -1e-6
+    swing = (clocks % 0.25) / 0.25
+    assert margins[(swing > 0.25) & (swing < 0.75)].min() > inside
+    monkeypatch.setitem(GAITS, "walk", replace(GAITS["walk"], sway=0.0))
+    assert _walk_margins("walk", robot, vx)[1].max() < 1e-6  # never inside (outside, walking)
+
+
+def test_the_sway_moves_the_base_and_its_velocity_together_and_leaves_other_gaits_level():
+    params = RobotTensors.from_specs([GO1] * 2)
+    gen = ReferenceGenerator()
+    cmd = Command.at_origin(torch.tensor([0.2, 0.2]), torch.tensor([0.5, 0.5]), vy=torch.tensor([0.1, 0.1]))
+    cmd.gait = torch.tensor([gait_index("walk"), gait_index("trot")])
+    dt = 1e-4
+    for t in (0.05, 0.2, 0.37, 0.61):
+        a, b = gen(params, cmd, torch.full((2,), t - dt)), gen(params, cmd, torch.full((2,), t + dt))
+        ref = gen(params, cmd, torch.full((2,), t))
+        slope = (b.base_pos[:, :2] - a.base_pos[:, :2]) / (2 * dt)
+        assert slope.flatten().tolist() == pytest.approx(ref.base_vel[:, :2].flatten().tolist(), abs=2e-3)
+        c, s = math.cos(float(ref.base_yaw[0])), math.sin(float(ref.base_yaw[0]))
+        heading = [c * ref.base_vel[0, 0] + s * ref.base_vel[0, 1], -s * ref.base_vel[0, 0] + c * ref.base_vel[0, 1]]
+        assert ref.heading_vel[0, :2].tolist() == pytest.approx([float(v) for v in heading], abs=1e-6)
+        assert ref.heading_vel[1].tolist() == [pytest.approx(0.2), pytest.approx(0.1), 0.0]  # the trot: the command
+    walk = GAITS["walk"]
+    half_width = float(params.foot_stance[0, :, 1].abs().mean())
+    peak = gen(RobotTensors.from_specs([GO1]), Command.at_origin(torch.zeros(1), torch.zeros(1), gait="walk"),
+               torch.tensor([0.25 * walk.period]))
+    assert float(peak.base_pos[0, 1]) == pytest.approx(walk.sway * half_width, rel=1e-5)  # left, the right legs up
+
+
 @pytest.mark.parametrize("name", MOVING)
 def test_at_every_switch_point_every_foot_is_on_the_ground(name):
     gait = GAITS[name]
@@ -139,7 +207,9 @@ def test_switch_due_and_start_clock_on_constructed_clocks():
     assert switch_due(trot, np.array([0.45, 0.5, 0.96, 0.1]), np.array([0.5, 0.54, 1.01, 0.2])).tolist() == [1, 0, 1, 0]
     assert switch_due(GAITS["stand"], np.array(0.3), np.array(0.31)) == 1
     assert start_clock(trot, np.array([0.2, 0.3, 1.9])).tolist() == [0.0, 0.5, 2.0]
-    assert start_clock(GAITS["walk"], np.array(0.3)) == 0.25 and start_clock(GAITS["stand"], np.array(0.3)) == 0.3
+    # the walk changes where its sway is zero, half a cycle apart
+    assert GAITS["walk"].switch_points == (0.0, 0.5) and float(GAITS["walk"].lateral_sway(np.array(0.25))) > 0.29
+    assert start_clock(GAITS["walk"], np.array(0.3)) == 0.5 and start_clock(GAITS["stand"], np.array(0.3)) == 0.3
 
 
 def test_reach_limits_the_speed_in_its_direction():

@@ -505,14 +505,13 @@ class LocomotionEnv:
         vel_and_feet = to_heading(torch.cat((qvel[:, None, :3], feet - base[:, None, :]), 1), yaw)
         return RewardInputs(
             base_height=self.base_height(qpos, feet), ref_height=ref.base_pos[:, 2] - ref.support,
-            # the reference base moves at (vx, vy) in its own heading frame, vertically only in a flight
-            base_vel_heading=vel_and_feet[:, 0],
-            ref_vel_heading=torch.stack((self.cmd.vx, ref.base_vel[:, 2], self.cmd.vy), -1),
+            base_vel_heading=vel_and_feet[:, 0], ref_vel_heading=ref.heading_vel[:, (0, 2, 1)],
             yaw_rate=self.world_yaw_rate(qpos[:, 3:7], qvel), ref_yaw_rate=ref.yaw_rate,
             feet_heading=vel_and_feet[:, 1:],
             ref_feet_heading=to_heading(ref.feet_pos - ref.base_pos[:, None, :], ref.base_yaw),
             action=action, prev_action=self.prev_action, feet_vel=feet_vel[..., :2], ref_contact=ref.contact,
             roll=roll, pitch=pitch, **self._contact_schedule(sensors, ref), **self._stand_hold(qpos),
+            flight=self.reference.gaits.flight[self.cmd.gait] if self.cfg.sigmas.flight_vertical_vel else None,
         )
 
     def _contact_schedule(self, sensors: torch.Tensor, ref: Reference) -> dict[str, torch.Tensor]:

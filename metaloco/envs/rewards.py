@@ -20,6 +20,12 @@ other gait. Standing robots are not pushed (domain randomization's pushes) while
 kernels compare velocities, and a creep of a few millimetres a second is invisible at their widths (0.3 m/s,
 0.1 m/s for a foot's slip), yet over 10 s it is the drift a robot left standing must not have (the joystick
 policy crept 10.6 cm in 10 s on average).
+
+With ``RewardSigmas.flight_vertical_vel`` set, a gait that flies (the pronk) has that width for the vertical base
+velocity instead of 0.1 m/s. Its reference takes off at about 1 m/s and lands at as much (``motion/reference.py``),
+so at 0.1 m/s the kernel is near zero wherever the robot's vertical speed misses the reference's by 0.2 m/s or
+more, most of a cycle for any robot that does not already jump as high: the joystick policy's pronk earned 0.047
+of it on average (0.008 reward per step; its trot 0.69), no gradient towards jumping.
 """
 
 from __future__ import annotations
@@ -50,11 +56,15 @@ class RewardInputs:
     feet_contact: torch.Tensor | None = None  # (B, 4) 1 where a foot touches the ground
     ref_lift: torch.Tensor | None = None  # (B, 4) the reference swing's height over its apex, in [0, 1]
     hold_error: torch.Tensor | None = None  # (B,) m: a standing base's distance from where it stood; 0 if moving
+    flight: torch.Tensor | None = None  # (B,) bool: the row's gait flies (Gait.flight)
 
 
 def reward_terms(x: RewardInputs, s: RewardSigmas) -> dict[str, torch.Tensor]:
     """Each kernel, (B,) in (0, 1]."""
     vel_sigma = x.base_vel_heading.new_tensor(s.base_vel)
+    if s.flight_vertical_vel is not None:
+        vertical = torch.where(x.flight, s.flight_vertical_vel, s.base_vel[1])
+        vel_sigma = torch.stack((vel_sigma[0].expand_as(vertical), vertical, vel_sigma[2].expand_as(vertical)), -1)
     feet_sigma = x.feet_heading.new_tensor(s.feet_pos)
     feet_err = (((x.feet_heading - x.ref_feet_heading) / feet_sigma) ** 2).sum(-1).mean(-1)
     slip = ((x.feet_vel**2).sum(-1) * x.ref_contact).sum(-1) / s.feet_slip**2

@@ -21,6 +21,8 @@ class Gait:
     duty: float
     offsets: tuple[float, float, float, float]
     """Per-leg phase offsets as fractions of the period, legs FR, FL, RR, RL."""
+    sway: float = 0.0
+    """Peak lateral sway of the reference base, as a fraction of the stance's half width (``sway_weights``)."""
 
     def cycle(self, t):
         """Fraction of the gait cycle for each leg: ``t`` (...) -> (..., 4) in [0, 1). Swing comes first."""
@@ -53,15 +55,50 @@ class Gait:
         return self.duty < 1.0 and len(set(self.offsets)) == 1
 
     @property
+    def sway_weights(self) -> tuple[float, float, float, float]:
+        """Per-leg weights ``w`` of the base's lateral sway: ``sway(c) = sum_i w_i cos 2 pi (c_i - (1 - duty) / 2)``
+        in stance half widths, ``c_i`` each leg's cycle fraction (``cycle``), so that the base moves away from the
+        side whose feet are in the air: the first harmonic of each leg's swing, counted + for a right leg and - for
+        a left one, scaled to a peak of ``sway``. A gait whose sides swing alike (the trot, bound and pronk) has no
+        first harmonic and so no sway; in the walk the two right legs swing one after the other, then the two left
+        ones, and the sway keeps the base over the three feet down (statically stable)."""
+        side = (1.0, -1.0, 1.0, -1.0)  # FR, FL, RR, RL: right legs +
+        re = sum(s * math.cos(2 * math.pi * o) for s, o in zip(side, self.offsets))
+        im = sum(s * math.sin(2 * math.pi * o) for s, o in zip(side, self.offsets))
+        norm = math.hypot(re, im)
+        if self.sway == 0.0 or self.duty >= 1.0 or norm < 1e-9:
+            return (0.0, 0.0, 0.0, 0.0)
+        return tuple(self.sway * s / norm for s in side)
+
+    def lateral_sway(self, clock):
+        """The base's lateral sway (to the left, in stance half widths) at gait clock fractions ``clock``
+        (``t / period``, any shape); numpy or torch alike."""
+        total = clock * 0.0
+        for w, o in zip(self.sway_weights, self.offsets):
+            if w:
+                total = total + w * _cos(2 * math.pi * (clock + o - (1.0 - self.duty) / 2))
+        return total
+
+    @property
     def switch_points(self) -> tuple[float, ...]:
         """Clock fractions (of ``t / period``, in [0, 1)) at which every foot is on the ground: each leg is in
         stance or just starting its swing. A gait change takes effect at one of these (``switch_due``), so no
-        reference foot jumps out of the air or into it; the stand gait has every instant (an empty tuple)."""
+        reference foot jumps out of the air or into it, nor the base sideways: a swaying gait changes where its sway
+        is zero. The stand gait has every instant (an empty tuple)."""
         if self.duty >= 1.0:
             return ()
         swing = 1.0 - self.duty
         points = sorted({round(-o % 1.0, 9) for o in self.offsets})
-        return tuple(p for p in points if all(_on_ground((p + o) % 1.0, swing) for o in self.offsets))
+        return tuple(p for p in points if all(_on_ground((p + o) % 1.0, swing) for o in self.offsets)
+                     and abs(self.lateral_sway(p)) < 1e-9)
+
+
+def _cos(x):
+    if hasattr(x, "cos"):
+        return x.cos()
+    import numpy as np
+
+    return np.cos(x)
 
 
 def swing_lift(phase):
@@ -132,7 +169,7 @@ def _as_like(values, like):
 GAITS = {
     "trot": Gait("trot", 0.5, 0.5, (0.0, 0.5, 0.5, 0.0)),
     "stand": Gait("stand", 0.5, 1.0, (0.0, 0.0, 0.0, 0.0)),
-    "walk": Gait("walk", 0.8, 0.75, (0.0, 0.5, 0.75, 0.25)),
+    "walk": Gait("walk", 0.8, 0.75, (0.0, 0.5, 0.75, 0.25), sway=0.3),
     "pace": Gait("pace", 0.5, 0.5, (0.0, 0.5, 0.0, 0.5)),
     "bound": Gait("bound", 0.4, 0.5, (0.0, 0.0, 0.5, 0.5)),
     "pronk": Gait("pronk", 0.4, 0.5, (0.0, 0.0, 0.0, 0.0)),

@@ -22,6 +22,12 @@ apex ``g T_f^2 / 8`` above the nominal height), and through the stance it dips b
 base held at its height through a flight would ask the legs for what no body can do: stay up with no foot down.
 Every other gait keeps a foot on the ground and its base at the nominal height.
 
+A gait with a ``Gait.sway`` (the walk) moves its base sideways, away from the side whose feet are in the air, by
+the first harmonic of the legs' swing (``Gait.sway_weights``) times the stance's half width: the walk's base peaks
+at 0.3 half widths (about 4 cm on a Go1) to the left while the right legs swing, one after the other, so it stays
+over the triangle of the three feet down. With the base held on the centre line, the walk put the centre of mass
+on the edge of that triangle, and the joystick policies fell over by tilting in 25 of 30 falls at 0.2 m/s.
+
 The stand gait (duty 1) keeps every foot in stance under its thigh joint; with its zero command the base holds
 still. When and how a gait changes inside an episode (at an instant when every foot is on the ground, the clock
 continuous) is the environment's rule (``LocomotionEnv.change_commands``); the reference only sees the command
@@ -47,6 +53,7 @@ class Reference:
     base_yaw: torch.Tensor  # (B,)
     base_vel: torch.Tensor  # (B, 3) world
     yaw_rate: torch.Tensor  # (B,)
+    heading_vel: torch.Tensor  # (B, 3) the base velocity in its heading frame: forward, left, up
     feet_pos: torch.Tensor  # (B, 4, 3) world
     contact: torch.Tensor  # (B, 4) 1 in stance
     phase: torch.Tensor  # (B, 4) in [-pi, pi)
@@ -115,6 +122,7 @@ class GaitTable:
     duty: torch.Tensor  # (G,)
     offsets: torch.Tensor  # (G, 4)
     flight: torch.Tensor  # (G,) bool: Gait.flight
+    sway_weights: torch.Tensor  # (G, 4): Gait.sway_weights
 
     @staticmethod
     def build(device: torch.device | str = "cpu") -> GaitTable:
@@ -122,7 +130,8 @@ class GaitTable:
         return GaitTable(torch.tensor([g.period for g in gaits], device=device),
                          torch.tensor([g.duty for g in gaits], device=device),
                          torch.tensor([g.offsets for g in gaits], device=device),
-                         torch.tensor([g.flight for g in gaits], device=device))
+                         torch.tensor([g.flight for g in gaits], device=device),
+                         torch.tensor([g.sway_weights for g in gaits], device=device))
 
 
 def gait_index(name: str) -> int:
@@ -235,10 +244,30 @@ class ReferenceGenerator:
         yaw = yaw[:, 0]
         support = torch.zeros_like(yaw) if foot_ground is None else foot_ground.mean(-1)
         lift_z, vz = self._flight(cmd, cycle[:, 0], period[:, 0], duty[:, 0])
-        base_pos = torch.cat((xy[:, 0], (robots.nominal_height + support + lift_z)[:, None]), dim=-1)
         c, s_ = torch.cos(yaw), torch.sin(yaw)
-        base_vel = torch.stack((cmd.vx * c - cmd.vy * s_, cmd.vx * s_ + cmd.vy * c, vz), dim=-1)
-        return Reference(base_pos, yaw, base_vel, cmd.wz.clone(), feet, (~in_swing).float(), phase, support)
+        forward, left = cmd.vx, cmd.vy
+        base_xy = xy[:, 0]
+        weights = self.gaits.sway_weights[cmd.gait]
+        if bool(weights.any()):
+            sway, sway_rate = self._sway(robots, weights, cycle, swing_frac, period)
+            base_xy = base_xy + torch.stack((-s_ * sway, c * sway), dim=-1)
+            # d/dt of R(yaw) (0, sway): R(yaw) (-wz sway, d sway / dt)
+            forward, left = forward - cmd.wz * sway, left + sway_rate
+        base_pos = torch.cat((base_xy, (robots.nominal_height + support + lift_z)[:, None]), dim=-1)
+        base_vel = torch.stack((forward * c - left * s_, forward * s_ + left * c, vz), dim=-1)
+        return Reference(base_pos, yaw, base_vel, cmd.wz.clone(), torch.stack((forward, left, vz), dim=-1), feet,
+                         (~in_swing).float(), phase, support)
+
+    @staticmethod
+    def _sway(robots: RobotTensors, weights: torch.Tensor, cycle: torch.Tensor, swing_frac: torch.Tensor,
+              period: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """The base's lateral sway (B,) in metres (to the left, heading frame) and its rate: ``Gait.sway_weights``
+        in units of the stance's half width, the mean |y| of the four feet at the stance pose."""
+        half_width = robots.foot_stance[..., 1].abs().mean(-1)
+        angle = 2 * math.pi * (cycle - swing_frac / 2)
+        sway = half_width * (weights * torch.cos(angle)).sum(-1)
+        rate = -half_width * (weights * torch.sin(angle)).sum(-1) * 2 * math.pi / period[:, 0]
+        return sway, rate
 
 
     def _flight(self, cmd: Command, cycle: torch.Tensor, period: torch.Tensor,
