@@ -168,7 +168,7 @@ def test_the_walks_base_sways_over_the_three_feet_down(template, vx, inside, mon
     assert _walk_margins("walk", robot, vx)[1].max() < 1e-6  # never inside (outside, walking)
 
 
-def test_the_sway_moves_the_base_and_its_velocity_together_and_leaves_other_gaits_level():
+def test_the_sway_moves_the_base_and_its_velocity_together_and_leaves_the_trot_level():
     params = RobotTensors.from_specs([GO1] * 2)
     gen = ReferenceGenerator()
     cmd = Command.at_origin(torch.tensor([0.2, 0.2]), torch.tensor([0.5, 0.5]), vy=torch.tensor([0.1, 0.1]))
@@ -183,11 +183,12 @@ def test_the_sway_moves_the_base_and_its_velocity_together_and_leaves_other_gait
         heading = [c * ref.base_vel[0, 0] + s * ref.base_vel[0, 1], -s * ref.base_vel[0, 0] + c * ref.base_vel[0, 1]]
         assert ref.heading_vel[0, :2].tolist() == pytest.approx([float(v) for v in heading], abs=1e-6)
         assert ref.heading_vel[1].tolist() == [pytest.approx(0.2), pytest.approx(0.1), 0.0]  # the trot: the command
-    walk = GAITS["walk"]
     half_width = float(params.foot_stance[0, :, 1].abs().mean())
-    peak = gen(RobotTensors.from_specs([GO1]), Command.at_origin(torch.zeros(1), torch.zeros(1), gait="walk"),
-               torch.tensor([0.25 * walk.period]))
-    assert float(peak.base_pos[0, 1]) == pytest.approx(walk.sway * half_width, rel=1e-5)  # left, the right legs up
+    for name in ("walk", "pace"):  # at a quarter cycle the right legs are up: the base is to the left
+        gait = GAITS[name]
+        peak = gen(RobotTensors.from_specs([GO1]), Command.at_origin(torch.zeros(1), torch.zeros(1), gait=name),
+                   torch.tensor([0.25 * gait.period]))
+        assert float(peak.base_pos[0, 1]) == pytest.approx(gait.sway * half_width, rel=1e-5), name
 
 
 @pytest.mark.parametrize("name", MOVING)

@@ -60,8 +60,11 @@ class Gait:
         in stance half widths, ``c_i`` each leg's cycle fraction (``cycle``), so that the base moves away from the
         side whose feet are in the air: the first harmonic of each leg's swing, counted + for a right leg and - for
         a left one, scaled to a peak of ``sway``. A gait whose sides swing alike (the trot, bound and pronk) has no
-        first harmonic and so no sway; in the walk the two right legs swing one after the other, then the two left
-        ones, and the sway keeps the base over the three feet down (statically stable)."""
+        first harmonic and so no sway. In the walk the two right legs swing one after the other, then the two left
+        ones, and a sway of 0.3 keeps the base over the three feet down (statically stable). In the pace a side's
+        two legs swing together for a quarter of a second: no sway keeps the base over a line of two feet, and
+        0.2 is the periodic orbit of a linear inverted pendulum of a Go1's height on alternating supports, whose
+        centre of mass comes to within 0.79 of a half width of its stance feet at mid-stance (``reference.py``)."""
         side = (1.0, -1.0, 1.0, -1.0)  # FR, FL, RR, RL: right legs +
         re = sum(s * math.cos(2 * math.pi * o) for s, o in zip(side, self.offsets))
         im = sum(s * math.sin(2 * math.pi * o) for s, o in zip(side, self.offsets))
@@ -170,7 +173,7 @@ GAITS = {
     "trot": Gait("trot", 0.5, 0.5, (0.0, 0.5, 0.5, 0.0)),
     "stand": Gait("stand", 0.5, 1.0, (0.0, 0.0, 0.0, 0.0)),
     "walk": Gait("walk", 0.8, 0.75, (0.0, 0.5, 0.75, 0.25), sway=0.3),
-    "pace": Gait("pace", 0.5, 0.5, (0.0, 0.5, 0.0, 0.5)),
+    "pace": Gait("pace", 0.5, 0.5, (0.0, 0.5, 0.0, 0.5), sway=0.2),
     "bound": Gait("bound", 0.4, 0.5, (0.0, 0.0, 0.5, 0.5)),
     "pronk": Gait("pronk", 0.4, 0.5, (0.0, 0.0, 0.0, 0.0)),
 }

@@ -26,7 +26,12 @@ A gait with a ``Gait.sway`` (the walk) moves its base sideways, away from the si
 the first harmonic of the legs' swing (``Gait.sway_weights``) times the stance's half width: the walk's base peaks
 at 0.3 half widths (about 4 cm on a Go1) to the left while the right legs swing, one after the other, so it stays
 over the triangle of the three feet down. With the base held on the centre line, the walk put the centre of mass
-on the edge of that triangle, and the joystick policies fell over by tilting in 25 of 30 falls at 0.2 m/s.
+on the edge of that triangle, and the joystick policies fell over by tilting in 25 of 30 falls at 0.2 m/s. The
+pace sways 0.2 half widths: on a line of two feet nothing is statically stable, and a linear inverted pendulum
+(``y'' = g / h (y - y_feet)``) of a Go1's height, h = 0.3 m, alternating supports every 0.25 s has its periodic
+orbit at ``y - y_feet = W cosh(w (t - t_mid)) / cosh(w T / 4)``, ``w = sqrt(g / h)``: 0.21 W toward the stance feet
+at mid-stance, back on the centre line at each change (the walk's and pace's switch points; the sway's first
+harmonic is what the reference follows). On the centre line the pace fell by tilting in 39 of its 39 falls.
 
 The stand gait (duty 1) keeps every foot in stance under its thigh joint; with its zero command the base holds
 still. When and how a gait changes inside an episode (at an instant when every foot is on the ground, the clock
