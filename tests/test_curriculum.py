@@ -5,6 +5,7 @@ the flat reference unchanged, warm starts, and evaluation on plane floors whatev
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import pytest
 import torch
@@ -70,6 +71,31 @@ def test_a_reference_foothold_lies_on_the_surface_of_a_constructed_step():
         assert torch.allclose(ref.base_pos[:, 2], params.nominal_height + ref.support)
     late = gen(params, cmd, torch.full((2,), 2.0), ground)  # every foot past the edge: the base a step higher
     assert torch.allclose(late.support, torch.full((2,), height)) and (late.feet_pos[..., 0] > 0.3).all()
+
+
+@pytest.mark.parametrize("height", [0.134, -0.134])  # 0.4 h0 of a Go1, up and down
+def test_a_swing_clears_the_step_edge_it_passes(height):
+    """A swing foot that crosses a step's edge in the middle half of its swing is above the higher tread there
+    (rows start at 16 clocks through the trot, so the feet cross the edge at every point of their swings)."""
+    n = 16
+    params = RobotTensors.from_specs([GO1] * n)
+    gen = ReferenceGenerator()
+    cmd = Command.at_origin(torch.full((n,), 0.5), torch.zeros(n), gait_time0=torch.linspace(0.0, 0.5, n + 1)[:-1])
+    edge = 0.3
+    ground = step_ground(edge, height) if height > 0 else lambda xy: torch.where(xy[..., 0] > edge, 0.0, -height)
+    fractions, previous = [], None
+    for tau in torch.arange(0.0, 1.5, 0.002):
+        ref = gen(params, cmd, tau.expand(n), ground)
+        x = ref.feet_pos[..., 0]
+        if previous is not None:
+            crossing = (previous < edge) & (x >= edge) & (ref.contact < 0.5)
+            s = ((ref.phase + math.pi) / math.pi)[crossing]
+            middle = (s > 0.25) & (s < 0.75)
+            bottom = ref.feet_pos[..., 2][crossing] - GO1.foot_radius
+            assert (bottom[middle] >= abs(height) - 1e-6).all()
+            fractions += s[middle].tolist()
+        previous = x
+    assert len(fractions) >= 20 and min(fractions) < 0.3 and max(fractions) > 0.7
 
 
 def test_the_flat_reference_is_unchanged_by_a_ground_of_zeros():

@@ -9,11 +9,15 @@ in swing it moves linearly in the horizontal plane from lift-off to touch-down a
 bump ``h (1 - cos 2 pi s) / 2`` whose apex ``h`` is proportional to leg length. Everything is closed form in
 ``tau``, so the reference needs no state and any time can be queried (reference state initialization).
 
-On ground that is not flat (a ``ground`` height query given): footholds lie on the ground surface, a swing
-rises from its lift-off height to its touch-down height linearly under the same bump, and the base keeps its
-nominal height above ``support``, the mean ground height of the four feet (each swing foot's taken along the
-same line), so it climbs a step as the feet do rather than when its centre passes the edge. Without a query
-the ground is z = 0 and the reference is exactly the flat one.
+On ground that is not flat (a ``ground`` height query given): footholds lie on the ground surface, a swing's
+bump rides on a clearance line that climbs from its lift-off ground to the highest ground along its path in the
+first third of the swing and comes down to its touch-down ground in the last (``clearance_line``), and the base
+keeps its nominal height above ``support``, the mean ground height of the four feet (a swing foot's taken on
+the straight line from its lift-off ground to its touch-down ground), so it climbs a step as the feet do rather
+than when its centre passes the edge. Without a query the ground is z = 0 and the reference is exactly the flat
+one. A swing that only rose linearly from its lift-off ground to its touch-down ground under its bump (apex
+0.24 leg lengths: 8 cm on a Go1) passed through the riser of any step higher than about its apex, unless the
+edge lay mid-swing: through the 10 and 13 cm stairs of the field test's targets for a Go1.
 
 A gait whose legs all swing at once (``Gait.flight``: the pronk) flies: through the swing the base follows the
 ballistic arc that lands it at its nominal height, taking off at ``g T_f / 2`` upward (``T_f`` the flight time;
@@ -195,9 +199,25 @@ def base_pose(cmd: Command, tau: torch.Tensor) -> tuple[torch.Tensor, torch.Tens
     return xy, yaw
 
 
+PATH_SAMPLES = 7
+"""Points along a swing's horizontal path (at 1/8 .. 7/8 of it) where the ground is read for its clearance line."""
+
+
+def clearance_line(lift: torch.Tensor, top: torch.Tensor, land: torch.Tensor, s: torch.Tensor) -> torch.Tensor:
+    """The ground line a swing's bump rides on at swing fraction ``s``: from the lift-off ground up to ``top`` (the
+    highest ground along the path) through the first third of the swing, there through the middle third, down to
+    the touch-down ground through the last (smoothstep ramps, so the foot's height and speed are continuous)."""
+    def ramp(x: torch.Tensor) -> torch.Tensor:
+        x = x.clamp(0.0, 1.0)
+        return x * x * (3.0 - 2.0 * x)
+
+    return lift + (top - lift) * ramp(3.0 * s) + (land - top) * ramp(3.0 * s - 2.0)
+
+
 class ReferenceGenerator:
     def __init__(self, device: torch.device | str = "cpu"):
         self.gaits = GaitTable.build(device)
+        self.path_fractions = torch.arange(1, PATH_SAMPLES + 1, device=device) / (PATH_SAMPLES + 1)
 
     @staticmethod
     def footholds(robots: RobotTensors, xy: torch.Tensor, yaw: torch.Tensor) -> torch.Tensor:
@@ -242,8 +262,11 @@ class ReferenceGenerator:
             swing = torch.cat((swing[..., :2], (robots.foot_radius[:, None] + bump)[..., None]), dim=-1)
         else:
             lift_ground = ground(lift[..., :2])
-            swing_ground = lift_ground + (land_ground - lift_ground) * s[..., 0]
-            swing = torch.cat((swing[..., :2], (robots.foot_radius[:, None] + swing_ground + bump)[..., None]), -1)
+            swing_ground = lift_ground + (land_ground - lift_ground) * s[..., 0]  # the base's support
+            path = lift[..., None, :2] + (land - lift)[..., None, :2] * self.path_fractions[:, None]
+            top = torch.maximum(ground(path).amax(-1), torch.maximum(lift_ground, land_ground))
+            clear = clearance_line(lift_ground, top, land_ground, s[..., 0])
+            swing = torch.cat((swing[..., :2], (robots.foot_radius[:, None] + clear + bump)[..., None]), -1)
             foot_ground = torch.where(in_swing, swing_ground, land_ground)
         feet = torch.where(in_swing[..., None], swing, land)
         yaw = yaw[:, 0]
