@@ -165,10 +165,17 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
         # preset then extends whichever default is shipped. The action std is reset to 0.15 (the default's is
         # about 0.06): a knees-forward leg flexes its knee where a knees-back one extends it, a motion the
         # default's narrow distribution would not find (the terrain run's std reset to 0.15 is what moved it).
+        # Templates are used in turn and layouts drawn uniformly, so a repeated name weighs more: 60 robots, 12 of
+        # them ANYmal-C, and half of the 48 Go1 and Aliengo robots knees back (21 as drawn). With each template and
+        # layout once (48 robots: 16 ANYmal-C, 7 knees back), 32 M samples brought the ANYmal-C robots of the layouts
+        # test set to a survival of 1.00 and the new layouts to 0.96-0.98, but the 40 knees-back test robots down to
+        # 0.92-0.95 (three short-calf Go1 robots tipping over) with a tracking error of 0.06 m/s, where the default
+        # has 1.00 and 0.03-0.04.
         cfg = preset("laptop_sim2real", arch)
-        cfg.preset, cfg.templates, cfg.layouts = name, ("go1", "aliengo", "anymal_c"), ("back", "forward", "facing",
-                                                                                        "apart")
-        cfg.num_robots, cfg.total_samples, cfg.init_std = 48, 16_000_000, 0.15
+        cfg.preset = name
+        cfg.templates = ("go1", "aliengo", "anymal_c", "go1", "aliengo")
+        cfg.layouts = ("back", "back", "back", "forward", "facing", "apart")
+        cfg.num_robots, cfg.total_samples, cfg.init_std = 60, 16_000_000, 0.15
         return cfg
     if name in ("paper", "sim2real"):
         # The paper's budget and hyperparameters; minibatches are 512 sequences of 16 steps (SPEC 8 leaves

@@ -92,6 +92,13 @@ def test_generated_layouts_keep_the_shapes_and_hold_their_stance():
             assert code == 0, f"{robot.name} ({robot.layout}) fell holding its stance"
 
 
+def test_a_repeated_template_or_layout_weighs_more():
+    robots = generate_robots(["go1", "anymal_c", "go1"], 300, seed=11, layouts=("back", "back", "forward"))
+    assert sum(r.template == "go1" for r in robots) == 200  # used in turn
+    back = sum(r.layout == "back" for r in robots) / 200  # drawn uniformly from the list
+    assert 0.58 < back < 0.75
+
+
 def test_zero_action_is_each_layouts_stance_and_the_reference_start_rewards_well():
     robots = [_with_layout(GO1, layout) for layout in KNEE_LAYOUTS]
     env = LocomotionEnv(robots, EnvConfig(num_envs=4, threads=1, seed=1), robot_assignment=[0, 1, 2, 3])
