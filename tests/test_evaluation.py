@@ -158,6 +158,7 @@ def test_walk_and_mass_tables_split_by_leg_layout_and_template_when_the_test_set
     res.alive_steps[:] = 10.0
     res.vx_error_sum[:] = [1.0 if j.robot == 1 else 0.5 for j in jobs]  # 0.1 and 0.05 m/s
     res.fell[:] = [j.robot == 2 and j.v > 0 for j in jobs]  # the facing robot falls going forward
+    res.fall_code[:] = np.where(res.fell, 1 + protocols.FALL_NAMES.index("tilt"), 0)
     tables = protocols.walk_tables(jobs, res, robots)
     by_layout = tables["layouts"]
     assert list(by_layout) == ["back", "forward", "facing"]
@@ -176,6 +177,11 @@ def test_walk_and_mass_tables_split_by_leg_layout_and_template_when_the_test_set
                         "protocols": {"walk": tables}})
     assert "| facing | 1 | 0.500 / 0.050 / 0.0 |" in md and "Walk test (4 s) per leg layout" in md
     assert "| other | 1 | 0.500 / 0.050 / 0.0 |" in md and "Walk test (4 s) per template" in md
+    # the one robot that fell, with its episodes, its falls and the commands it fell at
+    assert tables["fallen_robots"] == [{"robot": "other_facing", "template": "other", "layout": "facing",
+                                        "episodes": 8, "falls": 4, "causes": {"tilt": 4},
+                                        "commands": [0.1, 0.2, 0.3, 0.4]}]
+    assert "| other_facing | other | facing | 4 / 8 | 4 tilt | +0.1, +0.2, +0.3, +0.4 |" in md
 
 
 # ---- test set ----------------------------------------------------------------------------------------------------

@@ -270,6 +270,20 @@ def _split(jobs: list[Job], res: EpisodeResults, robots: list[RobotSpec], key: s
     return out
 
 
+def fallen_robots(jobs: list[Job], res: EpisodeResults, robots: list[RobotSpec]) -> list[dict]:
+    """The robots that fell in any of their episodes, most falls first: which of a test set's shapes fail, and how."""
+    out = []
+    for i, robot in enumerate(robots):
+        mine = np.array([j.robot == i for j in jobs])
+        if not res.fell[mine].any():
+            continue
+        commands = sorted({j.v for j, m, f in zip(jobs, mine, res.fell) if m and f})
+        out.append({"robot": robot.name, "template": robot.template, "layout": robot.layout,
+                    "episodes": int(mine.sum()), "falls": int(res.fell[mine].sum()),
+                    "causes": summarize(res.subset(mine))["falls"], "commands": commands})
+    return sorted(out, key=lambda r: -r["falls"])
+
+
 def walk_jobs(num_robots: int, episodes: int, speeds: tuple[float, ...] = WALK_SPEEDS) -> list[Job]:
     per_row = max(2, episodes // len(speeds))
     return [job for x in speeds for job in _paired(num_robots, per_row, x)]
@@ -280,7 +294,7 @@ def walk_tables(jobs: list[Job], res: EpisodeResults, robots: list[RobotSpec],
     speed = np.array([abs(j.v) for j in jobs])
     rows = [{"speed": x, **summarize(res.subset(np.isclose(speed, x)))} for x in speeds]
     return {"steps": WALK_STEPS, "rows": rows, "commands": _by_command(jobs, res),
-            **_split(jobs, res, robots, "speed", speed, speeds)}
+            "fallen_robots": fallen_robots(jobs, res, robots), **_split(jobs, res, robots, "speed", speed, speeds)}
 
 
 def speed_jobs(num_robots: int, episodes: int) -> list[Job]:
@@ -335,7 +349,7 @@ def mass_tables(jobs: list[Job], res: EpisodeResults, robots: list[RobotSpec]) -
     rows = [{"s_m": s, **summarize(res.subset(np.isclose(scale, s)))} for s in MASS_SCALES]
     return {"steps": MASS_STEPS, "speed": MASS_SPEED, "interval_steps": MASS_INTERVAL_STEPS,
             "factors": "s_m, s_m^2, s_m^3 at 2, 4, 6 s", "rows": rows, "commands": _by_command(jobs, res),
-            **_split(jobs, res, robots, "s_m", scale, MASS_SCALES)}
+            "fallen_robots": fallen_robots(jobs, res, robots), **_split(jobs, res, robots, "s_m", scale, MASS_SCALES)}
 
 
 def roll_jobs(num_robots: int, episodes: int) -> list[Job]:

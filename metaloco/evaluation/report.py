@@ -112,6 +112,18 @@ def split_table(protocol: str, table: dict, group: str) -> str:
             f"({spec.key_header})\n\n" + "\n".join(lines) + "\n")
 
 
+def fallen_table(protocol: str, fallen: list[dict]) -> str:
+    """The test robots that fell in ``protocol``, most falls first: falls, causes and the commands they fell at."""
+    lines = ["| robot | template | leg layout | falls / episodes | causes | commands fallen at |",
+             "|---|---|---|---|---|---|"]
+    for r in fallen:
+        causes = ", ".join(f"{n} {name}" for name, n in r["causes"].items())
+        commands = ", ".join(f"{v:+.1f}" for v in r["commands"])
+        lines.append(f"| {r['robot']} | {r['template']} | {r['layout']} | {r['falls']} / {r['episodes']} | {causes} | "
+                     f"{commands} |")
+    return f"### {TABLES[protocol].title.split(':')[0]}: the robots that fell\n\n" + "\n".join(lines) + "\n"
+
+
 EXTRA_TABLES = {
     "speed": ("Whole command range (4 s, one signed command per row); episodes beyond the robot's reach apart",
               "speed", "v_cmd [m/s]"),
@@ -170,6 +182,8 @@ def eval_markdown(evaluation: dict) -> str:
         for group in ("layouts", "templates"):
             if group in evaluation["protocols"].get(protocol, {}):
                 lines.append(split_table(protocol, evaluation["protocols"][protocol], group))
+        if evaluation["protocols"].get(protocol, {}).get("fallen_robots"):  # older eval.json files have none
+            lines.append(fallen_table(protocol, evaluation["protocols"][protocol]["fallen_robots"]))
     if "field" in evaluation["protocols"]:
         lines.append(field_tables({label: [evaluation]}))
     roll = evaluation["protocols"].get("roll")
