@@ -79,7 +79,7 @@ class Gait:
         total = clock * 0.0
         for w, o in zip(self.sway_weights, self.offsets):
             if w:
-                total = total + w * _cos(2 * math.pi * (clock + o - (1.0 - self.duty) / 2))
+                total = total + w * _apply("cos", 2 * math.pi * (clock + o - (1.0 - self.duty) / 2))
         return total
 
     @property
@@ -96,24 +96,20 @@ class Gait:
                      and abs(self.lateral_sway(p)) < 1e-9)
 
 
-def _cos(x):
-    if hasattr(x, "cos"):
-        return x.cos()
+def _apply(name: str, x):
+    """numpy's or torch's elementwise function ``name`` (``sin``, ``cos``) of ``x``, whichever ``x`` is."""
+    if hasattr(x, name):
+        return getattr(x, name)()
     import numpy as np
 
-    return np.cos(x)
+    return getattr(np, name)(x)
 
 
 def swing_lift(phase):
     """A swinging foot's height above its ground line as a fraction of the swing's apex, from its contact phase:
     the reference's bump ``(1 - cos 2 pi s) / 2`` at swing fraction ``s = (phase + pi) / pi``, which is
     ``sin(phase)^2``; 0 in stance. numpy or torch alike."""
-    if hasattr(phase, "sin"):
-        sine = phase.sin()
-    else:
-        import numpy as np
-
-        sine = np.sin(phase)
+    sine = _apply("sin", phase)
     return (phase < 0) * sine * sine
 
 
