@@ -428,6 +428,7 @@ def test_the_controller_follows_the_environment_through_gaits_lateral_commands_a
     meta = export_onnx(tmp_path / "c.pt", tmp_path / "policy.onnx")
     assert meta["obs_dim"] == 57 and set(meta["commands"]["gaits"]) == set(GAIT_NAMES)
     ctrl = Controller(tmp_path / "policy.onnx")
+    assert {name: g.switch_points for name, g in ctrl.gaits.items()} == {n: GAITS[n].switch_points for n in GAIT_NAMES}
     env = LocomotionEnv([GO1], replace(cfg.env, seed=2, episode_length=200,
                                        randomization=replace(cfg.env.randomization, enabled=False),
                                        joystick=replace(cfg.env.joystick, change_share=0.0)), robot_assignment=[0])

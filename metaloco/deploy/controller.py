@@ -103,7 +103,9 @@ class Controller:
         self.meta = meta = json.loads(raw)
         commands = meta.get("commands") or {"gaits": {meta["gait"]["name"]: meta["gait"]}, "stand_below": 0.0,
                                             "default_gait": meta["gait"]["name"]}
-        self.gaits = {name: Gait(g["name"], float(g["period"]), float(g["duty"]), tuple(g["offsets"]))
+        # a gait's sway moves its switch points; policies exported before it had none
+        self.gaits = {name: Gait(g["name"], float(g["period"]), float(g["duty"]), tuple(g["offsets"]),
+                                 float(g.get("sway", 0.0)))
                       for name, g in commands["gaits"].items()}
         self.default_gait = self.gaits[commands["default_gait"]]
         self.stand_below = float(commands["stand_below"])

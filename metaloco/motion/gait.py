@@ -47,7 +47,8 @@ class Gait:
         return (self.phase(t) >= 0) * 1.0
 
     def to_dict(self) -> dict:
-        return {"name": self.name, "period": self.period, "duty": self.duty, "offsets": list(self.offsets)}
+        return {"name": self.name, "period": self.period, "duty": self.duty, "offsets": list(self.offsets),
+                "sway": self.sway}
 
     @property
     def flight(self) -> bool:
