@@ -32,6 +32,7 @@ class TrainConfig:
     # Leg layouts (robots.spec.KNEE_LAYOUTS) drawn for the generated robots of knees-back templates; None: each
     # robot has its template's layout.
     layouts: tuple[str, ...] | None = None
+    knee_spread: float = 0.0  # rad: generated robots' nominal knee angle within this of their template's
     robot_seed: int = TRAIN_ROBOT_SEED
     seed: int = 0  # policy initialization, sampling and environment randomness
     total_samples: int = 16_000_000
@@ -175,7 +176,10 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
         cfg.preset = name
         cfg.templates = ("go1", "aliengo", "anymal_c", "go1", "aliengo")
         cfg.layouts = ("back", "back", "back", "forward", "facing", "apart")
-        cfg.num_robots, cfg.total_samples, cfg.init_std = 60, 16_000_000, 0.15
+        # Each robot stands at a knee angle within 0.4 rad of its template's (generator.generate_robot): an imported
+        # robot stands at -1.5 rad, a generated ANYmal-C one at -1.12, and the 32 M-sample policy, which had met one
+        # stance per template, walked an imported ANYmal-style model 4 cm off its height (MER 25-30).
+        cfg.num_robots, cfg.total_samples, cfg.init_std, cfg.knee_spread = 60, 16_000_000, 0.15, 0.4
         return cfg
     if name in ("paper", "sim2real"):
         # The paper's budget and hyperparameters; minibatches are 512 sequences of 16 steps (SPEC 8 leaves

@@ -92,6 +92,27 @@ def test_generated_layouts_keep_the_shapes_and_hold_their_stance():
             assert code == 0, f"{robot.name} ({robot.layout}) fell holding its stance"
 
 
+def test_a_knee_spread_varies_the_stance_and_every_drawn_stance_holds():
+    plain = generate_robots(["go1", "aliengo", "anymal_c"], 24, seed=5, layouts=tuple(KNEE_LAYOUTS))
+    spread = generate_robots(["go1", "aliengo", "anymal_c"], 24, seed=5, layouts=tuple(KNEE_LAYOUTS), knee_spread=0.4)
+    same = [dataclasses.replace(r, knee_angle=0.0) for r in plain]
+    assert same == [dataclasses.replace(r, knee_angle=0.0) for r in spread]  # shapes and layouts kept
+    offsets = [s.knee_angle - p.knee_angle for p, s in zip(plain, spread)]
+    assert max(abs(o) for o in offsets) <= 0.4 and max(offsets) > 0.2 and min(offsets) < -0.2
+    assert len({round(s.nominal_height, 6) for s in spread}) == len(spread)
+    for robot in spread:
+        model = build_model(robot)
+        data = mujoco.MjData(model)
+        mujoco.mj_resetDataKeyframe(model, data, 0)
+        mujoco.mj_forward(model, data)
+        assert float(data.qpos[2]) == pytest.approx(robot.nominal_height, abs=1e-4)  # the home pose at its height
+        for _ in range(400):
+            mujoco.mj_step(model, data)
+            base, legs = contacts_above_feet(data.sensordata)
+            code = int(fall_code(base, legs, data.qpos[3:7], np.float64(data.qpos[2]), robot.nominal_height))
+            assert code == 0, f"{robot.name} ({robot.layout}, knee {robot.knee_angle:.2f}) fell holding its stance"
+
+
 def test_a_repeated_template_or_layout_weighs_more():
     robots = generate_robots(["go1", "anymal_c", "go1"], 300, seed=11, layouts=("back", "back", "forward"))
     assert sum(r.template == "go1" for r in robots) == 200  # used in turn

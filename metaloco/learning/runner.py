@@ -33,7 +33,7 @@ from metaloco.robots.spec import RobotSpec, load_template
 def training_robots(cfg: TrainConfig) -> list[RobotSpec]:
     if cfg.nominal:
         return [load_template(t) for t in cfg.templates]
-    return generate_robots(list(cfg.templates), cfg.num_robots, cfg.robot_seed, cfg.layouts)
+    return generate_robots(list(cfg.templates), cfg.num_robots, cfg.robot_seed, cfg.layouts, cfg.knee_spread)
 
 
 def rank_robots(robots: list[RobotSpec], world: World) -> list[RobotSpec]:

@@ -44,13 +44,18 @@ def robot_name(template: str, seed: int, index: int) -> str:
     return f"{template}_s{seed}_{index:03d}"
 
 
-def generate_robot(template: RobotSpec | str, seed: int, index: int, layouts: tuple[str, ...] | None = None
-                   ) -> RobotSpec:
+def generate_robot(template: RobotSpec | str, seed: int, index: int, layouts: tuple[str, ...] | None = None,
+                   knee_spread: float = 0.0) -> RobotSpec:
     """One procedural robot, reproducible from (template, seed, index); its leg layout is the template's, or, for a
     knees-back template, one of ``layouts`` drawn from its own stream (so the shapes are the same with and without
     a layout draw). A template of another layout keeps it: ANYmal's heavy legs all bent one way do not hold the
     stance under its gains (ANYmal-C robots holding the home pose for 2 s, seed 77: of 12 generated with every knee
-    back or forward, 10 fell onto a calf; of the 8 facing or apart and the template, none)."""
+    back or forward, 10 fell onto a calf; of the 8 facing or apart and the template, none).
+
+    ``knee_spread`` (rad): the nominal knee angle, and with it the stance and its height, is drawn uniformly within
+    that of the template's, from a stream of its own (0: the template's, the shapes as without it). Imported robots
+    stand at the product's -1.5 rad and generated ANYmal-C ones at the template's -1.12; a policy that met one
+    stance per template put an imported ANYmal-style model 4 cm off its own height (base-height kernel 0.55)."""
     tpl = load_template(template) if isinstance(template, str) else template
     rng = np.random.default_rng([seed, index, zlib.crc32(tpl.template.encode())])
     layout = tpl.layout
@@ -60,6 +65,11 @@ def generate_robot(template: RobotSpec | str, seed: int, index: int, layouts: tu
             raise MetalocoError(f"unknown leg layouts {', '.join(unknown)}; known: {', '.join(KNEE_LAYOUTS)}")
         draw = np.random.default_rng([seed, index, zlib.crc32(b"layout")])
         layout = layouts[int(draw.integers(len(layouts)))]
+    knee = tpl.knee_angle
+    if knee_spread > 0:
+        draw = np.random.default_rng([seed, index, zlib.crc32(b"stance")])
+        lo, hi = tpl.joint_range["calf"]
+        knee = min(max(knee + float(draw.uniform(-knee_spread, knee_spread)), lo + 0.05), hi - 0.05)
     scales = {link: tuple(float(v) for v in rng.uniform(SCALE_LOW, SCALE_HIGH, size=4)) for link in LINK_TYPES}
     bx, by, bz, bm = scales["base"]
     tx, ty, tz, tm = scales["thigh"]
@@ -78,6 +88,7 @@ def generate_robot(template: RobotSpec | str, seed: int, index: int, layouts: tu
         index=index,
         scales=scales,
         layout=layout,
+        knee_angle=knee,
     )
     return scale_gains(shaped, tpl)
 
@@ -99,13 +110,14 @@ def scale_gains(robot: RobotSpec, template: RobotSpec) -> RobotSpec:
     )
 
 
-def generate_robots(templates: list[str], count: int, seed: int, layouts: tuple[str, ...] | None = None
-                    ) -> list[RobotSpec]:
+def generate_robots(templates: list[str], count: int, seed: int, layouts: tuple[str, ...] | None = None,
+                    knee_spread: float = 0.0) -> list[RobotSpec]:
     """``count`` robots; robot ``i`` comes from ``templates[i % len(templates)]`` (templates used in turn), each with
-    its template's leg layout or one drawn from ``layouts``."""
+    its template's leg layout or one drawn from ``layouts``, and its knee angle within ``knee_spread`` of the
+    template's (``generate_robot``)."""
     if count <= 0:
         raise MetalocoError(f"robot count must be positive, got {count}")
     if not templates:
         raise MetalocoError("at least one template is needed")
     specs = [load_template(t) for t in templates]
-    return [generate_robot(specs[i % len(specs)], seed, i, layouts) for i in range(count)]
+    return [generate_robot(specs[i % len(specs)], seed, i, layouts, knee_spread) for i in range(count)]
