@@ -1,0 +1,69 @@
+"""Reference playback: how well each gait's reference can be followed with no policy at all, its own joint angles
+(leg IK of the reference feet) sent as the PD targets, on the 40 unseen test robots at one speed.
+
+It tells a reference that no body can follow from a policy that has not learned to follow it: the steps a robot
+stays up (of ``--steps``) and the imitation reward per step, per gait. ``--no-sway`` puts the walk's and the pace's
+bases back on the centre line (``Gait.sway`` 0), for comparison::
+
+    .venv/bin/python benchmarks/reference_playback.py [--speed 0.2] [--steps 250] [--no-sway]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+
+import torch
+
+from metaloco.config import preset
+from metaloco.envs.locomotion import LocomotionEnv
+from metaloco.evaluation.evaluate import select_robots
+from metaloco.motion import gait as gait_module
+from metaloco.motion.gait import GAIT_NAMES
+from metaloco.motion.reference import reference_joint_angles
+
+
+def playback(gait: str, speed: float, steps: int) -> tuple[float, float, float]:
+    """(mean steps alive, share alive at the end, reward per step alive) of ``gait`` on the 40 test robots."""
+    robots, models, _ = select_robots([], 40)
+    n = len(robots)
+    cfg = preset("laptop_joystick").env
+    cfg = dataclasses.replace(cfg, num_envs=n, episode_length=steps + 1, swing_offset=(0.0, 0.0, 0.0),
+                              randomization=dataclasses.replace(cfg.randomization, enabled=False),
+                              joystick=dataclasses.replace(cfg.joystick, change_share=0.0))
+    env = LocomotionEnv(robots, cfg, models=models, robot_assignment=list(range(n)))
+    env.set_commands(torch.full((n,), 0.0 if gait == "stand" else speed), torch.zeros(n),
+                     gait=torch.full((n,), GAIT_NAMES.index(gait)))
+    env.reset()
+    alive, life, total = torch.ones(n, dtype=torch.bool), torch.zeros(n), 0.0
+    try:
+        for _ in range(steps):
+            tau = (env.step_count - env.anchor_step).float() * cfg.policy_dt + cfg.policy_dt  # when the targets act
+            targets = reference_joint_angles(env.params, env.reference(env.params, env.cmd, tau))
+            _, reward, _, info = env.step((targets - env.action_offset) / cfg.action_scale)
+            total += float((reward * alive).sum())
+            life += alive.float()
+            alive &= ~info["fell"]
+    finally:
+        env.close()
+    return float(life.mean()), float(alive.float().mean()), total / float(life.sum())
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--speed", type=float, default=0.2)
+    parser.add_argument("--steps", type=int, default=250)
+    parser.add_argument("--no-sway", action="store_true")
+    args = parser.parse_args()
+    if args.no_sway:
+        for name in ("walk", "pace"):
+            gait_module.GAITS[name] = dataclasses.replace(gait_module.GAITS[name], sway=0.0)
+    print(f"| gait ({args.speed} m/s{', no sway' if args.no_sway else ''}) | steps alive (of {args.steps}) | "
+          "alive at the end | reward per step |\n|---|---|---|---|")
+    for gait in GAIT_NAMES:
+        life, alive, reward = playback(gait, args.speed, args.steps)
+        print(f"| {gait} | {life:.1f} | {alive:.2f} | {reward:.3f} |")
+
+
+if __name__ == "__main__":
+    main()
