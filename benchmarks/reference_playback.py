@@ -2,10 +2,10 @@
 (leg IK of the reference feet) sent as the PD targets, on the 40 unseen test robots at one speed.
 
 It tells a reference that no body can follow from a policy that has not learned to follow it: the steps a robot
-stays up (of ``--steps``) and the imitation reward per step, per gait. ``--no-sway`` puts the walk's and the pace's
-bases back on the centre line (``Gait.sway`` 0), for comparison::
+stays up (of ``--steps``) and the imitation reward per step, per gait. ``--no-sway`` holds every base on its
+stance centre (``Gait.sway`` 0), for comparison::
 
-    .venv/bin/python benchmarks/reference_playback.py [--speed 0.2] [--steps 250] [--no-sway]
+    .venv/bin/python benchmarks/reference_playback.py [--speed 0.2] [--steps 250] [--gaits walk,pace] [--no-sway]
 """
 
 from __future__ import annotations
@@ -53,14 +53,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--speed", type=float, default=0.2)
     parser.add_argument("--steps", type=int, default=250)
+    parser.add_argument("--gaits", default=",".join(GAIT_NAMES))
     parser.add_argument("--no-sway", action="store_true")
     args = parser.parse_args()
     if args.no_sway:
-        for name in ("walk", "pace"):
-            gait_module.GAITS[name] = dataclasses.replace(gait_module.GAITS[name], sway=0.0)
+        for name, gait in gait_module.GAITS.items():
+            gait_module.GAITS[name] = dataclasses.replace(gait, sway=0.0)
     print(f"| gait ({args.speed} m/s{', no sway' if args.no_sway else ''}) | steps alive (of {args.steps}) | "
           "alive at the end | reward per step |\n|---|---|---|---|")
-    for gait in GAIT_NAMES:
+    for gait in args.gaits.split(","):
         life, alive, reward = playback(gait, args.speed, args.steps)
         print(f"| {gait} | {life:.1f} | {alive:.2f} | {reward:.3f} |")
 
