@@ -70,6 +70,24 @@ def test_fk_of_the_reference_ik_returns_the_reference_feet_on_every_layout(layou
         assert torch.equal(torch.sign(q[..., 2]), params.knee)  # each leg on its own knee branch
 
 
+def _home(robot) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """A generated robot's model and data at its home pose (keyframe 0)."""
+    model = build_model(robot)
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    mujoco.mj_forward(model, data)
+    return model, data
+
+
+def _assert_the_stance_holds(robot, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+    """2 s under PD alone at the home targets without a fall."""
+    for _ in range(400):
+        mujoco.mj_step(model, data)
+        base, legs = contacts_above_feet(data.sensordata)
+        code = int(fall_code(base, legs, data.qpos[3:7], np.float64(data.qpos[2]), robot.nominal_height))
+        assert code == 0, f"{robot.name} ({robot.layout}, knee {robot.knee_angle:.2f}) fell holding its stance"
+
+
 def test_generated_layouts_keep_the_shapes_and_hold_their_stance():
     plain = generate_robots(["go1", "aliengo", "anymal_c"], 30, seed=7)
     drawn = generate_robots(["go1", "aliengo", "anymal_c"], 30, seed=7, layouts=tuple(KNEE_LAYOUTS))
@@ -79,17 +97,10 @@ def test_generated_layouts_keep_the_shapes_and_hold_their_stance():
     with pytest.raises(MetalocoError, match="unknown leg layouts sideways"):
         generate_robot("go1", 1, 0, ("sideways",))
     for robot in drawn:
-        model = build_model(robot)
-        data = mujoco.MjData(model)
-        mujoco.mj_resetDataKeyframe(model, data, 0)
-        mujoco.mj_forward(model, data)
+        model, data = _home(robot)
         for leg in LEGS:  # the home pose: feet under the thigh joints, on the floor
             assert data.site(f"{leg}_foot_site").xpos[:2] == pytest.approx(data.body(f"{leg}_thigh").xpos[:2], abs=1e-5)
-        for _ in range(400):
-            mujoco.mj_step(model, data)
-            base, legs = contacts_above_feet(data.sensordata)
-            code = int(fall_code(base, legs, data.qpos[3:7], np.float64(data.qpos[2]), robot.nominal_height))
-            assert code == 0, f"{robot.name} ({robot.layout}) fell holding its stance"
+        _assert_the_stance_holds(robot, model, data)
 
 
 def test_a_knee_spread_varies_the_stance_and_every_drawn_stance_holds():
@@ -101,16 +112,9 @@ def test_a_knee_spread_varies_the_stance_and_every_drawn_stance_holds():
     assert max(abs(o) for o in offsets) <= 0.4 and max(offsets) > 0.2 and min(offsets) < -0.2
     assert len({round(s.nominal_height, 6) for s in spread}) == len(spread)
     for robot in spread:
-        model = build_model(robot)
-        data = mujoco.MjData(model)
-        mujoco.mj_resetDataKeyframe(model, data, 0)
-        mujoco.mj_forward(model, data)
+        model, data = _home(robot)
         assert float(data.qpos[2]) == pytest.approx(robot.nominal_height, abs=1e-4)  # the home pose at its height
-        for _ in range(400):
-            mujoco.mj_step(model, data)
-            base, legs = contacts_above_feet(data.sensordata)
-            code = int(fall_code(base, legs, data.qpos[3:7], np.float64(data.qpos[2]), robot.nominal_height))
-            assert code == 0, f"{robot.name} ({robot.layout}, knee {robot.knee_angle:.2f}) fell holding its stance"
+        _assert_the_stance_holds(robot, model, data)
 
 
 def test_a_repeated_template_or_layout_weighs_more():
