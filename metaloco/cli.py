@@ -171,6 +171,8 @@ def train(
     envs: int | None = typer.Option(None, help="Environments (per process under torchrun; preset: 256; smoke: 64)."),
     templates: str | None = typer.Option(None, help="Comma-separated templates (default go1,aliengo)."),
     nominal: bool = typer.Option(False, help="Train on the template robots themselves (single-robot baseline)."),
+    knee_spread: float | None = typer.Option(None, help="Draw each generated robot's nominal knee angle within this "
+                                                        "many rad of its template's (preset: 0)."),
     k: int | None = typer.Option(None, help="Episodes per meta-episode (K; default 5)."),
     samples: int | None = typer.Option(None, help="Total environment samples (overrides the preset; with --resume, "
                                                   "extends the run to this budget)."),
@@ -212,6 +214,10 @@ def train(
     if templates is not None:
         cfg.templates = tuple(_split(templates))
     cfg.nominal = nominal
+    if knee_spread is not None:
+        if knee_spread < 0:
+            fail(f"--knee-spread must be >= 0 rad, got {knee_spread}")
+        cfg.knee_spread = knee_spread
     if k is not None:
         if k <= 0:
             fail("-k must be positive")

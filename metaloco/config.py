@@ -176,10 +176,11 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
         cfg.preset = name
         cfg.templates = ("go1", "aliengo", "anymal_c", "go1", "aliengo")
         cfg.layouts = ("back", "back", "back", "forward", "facing", "apart")
-        # Each robot stands at a knee angle within 0.4 rad of its template's (generator.generate_robot): an imported
-        # robot stands at -1.5 rad, a generated ANYmal-C one at -1.12, and the 32 M-sample policy, which had met one
-        # stance per template, walked an imported ANYmal-style model 4 cm off its height (MER 25-30).
-        cfg.num_robots, cfg.total_samples, cfg.init_std, cfg.knee_spread = 60, 16_000_000, 0.15, 0.4
+        # Stances stay the templates' (knee_spread 0): drawing each robot's knee angle within 0.4 rad of its
+        # template's (`train --knee-spread 0.4`), which would put an imported robot's -1.5 rad among the ANYmal-C
+        # stances (-1.12), halved the 32 M-sample policy's reward per step on these robots (0.32 -> 0.17, 64 slots
+        # x 150 steps) and it stayed there for the 2.3 M samples run with it: a change for a longer run.
+        cfg.num_robots, cfg.total_samples, cfg.init_std = 60, 16_000_000, 0.15
         return cfg
     if name in ("paper", "sim2real"):
         # The paper's budget and hyperparameters; minibatches are 512 sequences of 16 steps (SPEC 8 leaves

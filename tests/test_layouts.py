@@ -117,6 +117,24 @@ def test_a_knee_spread_varies_the_stance_and_every_drawn_stance_holds():
         _assert_the_stance_holds(robot, model, data)
 
 
+def test_train_draws_the_knee_spread_it_is_given_and_refuses_a_negative_one(tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    from metaloco.cli import app
+
+    args = ["train", "--preset", "smoke", "--envs", "8", "--samples", "256", "--threads", "1", "--no-progress"]
+    bad = CliRunner().invoke(app, [*args, "--out", str(tmp_path / "bad"), "--knee-spread", "-0.1"])
+    assert bad.exit_code != 0 and "--knee-spread must be >= 0" in bad.output
+    run = CliRunner().invoke(app, [*args, "--out", str(tmp_path / "run"), "--knee-spread", "0.3"])
+    assert run.exit_code == 0, run.output
+    robots = json.loads((tmp_path / "run" / "robots.json").read_text())
+    offsets = [r["knee_angle"] - load_template(r["template"]).knee_angle for r in robots]
+    assert all(abs(o) <= 0.3 for o in offsets) and any(abs(o) > 1e-3 for o in offsets)
+    assert json.loads((tmp_path / "run" / "config.json").read_text())["knee_spread"] == 0.3
+
+
 def test_a_repeated_template_or_layout_weighs_more():
     robots = generate_robots(["go1", "anymal_c", "go1"], 300, seed=11, layouts=("back", "back", "forward"))
     assert sum(r.template == "go1" for r in robots) == 200  # used in turn
