@@ -511,7 +511,7 @@ class LocomotionEnv:
             ref_feet_heading=to_heading(ref.feet_pos - ref.base_pos[:, None, :], ref.base_yaw),
             action=action, prev_action=self.prev_action, feet_vel=feet_vel[..., :2], ref_contact=ref.contact,
             roll=roll, pitch=pitch, **self._contact_schedule(sensors, ref), **self._stand_hold(qpos),
-            flight=self.reference.gaits.flight[self.cmd.gait] if self.cfg.sigmas.flight_vertical_vel else None,
+            flight=None if self.cfg.sigmas.flight_vertical_vel is None else self.reference.gaits.flight[self.cmd.gait],
         )
 
     def _contact_schedule(self, sensors: torch.Tensor, ref: Reference) -> dict[str, torch.Tensor]:

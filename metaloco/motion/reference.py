@@ -273,14 +273,11 @@ class ReferenceGenerator:
         support = torch.zeros_like(yaw) if foot_ground is None else foot_ground.mean(-1)
         lift_z, vz = self._flight(cmd, cycle[:, 0], period[:, 0], duty[:, 0])
         c, s_ = torch.cos(yaw), torch.sin(yaw)
-        forward, left = cmd.vx, cmd.vy
-        base_xy = xy[:, 0]
-        weights = self.gaits.sway_weights[cmd.gait]
-        if bool(weights.any()):
-            sway, sway_rate = self._sway(robots, weights, cycle, swing_frac, period)
-            base_xy = base_xy + torch.stack((-s_ * sway, c * sway), dim=-1)
-            # d/dt of R(yaw) (0, sway): R(yaw) (-wz sway, d sway / dt)
-            forward, left = forward - cmd.wz * sway, left + sway_rate
+        # exactly 0 for a gait without sway (no branch on the weights: that would wait for a GPU every step)
+        sway, sway_rate = self._sway(robots, self.gaits.sway_weights[cmd.gait], cycle, swing_frac, period)
+        base_xy = xy[:, 0] + torch.stack((-s_ * sway, c * sway), dim=-1)
+        # d/dt of R(yaw) (0, sway): R(yaw) (-wz sway, d sway / dt)
+        forward, left = cmd.vx - cmd.wz * sway, cmd.vy + sway_rate
         base_pos = torch.cat((base_xy, (robots.nominal_height + support + lift_z)[:, None]), dim=-1)
         base_vel = torch.stack((forward * c - left * s_, forward * s_ + left * c, vz), dim=-1)
         return Reference(base_pos, yaw, base_vel, cmd.wz.clone(), torch.stack((forward, left, vz), dim=-1), feet,
