@@ -32,7 +32,7 @@ def test_study_configs():
     assert back.templates == ("go1", "aliengo") and back.layouts == ("back",)
     assert set(mixed.templates) == {"go1", "aliengo", "anymal_c"}
     assert set(mixed.layouts) == {"back", "forward", "facing", "apart"}
-    assert back.total_samples == mixed.total_samples and back.num_robots == mixed.num_robots
+    assert back.total_samples == mixed.total_samples and back.num_robots == mixed.num_robots == 48
     assert back.init_from == mixed.init_from is not None  # both start from the shipped default
     assert [name for name, _ in study_runs("k", 2, "smoke", variants=("k1",))] == ["k1_seed0", "k1_seed1"]
     with pytest.raises(MetalocoError, match="unknown study"):

@@ -41,9 +41,12 @@ STUDIES = {
     "k": (Variant("k1", "gru", meta_episode_length=1), Variant("k2", "gru", meta_episode_length=2),
           Variant("k5", "gru", meta_episode_length=5)),
     # What mixing leg layouts costs or gains (with --preset laptop_layouts): the same budget and number of robots
-    # on knees-back Go1 and Aliengo robots only, and on the preset's mix of every layout with ANYmal-C robots.
-    "layouts": (Variant("knees_back", "gru", templates=("go1", "aliengo"), layouts=("back",)),
-                Variant("mixed", "gru")),
+    # (48) on knees-back Go1 and Aliengo robots only, and on every layout of them with ANYmal-C robots, each
+    # template and layout once. Both mixes are pinned here, so the study means the same whatever the preset's
+    # own mix becomes.
+    "layouts": (Variant("knees_back", "gru", 48, templates=("go1", "aliengo"), layouts=("back",)),
+                Variant("mixed", "gru", 48, templates=("go1", "aliengo", "anymal_c"),
+                        layouts=("back", "forward", "facing", "apart"))),
 }
 
 
