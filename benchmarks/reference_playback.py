@@ -20,7 +20,6 @@ from metaloco.envs.locomotion import LocomotionEnv
 from metaloco.evaluation.evaluate import select_robots
 from metaloco.motion import gait as gait_module
 from metaloco.motion.gait import GAIT_NAMES
-from metaloco.motion.reference import reference_joint_angles
 
 
 def playback(gait: str, speed: float, steps: int) -> tuple[float, float, float]:
@@ -28,7 +27,7 @@ def playback(gait: str, speed: float, steps: int) -> tuple[float, float, float]:
     robots, models, _ = select_robots([], 40)
     n = len(robots)
     cfg = preset("laptop_joystick").env
-    cfg = dataclasses.replace(cfg, num_envs=n, episode_length=steps + 1, swing_offset=(0.0, 0.0, 0.0),
+    cfg = dataclasses.replace(cfg, num_envs=n, episode_length=steps + 1,
                               randomization=dataclasses.replace(cfg.randomization, enabled=False),
                               joystick=dataclasses.replace(cfg.joystick, change_share=0.0))
     env = LocomotionEnv(robots, cfg, models=models, robot_assignment=list(range(n)))
@@ -38,9 +37,7 @@ def playback(gait: str, speed: float, steps: int) -> tuple[float, float, float]:
     alive, life, total = torch.ones(n, dtype=torch.bool), torch.zeros(n), 0.0
     try:
         for _ in range(steps):
-            tau = (env.step_count - env.anchor_step).float() * cfg.policy_dt + cfg.policy_dt  # when the targets act
-            targets = reference_joint_angles(env.params, env.reference(env.params, env.cmd, tau))
-            _, reward, _, info = env.step((targets - env.action_offset) / cfg.action_scale)
+            _, reward, _, info = env.step(env.reference_action())
             total += float((reward * alive).sum())
             life += alive.float()
             alive &= ~info["fell"]

@@ -184,6 +184,10 @@ def train(
                                                      "shipped default)."),
     init_std: float | None = typer.Option(None, help="With a warm start: reset the action std to this (default: "
                                                      "keep the source policy's)."),
+    clone_samples: int | None = typer.Option(None, help="Samples of reference cloning before PPO, counted in "
+                                                        "--samples: the actor learns each gait's reference joint "
+                                                        "angles, and the warm start's actions for the trot "
+                                                        "(preset: 0)."),
     checkpoint_minutes: float | None = typer.Option(None, help="Minutes between checkpoints (preset: 3)."),
     snapshot_minutes: str | None = typer.Option(None, help="Training minutes at which a copy of the checkpoint "
                                                 "is kept in RUN/snapshots/, comma-separated (default 30)."),
@@ -236,6 +240,10 @@ def train(
         if init_from is None or not init_std > 0:
             fail("--init-std needs --init-from (or a preset that warm-starts) and a positive std")
         cfg.init_std = init_std
+    if clone_samples is not None:
+        if clone_samples < 0:
+            fail(f"--clone-samples must be >= 0, got {clone_samples}")
+        cfg.cloning.samples = clone_samples
     cfg.seed = seed
     if threads is not None:
         if threads <= 0:

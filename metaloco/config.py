@@ -16,6 +16,7 @@ from metaloco.envs.config import (
     RewardSigmas,
     TerrainConfig,
 )
+from metaloco.learning.cloning import CloningConfig
 from metaloco.learning.policies import ARCHS, PolicyConfig
 from metaloco.learning.ppo import PPOConfig
 
@@ -50,6 +51,8 @@ class TrainConfig:
     # The warm start's action std (every joint alike); None keeps the source policy's. A trained policy's std is
     # small (the shipped default's about 0.06), and a new task (terrain) may need it to explore again.
     init_std: float | None = None
+    # Reference cloning before PPO (``learning.cloning``): its samples count in total_samples.
+    cloning: CloningConfig = field(default_factory=CloningConfig)
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)

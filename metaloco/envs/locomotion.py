@@ -411,6 +411,16 @@ class LocomotionEnv:
         phase, swing = (self.phase, self.swing_offset) if ids is None else (self.phase[ids], self.swing_offset[ids])
         return offset + swing_lift(phase).repeat_interleave(3, dim=-1) * swing
 
+    @torch.inference_mode()
+    def reference_action(self) -> torch.Tensor:
+        """The action (B, 12) whose joint targets are the reference's own joint angles (leg IK of its feet) at the
+        time they act, one policy step from now: the reference played back with no policy (reference cloning,
+        ``benchmarks/reference_playback.py``)."""
+        tau = (self.step_count - self.anchor_step).float() * self.cfg.policy_dt + self.cfg.policy_dt
+        everyone = torch.arange(self.num_envs, device=self.device)
+        ref = self.reference(self.params, self.cmd, tau, self._ground_query(everyone))
+        return (reference_joint_angles(self.params, ref) - self._targets_at_zero()) / self.cfg.action_scale
+
     # ---- step ---------------------------------------------------------------------------------------
     @torch.inference_mode()
     def step(self, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, dict]:

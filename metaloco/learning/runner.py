@@ -6,6 +6,7 @@ A run directory holds ``config.json``, ``robots.json``, ``checkpoint.pt`` (lates
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import json
 import math
@@ -13,6 +14,7 @@ import os
 import signal
 import time
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 import torch
@@ -22,6 +24,7 @@ from metaloco.config import TrainConfig
 from metaloco.envs.config import ACTION_DIM
 from metaloco.envs.locomotion import LocomotionEnv
 from metaloco.learning.checkpoint import load_checkpoint, save_checkpoint
+from metaloco.learning.cloning import ReferenceCloning
 from metaloco.learning.distributed import PeerLostError, World, close_world, init_world
 from metaloco.learning.policies import ActorCritic, grow_observation
 from metaloco.learning.ppo import PPO
@@ -132,6 +135,8 @@ class Trainer:
             self.run_dir.mkdir(parents=True, exist_ok=True)
             _write_json(self.run_dir / "config.json", {"code_version": __version__, **cfg.to_dict()})
             _write_json(self.run_dir / "robots.json", [r.to_dict() for r in self.robots])
+        self.cloning = (ReferenceCloning(self.policy, cfg.cloning, self._teacher(), self.world)
+                        if self.samples < cfg.cloning.samples else None)
         if self.world.distributed:
             # Sampling differs by rank; the initial weights (seeded alike) are made identical beyond doubt.
             torch.manual_seed(cfg.seed + 1000 * self.world.rank)
@@ -165,11 +170,13 @@ class Trainer:
                 # One torch thread while collecting: idle torch workers spinning beside the physics threads
                 # slow the batched physics down; the update then uses all of them.
                 torch.set_num_threads(1)
-                obs, state, starts = collect_rollout(self.policy, self.env, self.storage, obs, state, starts,
-                                                     cfg.ppo.gamma, cfg.ppo.lam)
+                cloning = self.cloning is not None and self.samples < cfg.cloning.samples
+                collect = self.cloning.collect if cloning else partial(collect_rollout, self.policy)
+                obs, state, starts = collect(self.env, self.storage, obs, state, starts, cfg.ppo.gamma, cfg.ppo.lam)
                 torch.set_num_threads(cfg.torch_threads)
                 t1 = time.monotonic()
-                losses = self.ppo.update(self.storage)
+                losses = (self.cloning.update(self.storage, self.ppo.optimizer, cfg.ppo) if cloning
+                          else self.ppo.update(self.storage))
                 self.policy.normalizer.update(self.storage.obs.reshape(-1, cfg.env.critic_obs_dim), self.world)
                 t2 = time.monotonic()
                 self.iteration += 1
@@ -205,8 +212,24 @@ class Trainer:
         return record
 
     def _warm_start(self, path: Path) -> None:
-        """Start from the policy of checkpoint ``path`` (same architecture; an observation that grew, the actor's or
-        the critic's, gets the new inputs at zero weight, ``grow_observation``)."""
+        """Start from the policy of checkpoint ``path`` (``_load_policy``), with the action std of ``init_std``."""
+        self._load_policy(self.policy, path)
+        if self.cfg.init_std is not None:
+            with torch.no_grad():
+                self.policy.log_std.fill_(math.log(self.cfg.init_std))
+
+    def _teacher(self) -> ActorCritic | None:
+        """Reference cloning's teacher for the gaits it does not clone: the warm start's policy as it was (read
+        again from ``init_from``, so a resumed run has the same); None without a warm start."""
+        if self.cfg.init_from is None:
+            return None
+        teacher = copy.deepcopy(self.policy)
+        self._load_policy(teacher, Path(self.cfg.init_from))
+        return teacher.requires_grad_(False)
+
+    def _load_policy(self, policy: ActorCritic, path: Path) -> None:
+        """Load the policy of checkpoint ``path`` into ``policy`` (same architecture; an observation that grew, the
+        actor's or the critic's, gets the new inputs at zero weight, ``grow_observation``)."""
         source = load_checkpoint(path)
         source_cfg = TrainConfig.from_dict(source["config"])
         arch = source_cfg.policy.arch
@@ -215,15 +238,12 @@ class Trainer:
         weights = source["policy"]
         old, new = source_cfg.env, self.cfg.env
         if old.critic_layout != new.critic_layout:
-            weights = grow_observation(weights, self.policy, old.layout, new.layout, old.critic_layout,
+            weights = grow_observation(weights, policy, old.layout, new.layout, old.critic_layout,
                                        new.critic_layout)
         try:
-            self.policy.load_state_dict(weights)
+            policy.load_state_dict(weights)
         except RuntimeError as err:
             raise MetalocoError(f"--init-from {path}: its policy does not fit this run's ({err})") from None
-        if self.cfg.init_std is not None:
-            with torch.no_grad():
-                self.policy.log_std.fill_(math.log(self.cfg.init_std))
 
     def save(self, path: Path | None = None) -> None:
         if not self.world.main:

@@ -1,0 +1,110 @@
+"""Reference cloning: before PPO, the actor learns to play the reference back, so that every gait starts walking.
+
+The imitation reward is a product of kernels, near zero for a policy that does not yet move as the reference
+does, and a policy warm-started from a trot does not find the other gaits by exploring: after 67 M samples of
+the joystick preset the walk, pace, bound and pronk kept 0.08-0.33 of the unseen robots up at 0.2 m/s, where
+their references alone, sent as PD targets with no policy at all, keep 0.62-0.90 up
+(``benchmarks/reference_playback.py``). The reference is a privileged teacher the deployed policy never has
+(SPEC 11: no reference generator at run time), so it is learned as a starting point, not kept as an input.
+
+A cloning iteration collects a rollout in which each environment executes its teacher's action plus the
+policy's exploration noise (so the states include recoveries from actions off the teacher's), and then fits the
+actor's mean to the teacher's clean action, sequence by sequence from the recurrent state it collected with, as
+the PPO update replays them; the critic fits the rollout's returns, so PPO starts with values of the gaits. The
+teacher of a row is the reference's own joint angles (``LocomotionEnv.reference_action``) where its gait is
+cloned, and the warm-start policy where it is not (the trot a default already walks better than its reference
+plays back: 0.70 of the robots up with no policy, 1.00 with it).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+from torch import nn
+
+from metaloco import MetalocoError
+from metaloco.learning.distributed import World
+from metaloco.learning.policies import ActorCritic
+from metaloco.learning.ppo import PPOConfig
+from metaloco.learning.storage import RolloutStorage
+from metaloco.motion.gait import GAIT_NAMES
+
+
+@dataclass
+class CloningConfig:
+    samples: int = 0  # environment samples of cloning at the start of a run (0: none), counted in its budget
+    # Gaits whose rows learn the reference's joint angles; the others learn the warm-start policy's actions
+    # (without a warm start every gait is cloned).
+    gaits: tuple[str, ...] = ("walk", "pace", "bound", "pronk", "stand")
+
+
+def cloned_gaits(cfg: CloningConfig, warm_started: bool) -> torch.Tensor:
+    """(number of gaits,) bool: which gait indices learn the reference."""
+    unknown = sorted(set(cfg.gaits) - set(GAIT_NAMES))
+    if unknown:
+        raise MetalocoError(f"unknown gait {', '.join(unknown)} to clone; known: {', '.join(GAIT_NAMES)}")
+    return torch.tensor([not warm_started or name in cfg.gaits for name in GAIT_NAMES])
+
+
+class ReferenceCloning:
+    """Collection with teachers' actions and the cloning update, for ``policy`` on ``env``."""
+
+    def __init__(self, policy: ActorCritic, cfg: CloningConfig, teacher: ActorCritic | None, world: World = World()):
+        self.policy, self.teacher, self.world = policy, teacher, world
+        self.cloned = cloned_gaits(cfg, teacher is not None).to(policy.log_std.device)
+        self.teacher_state: torch.Tensor | None = None
+
+    @torch.no_grad()
+    def collect(self, env, storage: RolloutStorage, obs: torch.Tensor, state: torch.Tensor, starts: torch.Tensor,
+                gamma: float, lam: float):
+        """Fill ``storage`` with one rollout (its ``actions``: the teachers' clean actions) and its GAE returns;
+        returns where the environments now stand, as ``runner.collect_rollout`` does."""
+        std = torch.exp(self.policy.log_std)
+        if self.teacher is not None and self.teacher_state is None:
+            self.teacher_state = self.teacher.initial_state(env.num_envs)
+        for _ in range(storage.steps):
+            keep = (~starts).float()[:, None]
+            state = state * keep
+            _, value, next_state = self.policy.step(obs, state)
+            label = env.reference_action()
+            if self.teacher is not None:
+                self.teacher_state = self.teacher_state * keep
+                taught, _, self.teacher_state = self.teacher.step(obs, self.teacher_state)
+                label = torch.where(self.cloned[env.cmd.gait][:, None], label, taught)
+            next_obs, reward, done, info = env.step(label + std * torch.randn_like(label))
+            timeout = info["timeout"]
+            if timeout.any():
+                ids = timeout.nonzero().squeeze(-1)
+                reward = reward.clone()
+                split = self.policy.actor_state_size
+                reward[ids] += gamma * self.policy.value_step(info["terminal_obs"][ids], next_state[ids, split:])
+            storage.add(obs, state, starts, label, torch.zeros_like(value), value, reward, done)
+            obs, state, starts = next_obs, next_state, info["meta_reset"]
+        last_value = self.policy.step(obs, state * (~starts).float()[:, None])[1]
+        storage.compute_returns(last_value, gamma, lam)
+        return obs, state, starts
+
+    def update(self, storage: RolloutStorage, optimizer: torch.optim.Optimizer, ppo: PPOConfig) -> dict[str, float]:
+        """Fit the actor's mean to the stored labels and the critic to the returns (mean squared errors), with the
+        PPO update's epochs, minibatches, sequences and gradient clipping."""
+        batch = storage.sequences(ppo.sequence_length)
+        n_seq = batch.state0.shape[0]
+        per_mb = max(1, n_seq // ppo.minibatches)
+        totals, n_updates = {"cloning_loss": 0.0, "value_loss": 0.0}, 0
+        for _ in range(ppo.epochs):
+            order = torch.randperm(n_seq, device=batch.obs.device)
+            for start in range(0, n_seq - per_mb + 1, per_mb):
+                mb = batch.select(order[start:start + per_mb])
+                mean, value = self.policy.sequence(mb.obs, mb.state0, mb.starts)
+                cloning_loss = ((mean - mb.actions) ** 2).mean()
+                value_loss = ((value - mb.returns) ** 2).mean()
+                optimizer.zero_grad(set_to_none=True)
+                (cloning_loss + ppo.value_coef * value_loss).backward()
+                self.world.average_gradients(self.policy.parameters())
+                nn.utils.clip_grad_norm_(self.policy.parameters(), ppo.max_grad_norm)
+                optimizer.step()
+                totals["cloning_loss"] += float(cloning_loss.detach())
+                totals["value_loss"] += float(value_loss.detach())
+                n_updates += 1
+        return {k: v / max(n_updates, 1) for k, v in totals.items()}
