@@ -1,11 +1,13 @@
 """Reference playback: how well each gait's reference can be followed with no policy at all, its own joint angles
-(leg IK of the reference feet) sent as the PD targets, on the 40 unseen test robots at one speed.
+(leg IK of the reference feet) sent as the PD targets, on 40 unseen test robots at one speed.
 
 It tells a reference that no body can follow from a policy that has not learned to follow it: the steps a robot
-stays up (of ``--steps``) and the imitation reward per step, per gait. ``--no-sway`` holds every base on its
-stance centre (``Gait.sway`` 0), for comparison::
+stays up (of ``--steps``), the imitation reward per step and the mean |forward speed - command| while up, per
+gait. ``--test-set`` picks the robots (``eval --test-set``: default, layouts, mixed); ``--no-sway`` holds every base
+on its stance centre (``Gait.sway`` 0), for comparison::
 
-    .venv/bin/python benchmarks/reference_playback.py [--speed 0.2] [--steps 250] [--gaits walk,pace] [--no-sway]
+    .venv/bin/python benchmarks/reference_playback.py [--speed 0.2] [--steps 250] [--gaits walk,pace] \
+        [--test-set layouts] [--no-sway]
 """
 
 from __future__ import annotations
@@ -22,28 +24,31 @@ from metaloco.motion import gait as gait_module
 from metaloco.motion.gait import GAIT_NAMES
 
 
-def playback(gait: str, speed: float, steps: int) -> tuple[float, float, float]:
-    """(mean steps alive, share alive at the end, reward per step alive) of ``gait`` on the 40 test robots."""
-    robots, models, _ = select_robots([], 40)
+def playback(gait: str, speed: float, steps: int, test_set: str) -> tuple[float, float, float, float]:
+    """(mean steps alive, share alive at the end, reward per step alive, tracking error alive) of ``gait`` on the
+    40 robots of ``test_set``."""
+    robots, models, _ = select_robots([], 40, test_set=test_set)
     n = len(robots)
     cfg = preset("laptop_joystick").env
     cfg = dataclasses.replace(cfg, num_envs=n, episode_length=steps + 1,
                               randomization=dataclasses.replace(cfg.randomization, enabled=False),
                               joystick=dataclasses.replace(cfg.joystick, change_share=0.0))
     env = LocomotionEnv(robots, cfg, models=models, robot_assignment=list(range(n)))
-    env.set_commands(torch.full((n,), 0.0 if gait == "stand" else speed), torch.zeros(n),
+    command = 0.0 if gait == "stand" else speed
+    env.set_commands(torch.full((n,), command), torch.zeros(n),
                      gait=torch.full((n,), GAIT_NAMES.index(gait)))
     env.reset()
-    alive, life, total = torch.ones(n, dtype=torch.bool), torch.zeros(n), 0.0
+    alive, life, total, error = torch.ones(n, dtype=torch.bool), torch.zeros(n), 0.0, 0.0
     try:
         for _ in range(steps):
             _, reward, _, info = env.step(env.reference_action())
             total += float((reward * alive).sum())
+            error += float(((env.qvel[:, 0] - command).abs() * alive).sum())  # no turning: heading stays +x
             life += alive.float()
             alive &= ~info["fell"]
     finally:
         env.close()
-    return float(life.mean()), float(alive.float().mean()), total / float(life.sum())
+    return float(life.mean()), float(alive.float().mean()), total / float(life.sum()), error / float(life.sum())
 
 
 def main() -> None:
@@ -51,16 +56,17 @@ def main() -> None:
     parser.add_argument("--speed", type=float, default=0.2)
     parser.add_argument("--steps", type=int, default=250)
     parser.add_argument("--gaits", default=",".join(GAIT_NAMES))
+    parser.add_argument("--test-set", default="default")
     parser.add_argument("--no-sway", action="store_true")
     args = parser.parse_args()
     if args.no_sway:
         for name, gait in gait_module.GAITS.items():
             gait_module.GAITS[name] = dataclasses.replace(gait, sway=0.0)
-    print(f"| gait ({args.speed} m/s{', no sway' if args.no_sway else ''}) | steps alive (of {args.steps}) | "
-          "alive at the end | reward per step |\n|---|---|---|---|")
+    print(f"| gait ({args.speed} m/s, {args.test_set} test set{', no sway' if args.no_sway else ''}) | steps alive "
+          f"(of {args.steps}) | alive at the end | reward per step | tracking error [m/s] |\n|---|---|---|---|---|")
     for gait in args.gaits.split(","):
-        life, alive, reward = playback(gait, args.speed, args.steps)
-        print(f"| {gait} | {life:.1f} | {alive:.2f} | {reward:.3f} |")
+        life, alive, reward, error = playback(gait, args.speed, args.steps, args.test_set)
+        print(f"| {gait} | {life:.1f} | {alive:.2f} | {reward:.3f} | {error:.3f} |")
 
 
 if __name__ == "__main__":
