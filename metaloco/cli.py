@@ -241,6 +241,8 @@ def train(
             fail("--init-std needs --init-from (or a preset that warm-starts) and a positive std")
         cfg.init_std = init_std
     if clone_samples is not None:
+        if resume:
+            fail("--clone-samples sets up a new run; a resumed run keeps its own")
         if clone_samples < 0:
             fail(f"--clone-samples must be >= 0, got {clone_samples}")
         cfg.cloning.samples = clone_samples

@@ -1,50 +1,60 @@
-"""Reference cloning: the reference played back as an action, the teachers' labels, the actor fitting them, and a
-run that clones first and then trains with PPO (resumed in the middle)."""
+"""Reference cloning: the reference played back as an action, actions of another convention, the teachers'
+labels, the actor fitting them, and a run that clones first and then trains with PPO (resumed in the middle)."""
 
 from __future__ import annotations
 
 import copy
 import json
+from dataclasses import replace
 
 import pytest
 import torch
+from typer.testing import CliRunner
 
 from metaloco import MetalocoError
+from metaloco.cli import app
 from metaloco.config import TrainConfig, preset
 from metaloco.envs.config import EnvConfig, JoystickConfig
 from metaloco.envs.locomotion import LocomotionEnv
-from metaloco.learning.checkpoint import load_checkpoint
-from metaloco.learning.cloning import CloningConfig, ReferenceCloning, cloned_gaits
+from metaloco.learning.checkpoint import load_checkpoint, save_checkpoint
+from metaloco.learning.cloning import CloningConfig, ReferenceCloning, Teacher, cloned_gaits
 from metaloco.learning.policies import ActorCritic
 from metaloco.learning.runner import Trainer
 from metaloco.learning.storage import RolloutStorage
-from metaloco.motion.gait import GAIT_NAMES
+from metaloco.motion.gait import GAIT_NAMES, swing_lift
 from metaloco.motion.reference import gait_index, reference_joint_angles
 from metaloco.robots.spec import load_template
 
-GO1 = load_template("go1")
+GO1, ANYMAL_C = load_template("go1"), load_template("anymal_c")  # knees back; knees facing (hind legs forward)
+JOYSTICK = JoystickConfig(stand_below=0.05, gaits=("walk", "pace", "bound", "pronk"))
 
 
-def _gait_env(num_envs: int, swing_offset=(0.0, 0.0, 0.0)) -> LocomotionEnv:
-    cfg = EnvConfig(num_envs=num_envs, threads=1, seed=3, observation="joystick", swing_offset=swing_offset,
-                    joystick=JoystickConfig(stand_below=0.05, gaits=("walk", "pace", "bound", "pronk")))
-    return LocomotionEnv([GO1, load_template("aliengo")], cfg)
+def _env(num_envs: int, **cfg) -> LocomotionEnv:
+    cfg = EnvConfig(num_envs=num_envs, threads=1, seed=3, observation="joystick", **{"joystick": JOYSTICK, **cfg})
+    return LocomotionEnv([GO1, ANYMAL_C], cfg, robot_assignment=[i % 2 for i in range(num_envs)])
 
 
-def test_the_reference_action_sets_the_references_joint_angles_as_targets_when_they_act():
-    env = _gait_env(2, swing_offset=(0.0, 0.24, -0.52))  # the action's zero moves with the phase
-    env.set_commands(torch.tensor([0.3, 0.2]), torch.zeros(2), gait=torch.tensor([gait_index("walk")] * 2))
+def test_the_reference_action_sets_the_joint_angles_of_the_reference_the_step_is_rewarded_against():
+    """Through command changes inside episodes (re-anchored at the end of a step), restarts and new robots."""
+    joystick = replace(JOYSTICK, gait_share=0.5, change_share=1.0, vy_range=(-0.3, 0.3))
+    env = _env(6, joystick=joystick, swing_offset=(0.0, 0.24, -0.52), episode_length=12, meta_episode_length=1)
     env.reset()
-    for _ in range(7):
-        tau = (env.step_count - env.anchor_step).float() * env.cfg.policy_dt + env.cfg.policy_dt
-        expected = reference_joint_angles(env.params, env.reference(env.params, env.cmd, tau))
-        env.step(env.reference_action())
-        assert torch.allclose(env.prev_targets, expected, atol=1e-5)
+    changes = restarts = 0
+    for _ in range(40):
+        params, cmd, anchor = env.params, copy.deepcopy(env.cmd), env.anchor_step.clone()
+        acting_at = (env.step_count + 1 - anchor).float() * env.cfg.policy_dt  # the step's reward is at this time
+        expected = reference_joint_angles(params, env.reference(params, cmd, acting_at))
+        _, _, done, _ = env.step(env.reference_action())
+        # a restarted slot holds its new episode's first targets; its next steps are checked on its new robot
+        assert torch.allclose(env.prev_targets[~done], expected[~done], atol=1e-5)
+        restarts += int(done.sum())
+        changes += int(((env.anchor_step == env.step_count) & ~done).sum())
+    assert changes > 0 and restarts > 0
     env.close()
 
 
 def test_a_played_back_stand_reference_keeps_the_robots_standing_where_they_are():
-    env = _gait_env(2)
+    env = _env(2)
     env.set_commands(torch.zeros(2), torch.zeros(2))  # a zero command: the stand gait
     env.reset()
     for step in range(100):  # 2 s; the PD stance sags by a few cm in the first half second, then holds
@@ -58,25 +68,52 @@ def test_a_played_back_stand_reference_keeps_the_robots_standing_where_they_are(
     env.close()
 
 
-def test_rows_of_cloned_gaits_learn_the_reference_and_the_others_the_warm_start():
-    env = _gait_env(4)
-    gaits = torch.tensor([gait_index(g) for g in ("trot", "walk", "trot", "pace")])
-    env.set_commands(torch.full((4,), 0.3), torch.zeros(4), gait=gaits)
+def test_an_action_of_another_convention_sets_the_same_joint_targets_on_every_layout():
+    env = _env(2, swing_offset=(0.0, 0.24, -0.52))
+    env.reset()
+    for _ in range(5):  # a phase with the swing offset partly on
+        env.step(torch.zeros(2, 12))
+    source = EnvConfig(action_offset=(0.0, 0.9, -1.8), action_scale=0.25)  # no swing offset
+    action = torch.randn(2, 12)
+    mirror = env.params.joint_mirror  # -1 on the thigh and calf of knees-forward legs
+    wanted = mirror * torch.tensor((0.0, 0.9, -1.8) * 4) + 0.25 * action
+    converted = env.convert_action(action, source)
+    assert torch.allclose(env._targets_at_zero() + env.cfg.action_scale * converted, wanted, atol=1e-6)
+    lift = swing_lift(env.phase).repeat_interleave(3, dim=-1)
+    assert (lift > 0.1).any() and (mirror < 0).any()  # both corrections are exercised
+    assert env.convert_action(action, env.cfg) is action  # one convention: the action itself
+    env.close()
+
+
+def test_rows_learn_the_reference_where_cloned_and_the_teacher_elsewhere_across_meta_episodes():
+    rows = ("trot", "walk", "trot", "pace", "trot")
+    env = _env(5, episode_length=3, meta_episode_length=1)  # a new meta-episode every 3 steps
+    vy = torch.tensor([0.0, 0.0, 0.0, 0.0, 0.2])  # the last trot row steps sideways
+    env.set_commands(torch.full((5,), 0.3), torch.zeros(5), vy=vy, gait=torch.tensor([gait_index(g) for g in rows]))
     obs = env.reset()
     torch.manual_seed(0)
     policy = ActorCritic(preset("smoke").policy, env.cfg.obs_dim, 12)
     teacher = copy.deepcopy(policy)
     with torch.no_grad():
         for p in teacher.actor.parameters():
-            p.add_(0.3 * torch.randn_like(p))  # acts unlike the student
-    cloning = ReferenceCloning(policy, CloningConfig(), teacher)
-    storage = RolloutStorage(8, 4, env.cfg.critic_obs_dim, 12, policy.state_size)
-    cloning.collect(env, storage, obs, policy.initial_state(4), torch.ones(4, dtype=torch.bool), 0.95, 0.95)
-    with torch.no_grad():
-        taught, _ = teacher.sequence(storage.obs, teacher.initial_state(4), storage.starts)
-    trot, other = gaits == gait_index("trot"), gaits != gait_index("trot")
-    assert torch.allclose(storage.actions[:, trot], taught[:, trot], atol=1e-5)
-    assert (storage.actions[:, other] - taught[:, other]).abs().amax() > 0.1
+            p.add_(0.3 * torch.randn_like(p))  # acts unlike the student, and depends on its memory
+    played = []
+    reference_action = env.reference_action
+    env.reference_action = lambda: played.append(reference_action()) or played[-1]
+    for teacher_env, lateral_cloned in ((env.cfg, False), (EnvConfig(), True)):  # EnvConfig(): no vy_cmd input
+        played.clear()
+        cloning = ReferenceCloning(policy, CloningConfig(), Teacher(teacher, teacher_env))
+        storage = RolloutStorage(9, 5, env.cfg.critic_obs_dim, 12, policy.state_size)
+        state, starts = policy.initial_state(5), torch.ones(5, dtype=torch.bool)
+        obs, *_ = cloning.collect(env, storage, obs, state, starts, 0.95, 0.95)
+        assert storage.starts[1:].any()  # meta-episodes began inside the rollout
+        with torch.no_grad():  # the teacher replayed with its memory cleared where a meta-episode began
+            taught, _ = teacher.sequence(storage.obs, teacher.initial_state(5), storage.starts)
+        reference = torch.stack(played)
+        by_teacher = torch.tensor([g == "trot" for g in rows])
+        by_teacher[4] = not lateral_cloned
+        assert torch.allclose(storage.actions[:, by_teacher], taught[:, by_teacher], atol=1e-5)
+        assert torch.equal(storage.actions[:, ~by_teacher], reference[:, ~by_teacher])
     env.close()
     # with no warm start every gait is cloned; a gait name must be the planner's
     assert cloned_gaits(CloningConfig(), warm_started=False).all()
@@ -85,10 +122,11 @@ def test_rows_of_cloned_gaits_learn_the_reference_and_the_others_the_warm_start(
         cloned_gaits(CloningConfig(gaits=("gallop",)), warm_started=True)
 
 
-def _cloning_cfg(iterations: int, cloning_iterations: int) -> TrainConfig:
+def _cloning_cfg(iterations: int, cloning_iterations: int, init_from=None) -> TrainConfig:
     cfg = preset("smoke", "gru")
     cfg.total_samples = cfg.samples_per_iteration * iterations
     cfg.cloning.samples = cfg.samples_per_iteration * cloning_iterations
+    cfg.init_from = None if init_from is None else str(init_from)
     return cfg
 
 
@@ -101,15 +139,40 @@ def test_cloning_fits_the_reference_then_ppo_trains_and_a_resumed_run_goes_on_cl
     Trainer(_cloning_cfg(12, 14), run, log_tensorboard=False).train(progress=False)
     resumed = Trainer(_cloning_cfg(12, 14), run, resume=True, log_tensorboard=False,
                       total_samples=_cloning_cfg(16, 14).total_samples)
-    assert resumed.cloning is not None and resumed.cloning.teacher is None  # no warm start: all cloned
     resumed.train(progress=False)
     lines = _metrics(run)
     assert [("loss/cloning_loss" in x, "loss/policy_loss" in x) for x in lines] == [(True, False)] * 14 + [
         (False, True)] * 2
     losses = [x["loss/cloning_loss"] for x in lines[:14]]
     assert sum(losses[-3:]) / 3 < 0.5 * sum(losses[:3]) / 3  # the actor learned the reference's actions
-    assert load_checkpoint(run / "checkpoint.pt")["config"]["cloning"]["samples"] == _cloning_cfg(1, 14).cloning.samples
-    done = Trainer(_cloning_cfg(16, 14), run, resume=True, log_tensorboard=False,
-                   total_samples=_cloning_cfg(17, 14).total_samples)
-    assert done.cloning is None  # past its cloning samples a run trains with PPO only
-    done.close()
+    # PPO began with a fresh optimizer: its Adam has taken the two PPO iterations' steps only
+    ppo = resumed.cfg.ppo
+    steps = {int(s["step"]) for s in resumed.ppo.optimizer.state.values()}
+    assert steps == {2 * ppo.epochs * ppo.minibatches}
+
+
+def test_a_run_resumed_mid_cloning_refuses_a_warm_start_that_changed(tmp_path):
+    source = tmp_path / "source.pt"
+    cfg = _cloning_cfg(1, 0)
+    policy = ActorCritic(cfg.policy, cfg.env.obs_dim, 12)
+    save_checkpoint(source, policy, None, cfg, [], {"iteration": 0, "samples": 0, "wall_time": 0.0})
+    run = tmp_path / "run"
+    trainer = Trainer(_cloning_cfg(1, 3, source), run, log_tensorboard=False)
+    trainer.train(progress=False)
+    digest = load_checkpoint(run / "checkpoint.pt")["progress"]["teacher"]
+    assert digest == trainer.cloning.teacher.digest
+    again = Trainer(_cloning_cfg(1, 3, source), run, resume=True, log_tensorboard=False)  # the same: resumes
+    assert again.cloning.teacher.digest == digest
+    again.close()
+    with torch.no_grad():
+        policy.actor.mlp[0].weight.add_(1.0)
+    save_checkpoint(source, policy, None, cfg, [], {"iteration": 0, "samples": 0, "wall_time": 0.0})
+    with pytest.raises(MetalocoError, match="is not the policy this run began cloning from"):
+        Trainer(_cloning_cfg(1, 3, source), run, resume=True, log_tensorboard=False)
+
+
+def test_train_refuses_a_negative_cloning_budget_and_one_for_a_resumed_run(tmp_path):
+    for args, message in ((["--clone-samples", "-1"], "--clone-samples must be >= 0, got -1"),
+                          (["--clone-samples", "5", "--resume"], "a resumed run keeps its own")):
+        result = CliRunner().invoke(app, ["train", "--preset", "smoke", "--out", str(tmp_path / "run"), *args])
+        assert result.exit_code == 2 and message in result.output

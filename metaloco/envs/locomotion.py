@@ -289,10 +289,15 @@ class LocomotionEnv:
     def _mirror_offsets(self) -> None:
         """The action and swing offsets (B, 12) of each slot's robot: the knees-back ones, mirrored on
         knees-forward legs, so a zero action is each robot's own kind of stance (and of swing)."""
-        cfg, mirror = self.cfg, self.params.joint_mirror
-        self.action_offset = torch.tensor(cfg.action_offset * 4, dtype=torch.float32, device=self.device) * mirror
-        self.swing_offset = (torch.tensor(cfg.swing_offset * 4, dtype=torch.float32, device=self.device) * mirror
-                             if any(cfg.swing_offset) else None)
+        self.action_offset, self.swing_offset = self._offsets(self.cfg)
+
+    def _offsets(self, cfg: EnvConfig) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """The action and swing offsets (B, 12) of ``cfg``'s action convention on each slot's robot."""
+        mirror = self.params.joint_mirror
+        action = torch.tensor(cfg.action_offset * 4, dtype=torch.float32, device=self.device) * mirror
+        swing = (torch.tensor(cfg.swing_offset * 4, dtype=torch.float32, device=self.device) * mirror
+                 if any(cfg.swing_offset) else None)
+        return action, swing
 
     def _load_robots(self, ids: torch.Tensor) -> None:
         if not self.pinned:  # pinned slots keep the models the backend was built with
@@ -410,6 +415,19 @@ class LocomotionEnv:
             return offset
         phase, swing = (self.phase, self.swing_offset) if ids is None else (self.phase[ids], self.swing_offset[ids])
         return offset + swing_lift(phase).repeat_interleave(3, dim=-1) * swing
+
+    def convert_action(self, action: torch.Tensor, source: EnvConfig) -> torch.Tensor:
+        """The action (B, 12) that sets the joint targets ``action`` sets under the action convention of ``source``
+        (its offsets and scale): a policy trained under another convention, run here. The same action where the
+        conventions are one."""
+        own = self.cfg
+        if (source.action_offset, source.swing_offset, source.action_scale) == (own.action_offset, own.swing_offset,
+                                                                                own.action_scale):
+            return action
+        offset, swing = self._offsets(source)
+        if swing is not None:
+            offset = offset + swing_lift(self.phase).repeat_interleave(3, dim=-1) * swing
+        return (offset + source.action_scale * action - self._targets_at_zero()) / own.action_scale
 
     @torch.inference_mode()
     def reference_action(self) -> torch.Tensor:

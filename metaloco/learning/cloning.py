@@ -13,17 +13,21 @@ actor's mean to the teacher's clean action, sequence by sequence from the recurr
 the PPO update replays them; the critic fits the rollout's returns, so PPO starts with values of the gaits. The
 teacher of a row is the reference's own joint angles (``LocomotionEnv.reference_action``) where its gait is
 cloned, and the warm-start policy where it is not (the trot a default already walks better than its reference
-plays back: 0.70 of the robots up with no policy, 1.00 with it).
+plays back: 0.70 of the robots up with no policy, 1.00 with it), its actions converted to the run's action
+convention. A teacher whose observation has no lateral command leaves the rows that have one to the reference.
+PPO then starts with a fresh optimizer.
 """
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 
 import torch
 from torch import nn
 
 from metaloco import MetalocoError
+from metaloco.envs.config import EnvConfig
 from metaloco.learning.distributed import World
 from metaloco.learning.policies import ActorCritic
 from metaloco.learning.ppo import PPOConfig
@@ -47,12 +51,30 @@ def cloned_gaits(cfg: CloningConfig, warm_started: bool) -> torch.Tensor:
     return torch.tensor([not warm_started or name in cfg.gaits for name in GAIT_NAMES])
 
 
+@dataclass
+class Teacher:
+    """The warm start's policy as the teacher of the gaits not cloned, with the environment config it was trained
+    in: its action convention (converted to the run's, ``LocomotionEnv.convert_action``) and observation (a
+    teacher that never saw lateral commands, its input at zero weight, would teach the trot to ignore them, so
+    rows with one learn the reference)."""
+
+    policy: ActorCritic
+    env: EnvConfig
+
+    @property
+    def digest(self) -> str:
+        """A short hash of the teacher's weights: a resumed run checks it still learns from the same policy."""
+        state = self.policy.state_dict()
+        return hashlib.sha256(b"".join(state[k].cpu().numpy().tobytes() for k in sorted(state))).hexdigest()[:16]
+
+
 class ReferenceCloning:
     """Collection with teachers' actions and the cloning update, for ``policy`` on ``env``."""
 
-    def __init__(self, policy: ActorCritic, cfg: CloningConfig, teacher: ActorCritic | None, world: World = World()):
+    def __init__(self, policy: ActorCritic, cfg: CloningConfig, teacher: Teacher | None, world: World = World()):
         self.policy, self.teacher, self.world = policy, teacher, world
         self.cloned = cloned_gaits(cfg, teacher is not None).to(policy.log_std.device)
+        self.teacher_knows_lateral = teacher is not None and any(name == "vy_cmd" for name, _ in teacher.env.layout)
         self.teacher_state: torch.Tensor | None = None
 
     @torch.no_grad()
@@ -61,17 +83,20 @@ class ReferenceCloning:
         """Fill ``storage`` with one rollout (its ``actions``: the teachers' clean actions) and its GAE returns;
         returns where the environments now stand, as ``runner.collect_rollout`` does."""
         std = torch.exp(self.policy.log_std)
-        if self.teacher is not None and self.teacher_state is None:
-            self.teacher_state = self.teacher.initial_state(env.num_envs)
+        teacher = self.teacher
+        if teacher is not None and self.teacher_state is None:
+            self.teacher_state = torch.zeros(env.num_envs, teacher.policy.actor_state_size, device=obs.device)
         for _ in range(storage.steps):
             keep = (~starts).float()[:, None]
             state = state * keep
             _, value, next_state = self.policy.step(obs, state)
             label = env.reference_action()
-            if self.teacher is not None:
-                self.teacher_state = self.teacher_state * keep
-                taught, _, self.teacher_state = self.teacher.step(obs, self.teacher_state)
-                label = torch.where(self.cloned[env.cmd.gait][:, None], label, taught)
+            if teacher is not None:
+                taught, self.teacher_state = teacher.policy.actor_step(obs, self.teacher_state * keep)
+                cloned = self.cloned[env.cmd.gait]
+                if not self.teacher_knows_lateral:
+                    cloned = cloned | (env.cmd.vy != 0)
+                label = torch.where(cloned[:, None], label, env.convert_action(taught, teacher.env))
             next_obs, reward, done, info = env.step(label + std * torch.randn_like(label))
             timeout = info["timeout"]
             if timeout.any():

@@ -47,7 +47,11 @@ class PPO:
         self.policy = policy
         self.cfg = cfg
         self.world = world
-        self.optimizer = torch.optim.Adam(policy.parameters(), lr=cfg.learning_rate)
+        self.reset_optimizer()
+
+    def reset_optimizer(self) -> None:
+        """A fresh Adam at the configured learning rate (the start of PPO after reference cloning)."""
+        self.optimizer = torch.optim.Adam(self.policy.parameters(), lr=self.cfg.learning_rate)
 
     def update(self, storage: RolloutStorage) -> dict[str, float]:
         cfg = self.cfg

@@ -24,7 +24,7 @@ from metaloco.config import TrainConfig
 from metaloco.envs.config import ACTION_DIM
 from metaloco.envs.locomotion import LocomotionEnv
 from metaloco.learning.checkpoint import load_checkpoint, save_checkpoint
-from metaloco.learning.cloning import ReferenceCloning
+from metaloco.learning.cloning import ReferenceCloning, Teacher
 from metaloco.learning.distributed import PeerLostError, World, close_world, init_world
 from metaloco.learning.policies import ActorCritic, grow_observation
 from metaloco.learning.ppo import PPO
@@ -135,13 +135,20 @@ class Trainer:
             self.run_dir.mkdir(parents=True, exist_ok=True)
             _write_json(self.run_dir / "config.json", {"code_version": __version__, **cfg.to_dict()})
             _write_json(self.run_dir / "robots.json", [r.to_dict() for r in self.robots])
-        self.cloning = (ReferenceCloning(self.policy, cfg.cloning, self._teacher(), self.world)
-                        if self.samples < cfg.cloning.samples else None)
         if self.world.distributed:
             # Sampling differs by rank; the initial weights (seeded alike) are made identical beyond doubt.
             torch.manual_seed(cfg.seed + 1000 * self.world.rank)
             self.world.broadcast_module(self.policy)
         self.samples_per_iteration = cfg.samples_per_iteration * self.world.size
+        # Reference cloning, until its samples are spent and PPO's first iteration has reset the optimizer.
+        first_ppo = -(-cfg.cloning.samples // self.samples_per_iteration) * self.samples_per_iteration
+        self.cloning = None
+        if 0 < cfg.cloning.samples and self.samples <= first_ppo:
+            self.cloning = ReferenceCloning(self.policy, cfg.cloning, self._teacher(), self.world)
+            saved = data["progress"].get("teacher") if resume else None
+            if saved is not None and self.cloning.teacher is not None and saved != self.cloning.teacher.digest:
+                raise MetalocoError(f"{cfg.init_from} is not the policy this run began cloning from (it changed "
+                                    "since); restore it to resume, or start a new run")
         self.writer = None
         if log_tensorboard and self.world.main:
             from torch.utils.tensorboard import SummaryWriter
@@ -171,6 +178,9 @@ class Trainer:
                 # slow the batched physics down; the update then uses all of them.
                 torch.set_num_threads(1)
                 cloning = self.cloning is not None and self.samples < cfg.cloning.samples
+                if self.cloning is not None and not cloning:  # PPO's first iteration, without cloning's momenta
+                    self.ppo.reset_optimizer()
+                    self.cloning = None
                 collect = self.cloning.collect if cloning else partial(collect_rollout, self.policy)
                 obs, state, starts = collect(self.env, self.storage, obs, state, starts, cfg.ppo.gamma, cfg.ppo.lam)
                 torch.set_num_threads(cfg.torch_threads)
@@ -218,18 +228,18 @@ class Trainer:
             with torch.no_grad():
                 self.policy.log_std.fill_(math.log(self.cfg.init_std))
 
-    def _teacher(self) -> ActorCritic | None:
+    def _teacher(self) -> Teacher | None:
         """Reference cloning's teacher for the gaits it does not clone: the warm start's policy as it was (read
-        again from ``init_from``, so a resumed run has the same); None without a warm start."""
+        again from ``init_from`` on a resume; its digest is checked); None without a warm start."""
         if self.cfg.init_from is None:
             return None
         teacher = copy.deepcopy(self.policy)
-        self._load_policy(teacher, Path(self.cfg.init_from))
-        return teacher.requires_grad_(False)
+        source = self._load_policy(teacher, Path(self.cfg.init_from))
+        return Teacher(teacher.requires_grad_(False), source.env)
 
-    def _load_policy(self, policy: ActorCritic, path: Path) -> None:
+    def _load_policy(self, policy: ActorCritic, path: Path) -> TrainConfig:
         """Load the policy of checkpoint ``path`` into ``policy`` (same architecture; an observation that grew, the
-        actor's or the critic's, gets the new inputs at zero weight, ``grow_observation``)."""
+        actor's or the critic's, gets the new inputs at zero weight, ``grow_observation``); returns its config."""
         source = load_checkpoint(path)
         source_cfg = TrainConfig.from_dict(source["config"])
         arch = source_cfg.policy.arch
@@ -244,12 +254,15 @@ class Trainer:
             policy.load_state_dict(weights)
         except RuntimeError as err:
             raise MetalocoError(f"--init-from {path}: its policy does not fit this run's ({err})") from None
+        return source_cfg
 
     def save(self, path: Path | None = None) -> None:
         if not self.world.main:
             return
-        save_checkpoint(path or self.checkpoint_path, self.policy, self.ppo.optimizer, self.cfg, self.robots,
-                        {"iteration": self.iteration, "samples": self.samples, "wall_time": self.wall_time})
+        progress = {"iteration": self.iteration, "samples": self.samples, "wall_time": self.wall_time}
+        if self.cloning is not None and self.cloning.teacher is not None:
+            progress["teacher"] = self.cloning.teacher.digest
+        save_checkpoint(path or self.checkpoint_path, self.policy, self.ppo.optimizer, self.cfg, self.robots, progress)
 
     def close(self) -> None:
         self.env.close()
