@@ -349,7 +349,7 @@ def _per_group(totals: dict[str, float]) -> dict[str, float]:
 
 
 class _ProgressBar:
-    """Iteration, samples/s, reward, episode length, falls and ETA, on stderr."""
+    """Iteration, reference cloning while it lasts, samples/s, reward, episode length, falls and ETA, on stderr."""
 
     def __init__(self, total: int, done: int, enabled: bool):
         self.enabled = enabled
@@ -369,7 +369,8 @@ class _ProgressBar:
         if not self.enabled:
             return
         fmt = lambda v, spec: "-" if v is None else format(v, spec)  # noqa: E731
-        info = (f"{r['samples_per_s']:.0f} samples/s  reward {fmt(r['step_reward'], '.3f')}  "
+        phase = "cloning  " if "loss/cloning_loss" in r else ""
+        info = (f"{phase}{r['samples_per_s']:.0f} samples/s  reward {fmt(r['step_reward'], '.3f')}  "
                 f"len {fmt(r['episode_length'], '.0f')}  falls {fmt(r['fall_rate'], '.2f')}")
         self.progress.update(self.task, completed=r["iteration"], info=info)
 
