@@ -174,6 +174,8 @@ def train(
     knee_spread: float | None = typer.Option(None, help="Draw each generated robot's nominal knee angle within this "
                                                         "many rad of its template's (preset: 0)."),
     k: int | None = typer.Option(None, help="Episodes per meta-episode (K; default 5)."),
+    hard_robots: float | None = typer.Option(None, help="Share of each meta-episode's robot draws weighted by the "
+                                                        "robots' recent fall rates (preset: 0, uniform)."),
     samples: int | None = typer.Option(None, help="Total environment samples (overrides the preset; with --resume, "
                                                   "extends the run to this budget)."),
     seed: int = typer.Option(0, help="Seed of initialization and sampling."),
@@ -226,6 +228,10 @@ def train(
         if k <= 0:
             fail("-k must be positive")
         cfg.env.meta_episode_length = k
+    if hard_robots is not None:
+        if not 0.0 <= hard_robots <= 1.0:
+            fail(f"--hard-robots must be a share in [0, 1], got {hard_robots}")
+        cfg.env.hard_robot_share = hard_robots
     if samples is not None:
         cfg.total_samples = samples
     if init_from is None and preset_name in WARM_STARTED and not resume:

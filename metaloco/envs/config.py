@@ -203,11 +203,15 @@ class EnvConfig:
     observation: str = "forward"  # OBS_LAYOUTS key
     privileged: tuple[str, ...] = ()  # PRIVILEGED keys: the critic's extra inputs (an asymmetric critic)
     divergence_velocity: float = 100.0  # |qvel| above this counts as a physics divergence
+    # Share of the robot draws weighted by each robot's recent fall rate (envs.robot_curriculum); 0: uniform.
+    hard_robot_share: float = 0.0
     seed: int = 0
     threads: int | None = None  # physics threads; default: all cores
 
     def __post_init__(self) -> None:
         obs_layout(self.observation)
+        if not 0.0 <= self.hard_robot_share <= 1.0:
+            raise ValueError(f"hard_robot_share must be a share in [0, 1], got {self.hard_robot_share}")
         unknown = sorted(set(self.privileged) - set(PRIVILEGED))
         if unknown:
             raise ValueError(f"unknown privileged inputs {', '.join(unknown)}; known: {', '.join(PRIVILEGED)}")

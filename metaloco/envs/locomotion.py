@@ -38,6 +38,7 @@ from metaloco.envs.joystick import (
 from metaloco.envs.math import quat_rotate_inverse, roll_pitch_yaw, to_heading, yaw_quat
 from metaloco.envs.randomization import randomize_model
 from metaloco.envs.rewards import RewardInputs, reward_terms, total_reward
+from metaloco.envs.robot_curriculum import RobotCurriculum
 from metaloco.motion.gait import GAIT_NAMES, swing_lift
 from metaloco.motion.reference import (
     Command,
@@ -122,6 +123,7 @@ class LocomotionEnv:
         self.pinned = robot_assignment is not None
         assignment = robot_assignment if self.pinned else [i % self.num_robots for i in range(n)]
         self.env_robot = torch.tensor(assignment, dtype=torch.long, device=dev)
+        self.robot_curriculum = RobotCurriculum(self.num_robots, cfg.hard_robot_share, dev)
         self.robot_layout = torch.tensor([LAYOUT_NAMES.index(r.layout) for r in robots], dtype=torch.long, device=dev)
         if backend is None or isinstance(backend, str):
             backend = make_backend(backend or "cpu", [self._slot_model(int(r), i) for i, r in enumerate(assignment)],
@@ -283,8 +285,7 @@ class LocomotionEnv:
     def _draw_robots(self, ids: torch.Tensor) -> None:
         """The robots slots ``ids`` move to (pinned slots keep theirs); ``_load_robots`` puts them in."""
         if not self.pinned:
-            self.env_robot[ids] = torch.randint(0, self.num_robots, (len(ids),), generator=self.torch_gen,
-                                                device=self.device)
+            self.env_robot[ids] = self.robot_curriculum.draw(len(ids), self.torch_gen)
 
     def _mirror_offsets(self) -> None:
         """The action and swing offsets (B, 12) of each slot's robot: the knees-back ones, mirrored on
@@ -477,6 +478,7 @@ class LocomotionEnv:
         # reference evaluation serves this step's rewards and the restarts' initial states (the reference
         # is the largest part of the env math), unless the restarts' floors change first (the curriculum).
         restart = done.nonzero().squeeze(-1)
+        self.robot_curriculum.record(self.env_robot[restart], fell[restart])
         self.episode_in_meta[restart] += 1
         switch = restart[self.episode_in_meta[restart] >= cfg.meta_episode_length]
         self.episode_in_meta[switch] = 0

@@ -1,0 +1,41 @@
+"""Which robot a slot trains on next: uniformly, or weighted towards the robots that fall.
+
+A universal policy's failures sit in the tail of the morphology distribution. On the 40 unseen test robots the
+layouts runs' walk falls came from two Go1 robots of extreme proportions (one, 0.32 m of thigh on a 0.12 m calf,
+tipped over in 47 of 48 episodes), while robots drawn uniformly give such shapes their share of the samples
+only. With ``EnvConfig.hard_robot_share`` set, that share of the draws (at every meta-episode's start) picks a
+robot with probability in proportion to its recent fall rate, the rest uniformly, so the robots that still fall
+get more of the experience, as a terrain curriculum gives it to the levels a robot does not yet pass.
+
+A robot's fall rate is a running mean over its episodes (falls 1, time-outs 0) with weight ``RATE`` per episode;
+it is not saved in checkpoints, so a resumed run learns it again within a few dozen episodes per robot.
+"""
+
+from __future__ import annotations
+
+import torch
+
+RATE = 0.05  # weight of each new episode in a robot's running fall rate
+FLOOR = 1e-3  # every robot keeps this much weight in the fall-weighted draw
+
+
+class RobotCurriculum:
+    def __init__(self, num_robots: int, hard_share: float, device: torch.device | str = "cpu"):
+        self.num_robots, self.hard_share = num_robots, hard_share
+        self.fall_rate = torch.zeros(num_robots, device=device)
+
+    def record(self, robots: torch.Tensor, fell: torch.Tensor) -> None:
+        """Episodes of ``robots`` (k,) ended, ``fell`` (k,) bool where by a fall."""
+        episodes = torch.zeros_like(self.fall_rate).index_add_(0, robots, torch.ones_like(fell, dtype=torch.float32))
+        falls = torch.zeros_like(self.fall_rate).index_add_(0, robots, fell.float())
+        self.fall_rate += RATE * (falls - episodes * self.fall_rate)
+        self.fall_rate.clamp_(0.0, 1.0)
+
+    def draw(self, k: int, generator: torch.Generator) -> torch.Tensor:
+        """``k`` robot indices; with no hard share exactly the uniform draw (the same random numbers)."""
+        uniform = torch.randint(0, self.num_robots, (k,), generator=generator, device=self.fall_rate.device)
+        if self.hard_share == 0.0 or k == 0:
+            return uniform
+        hard = torch.multinomial(self.fall_rate + FLOOR, k, replacement=True, generator=generator)
+        pick = torch.rand(k, generator=generator, device=self.fall_rate.device) < self.hard_share
+        return torch.where(pick, hard, uniform)
