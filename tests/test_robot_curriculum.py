@@ -50,6 +50,9 @@ def test_the_environment_records_its_episodes_and_draws_the_robot_that_falls():
         env.step(torch.zeros(8, 12))
     assert (env.env_robot == 1).all()  # every slot's next meta-episode is on it
     assert 0.0 < env.robot_curriculum.fall_rate[1] < 1.0  # its time-outs pull its rate down
+    rate = float(env.robot_curriculum.fall_rate[1])
+    assert env.curriculum_stats() == {"robots/fall_rate_mean": pytest.approx(rate / 2),
+                                      "robots/fall_rate_max": pytest.approx(rate), "robots/falling": 1}
     env.close()
     with pytest.raises(ValueError, match="hard_robot_share must be a share"):
         EnvConfig(hard_robot_share=1.5)

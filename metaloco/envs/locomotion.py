@@ -278,9 +278,10 @@ class LocomotionEnv:
             self.backend.set_models(changed, models)
             self.ground.update(changed, models)
 
-    def terrain_stats(self) -> dict[str, float]:
-        """The curriculum's levels for the logs (empty without one)."""
-        return {} if self.curriculum is None else self.curriculum.stats()
+    def curriculum_stats(self) -> dict[str, float]:
+        """The terrain curriculum's levels and the robot curriculum's fall rates, where they are on, for the logs."""
+        stats = {} if self.curriculum is None else self.curriculum.stats()
+        return stats | self.robot_curriculum.stats()
 
     def _draw_robots(self, ids: torch.Tensor) -> None:
         """The robots slots ``ids`` move to (pinned slots keep theirs); ``_load_robots`` puts them in."""

@@ -39,3 +39,11 @@ class RobotCurriculum:
         hard = torch.multinomial(self.fall_rate + FLOOR, k, replacement=True, generator=generator)
         pick = torch.rand(k, generator=generator, device=self.fall_rate.device) < self.hard_share
         return torch.where(pick, hard, uniform)
+
+    def stats(self) -> dict[str, float]:
+        """For the logs, where the draws are weighted: the fall rates' mean and largest, and the robots above 0.1."""
+        if self.hard_share == 0.0:
+            return {}
+        rate = self.fall_rate
+        return {"robots/fall_rate_mean": float(rate.mean()), "robots/fall_rate_max": float(rate.max()),
+                "robots/falling": int((rate > 0.1).sum())}

@@ -290,7 +290,7 @@ class Trainer:
             "action_std": float(torch.exp(self.policy.log_std.detach()).mean()),
             **{k: v / steps for k, v in totals.items() if k.startswith("term/")},
             **{k: v for k, v in totals.items() if k.startswith("loss/")},
-            **self.env.terrain_stats(),  # this rank's slots
+            **self.env.curriculum_stats(),  # this rank's slots
             **_per_group(totals),
         }
         if not self.world.main:
