@@ -176,3 +176,25 @@ def test_train_refuses_a_negative_cloning_budget_and_one_for_a_resumed_run(tmp_p
                           (["--clone-samples", "5", "--resume"], "a resumed run keeps its own")):
         result = CliRunner().invoke(app, ["train", "--preset", "smoke", "--out", str(tmp_path / "run"), *args])
         assert result.exit_code == 2 and message in result.output
+
+
+@pytest.mark.parametrize("share", [0.0, 1.0])
+def test_the_student_share_executes_the_students_action_and_labels_it_by_the_teacher(share):
+    env = _env(3)
+    env.set_commands(torch.full((3,), 0.3), torch.zeros(3), gait=torch.tensor([gait_index("walk")] * 3))
+    obs = env.reset()
+    torch.manual_seed(1)
+    policy = ActorCritic(preset("smoke").policy, env.cfg.obs_dim, 12)
+    with torch.no_grad():
+        policy.log_std.fill_(-30.0)  # no exploration noise: the executed action is the chosen one
+    cloning = ReferenceCloning(policy, CloningConfig(student_share=share), None)
+    storage = RolloutStorage(6, 3, env.cfg.critic_obs_dim, 12, policy.state_size)
+    cloning.collect(env, storage, obs, policy.initial_state(3), torch.ones(3, dtype=torch.bool), 0.95, 0.95)
+    with torch.no_grad():
+        student, _ = policy.sequence(storage.obs, policy.initial_state(3), storage.starts)
+    executed = storage.obs[1:, :, -12:]  # each next observation ends with the action just executed
+    assert torch.allclose(executed, (student if share else storage.actions)[:-1], atol=1e-5)
+    assert (student - storage.actions).abs().amax() > 0.1  # the labels stay the reference's
+    env.close()
+    with pytest.raises(MetalocoError, match="student_share must be a share"):
+        ReferenceCloning(policy, CloningConfig(student_share=2.0), None)

@@ -7,8 +7,8 @@ their references alone, sent as PD targets with no policy at all, keep 0.62-0.90
 (``benchmarks/reference_playback.py``). The reference is a privileged teacher the deployed policy never has
 (SPEC 11: no reference generator at run time), so it is learned as a starting point, not kept as an input.
 
-A cloning iteration collects a rollout in which each environment executes its teacher's action plus the
-policy's exploration noise (so the states include recoveries from actions off the teacher's), and then fits the
+A cloning iteration collects a rollout in which each environment executes its teacher's action, or (a share of
+them, ``CloningConfig.student_share``) the policy's own, plus the policy's exploration noise, and then fits the
 actor's mean to the teacher's clean action, sequence by sequence from the recurrent state it collected with, as
 the PPO update replays them; the critic fits the rollout's returns, so PPO starts with values of the gaits. The
 teacher of a row is the reference's own joint angles (``LocomotionEnv.reference_action``) where its gait is
@@ -41,6 +41,13 @@ class CloningConfig:
     # Gaits whose rows learn the reference's joint angles; the others learn the warm-start policy's actions
     # (without a warm start every gait is cloned).
     gaits: tuple[str, ...] = ("walk", "pace", "bound", "pronk", "stand")
+    # Share of the environments that execute the student's own action in a rollout (drawn anew each rollout),
+    # labelled by the teacher all the same, as DAgger does: the states a student visits on its own are where
+    # it must know the teacher's action. 0: every environment executes its teacher's (behaviour cloning). With 0,
+    # 1.5 M samples from the joystick line's v7 fitted the labels to a mean squared error of 0.0015, yet the student
+    # stood through only 0.38 of the field test's 10 s stands and walked through 0.05-0.18 of its walks (the references
+    # alone, played back for 5 s: 1.00 and 0.85-0.90).
+    student_share: float = 0.5
 
 
 def cloned_gaits(cfg: CloningConfig, warm_started: bool) -> torch.Tensor:
@@ -74,6 +81,9 @@ class ReferenceCloning:
     def __init__(self, policy: ActorCritic, cfg: CloningConfig, teacher: Teacher | None, world: World = World()):
         self.policy, self.teacher, self.world = policy, teacher, world
         self.cloned = cloned_gaits(cfg, teacher is not None).to(policy.log_std.device)
+        if not 0.0 <= cfg.student_share <= 1.0:
+            raise MetalocoError(f"cloning's student_share must be a share in [0, 1], got {cfg.student_share}")
+        self.student_share = cfg.student_share
         self.teacher_knows_lateral = teacher is not None and any(name == "vy_cmd" for name, _ in teacher.env.layout)
         self.teacher_state: torch.Tensor | None = None
 
@@ -86,10 +96,11 @@ class ReferenceCloning:
         teacher = self.teacher
         if teacher is not None and self.teacher_state is None:
             self.teacher_state = torch.zeros(env.num_envs, teacher.policy.actor_state_size, device=obs.device)
+        by_student = (torch.rand(env.num_envs, device=obs.device) < self.student_share)[:, None]
         for _ in range(storage.steps):
             keep = (~starts).float()[:, None]
             state = state * keep
-            _, value, next_state = self.policy.step(obs, state)
+            mean, value, next_state = self.policy.step(obs, state)
             label = env.reference_action()
             if teacher is not None:
                 taught, self.teacher_state = teacher.policy.actor_step(obs, self.teacher_state * keep)
@@ -97,7 +108,8 @@ class ReferenceCloning:
                 if not self.teacher_knows_lateral:
                     cloned = cloned | (env.cmd.vy != 0)
                 label = torch.where(cloned[:, None], label, env.convert_action(taught, teacher.env))
-            next_obs, reward, done, info = env.step(label + std * torch.randn_like(label))
+            executed = torch.where(by_student, mean, label)
+            next_obs, reward, done, info = env.step(executed + std * torch.randn_like(label))
             timeout = info["timeout"]
             if timeout.any():
                 ids = timeout.nonzero().squeeze(-1)
