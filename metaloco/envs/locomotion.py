@@ -409,13 +409,16 @@ class LocomotionEnv:
             lo, hi = self.cfg.randomization.actuator_delay_steps
             self.delay[ids] = torch.randint(lo, hi + 1, (k,), generator=self.torch_gen, device=self.device)
 
-    def _targets_at_zero(self, ids: torch.Tensor | None = None) -> torch.Tensor:
+    def _targets_at_zero(self, ids: torch.Tensor | None = None,
+                         offsets: tuple[torch.Tensor, torch.Tensor | None] | None = None) -> torch.Tensor:
         """The joint targets of a zero action in slots ``ids`` (all: None) now: the action offset, and the swing
-        offset of each leg as far as its phase has it lifted (``EnvConfig.swing_offset``)."""
-        offset = self.action_offset if ids is None else self.action_offset[ids]
-        if self.swing_offset is None:
+        offset of each leg as far as its phase has it lifted (``EnvConfig.swing_offset``); ``offsets``: another
+        convention's (``_offsets``), for every slot."""
+        action_offset, swing_offset = offsets or (self.action_offset, self.swing_offset)
+        offset = action_offset if ids is None else action_offset[ids]
+        if swing_offset is None:
             return offset
-        phase, swing = (self.phase, self.swing_offset) if ids is None else (self.phase[ids], self.swing_offset[ids])
+        phase, swing = (self.phase, swing_offset) if ids is None else (self.phase[ids], swing_offset[ids])
         return offset + swing_lift(phase).repeat_interleave(3, dim=-1) * swing
 
     def convert_action(self, action: torch.Tensor, source: EnvConfig) -> torch.Tensor:
@@ -426,10 +429,8 @@ class LocomotionEnv:
         if (source.action_offset, source.swing_offset, source.action_scale) == (own.action_offset, own.swing_offset,
                                                                                 own.action_scale):
             return action
-        offset, swing = self._offsets(source)
-        if swing is not None:
-            offset = offset + swing_lift(self.phase).repeat_interleave(3, dim=-1) * swing
-        return (offset + source.action_scale * action - self._targets_at_zero()) / own.action_scale
+        targets = self._targets_at_zero(offsets=self._offsets(source)) + source.action_scale * action
+        return (targets - self._targets_at_zero()) / own.action_scale
 
     @torch.inference_mode()
     def reference_action(self) -> torch.Tensor:
