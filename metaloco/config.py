@@ -183,7 +183,10 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
         # template's (`train --knee-spread 0.4`), which would put an imported robot's -1.5 rad among the ANYmal-C
         # stances (-1.12), halved the 32 M-sample policy's reward per step on these robots (0.32 -> 0.17, 64 slots
         # x 150 steps) and it stayed there for the 2.3 M samples run with it: a change for a longer run.
+        # The learning rate adapts to a KL of 0.01 per minibatch, as the joystick preset's does: at the fixed 3e-4
+        # the line's 38.85 M-sample leg (v5) ran at a KL of 0.047 with 43% of its samples clipped throughout.
         cfg.num_robots, cfg.total_samples, cfg.init_std = 60, 16_000_000, 0.15
+        cfg.ppo.desired_kl = 0.01
         return cfg
     if name in ("paper", "sim2real"):
         # The paper's budget and hyperparameters; minibatches are 512 sequences of 16 steps (SPEC 8 leaves

@@ -4,12 +4,14 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
 
 from metaloco import MetalocoError
 from metaloco.cli import app
+from metaloco.config import preset
 from metaloco.evaluation.study import STUDIES, execute, experiment, plan_study, run_state, study_runs
 from metaloco.learning.checkpoint import load_checkpoint
 from metaloco.learning.runner import Trainer
@@ -34,6 +36,8 @@ def test_study_configs():
     assert set(mixed.layouts) == {"back", "forward", "facing", "apart"}
     assert back.total_samples == mixed.total_samples and back.num_robots == mixed.num_robots == 48
     assert back.init_from == mixed.init_from is not None  # both start from the shipped default
+    assert back.ppo.desired_kl is None and mixed.ppo.desired_kl is None  # the rate both arms are pinned to ...
+    assert preset("laptop_layouts").ppo.desired_kl == 0.01  # ... whatever the preset's schedule
     assert [name for name, _ in study_runs("k", 2, "smoke", variants=("k1",))] == ["k1_seed0", "k1_seed1"]
     with pytest.raises(MetalocoError, match="unknown study"):
         study_runs("size", 1, "smoke")
@@ -158,3 +162,11 @@ def test_ray_executor_without_ray_says_how_to_install(tmp_path, monkeypatch):
     plan = plan_study("k", 1, "smoke", tmp_path / "k", samples=ONE_ITERATION, variants=("k1",))
     with pytest.raises(MetalocoError, match=r"needs Ray: pip install 'metaloco\[ray\]'"):
         execute(plan, "ray")
+
+
+def test_layouts_study_recognizes_its_published_mixed_arm():
+    """The mixed arm of the layouts study was trained once and published: today's study plans the same
+    experiment, so on a machine holding that run the study evaluates it rather than training it again."""
+    published = json.loads((Path(__file__).parents[1] / "docs/results/layouts/mixed_16M/config.json").read_text())
+    mixed = dict(study_runs("layouts", 1, "laptop_layouts"))["mixed_seed0"]
+    assert experiment(published) == experiment(json.loads(json.dumps(mixed.to_dict())))

@@ -33,6 +33,7 @@ class Variant:
     meta_episode_length: int | None = None  # None: the preset's
     templates: tuple[str, ...] | None = None  # None: the preset's
     layouts: tuple[str, ...] | None = None  # None: the preset's
+    fixed_learning_rate: bool = False  # True: PPO's rate stays at its initial value whatever the preset's schedule
 
 
 STUDIES = {
@@ -42,11 +43,12 @@ STUDIES = {
           Variant("k5", "gru", meta_episode_length=5)),
     # What mixing leg layouts costs or gains (with --preset laptop_layouts): the same budget and number of robots
     # (48) on knees-back Go1 and Aliengo robots only, and on every layout of them with ANYmal-C robots, each
-    # template and layout once. Both mixes are pinned here, so the study means the same whatever the preset's
-    # own mix becomes.
-    "layouts": (Variant("knees_back", "gru", 48, templates=("go1", "aliengo"), layouts=("back",)),
+    # template and layout once. Both mixes are pinned here, and so is the fixed learning rate both were first
+    # run with, so the study means the same whatever the preset's own mix and schedule become.
+    "layouts": (Variant("knees_back", "gru", 48, templates=("go1", "aliengo"), layouts=("back",),
+                        fixed_learning_rate=True),
                 Variant("mixed", "gru", 48, templates=("go1", "aliengo", "anymal_c"),
-                        layouts=("back", "forward", "facing", "apart"))),
+                        layouts=("back", "forward", "facing", "apart"), fixed_learning_rate=True)),
 }
 
 
@@ -104,6 +106,8 @@ def study_runs(study: str, seeds: int, preset_name: str, samples: int | None = N
                 cfg.templates = variant.templates
             if variant.layouts is not None:
                 cfg.layouts = variant.layouts
+            if variant.fixed_learning_rate:
+                cfg.ppo.desired_kl = None
             if preset_name in WARM_STARTED:  # as `metaloco train` starts them: every variant from the same policy
                 cfg.init_from = str(default_policy_path())
             if samples is not None:
