@@ -185,7 +185,11 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
         # x 150 steps) and it stayed there for the 2.3 M samples run with it: a change for a longer run.
         # The learning rate adapts to a KL of 0.01 per minibatch, as the joystick preset's does: at the fixed 3e-4
         # the line's 38.85 M-sample leg (v5) ran at a KL of 0.047 with 43% of its samples clipped throughout.
+        # Backward commands reach -0.8 m/s (the default's -0.5): the 38.85 M-sample policy tracked the ANYmal-style
+        # corpus models within 0.024-0.043 m/s walking forward at 0.1-0.4 m/s and 0.043-0.098 backward, its worst
+        # at -0.4, the edge of the range it was trained on.
         cfg.num_robots, cfg.total_samples, cfg.init_std = 60, 16_000_000, 0.15
+        cfg.env.v_cmd_range = (-0.8, 1.0)
         cfg.ppo.desired_kl = 0.01
         return cfg
     if name in ("paper", "sim2real"):

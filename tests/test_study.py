@@ -36,8 +36,10 @@ def test_study_configs():
     assert set(mixed.layouts) == {"back", "forward", "facing", "apart"}
     assert back.total_samples == mixed.total_samples and back.num_robots == mixed.num_robots == 48
     assert back.init_from == mixed.init_from is not None  # both start from the shipped default
-    assert back.ppo.desired_kl is None and mixed.ppo.desired_kl is None  # the rate both arms are pinned to ...
-    assert preset("laptop_layouts").ppo.desired_kl == 0.01  # ... whatever the preset's schedule
+    for arm in (back, mixed):  # the settings both arms are pinned to ...
+        assert arm.ppo.desired_kl is None and arm.env.v_cmd_range == (-0.5, 1.0)
+    layouts = preset("laptop_layouts")  # ... whatever the preset's
+    assert layouts.ppo.desired_kl == 0.01 and layouts.env.v_cmd_range == (-0.8, 1.0)
     assert [name for name, _ in study_runs("k", 2, "smoke", variants=("k1",))] == ["k1_seed0", "k1_seed1"]
     with pytest.raises(MetalocoError, match="unknown study"):
         study_runs("size", 1, "smoke")

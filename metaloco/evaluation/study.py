@@ -15,6 +15,7 @@ import json
 import shutil
 import time
 from dataclasses import dataclass, field
+from functools import reduce
 from pathlib import Path
 
 from metaloco import MetalocoError
@@ -33,8 +34,11 @@ class Variant:
     meta_episode_length: int | None = None  # None: the preset's
     templates: tuple[str, ...] | None = None  # None: the preset's
     layouts: tuple[str, ...] | None = None  # None: the preset's
-    fixed_learning_rate: bool = False  # True: PPO's rate stays at its initial value whatever the preset's schedule
+    # (dotted config field, value) pairs set after the preset's: what a study holds where the preset has moved on
+    pinned: tuple[tuple[str, object], ...] = ()
 
+
+_LAYOUTS_STUDY_SETTINGS = (("ppo.desired_kl", None), ("env.v_cmd_range", (-0.5, 1.0)))
 
 STUDIES = {
     "arch": (Variant("gru", "gru"), Variant("mlp", "mlp"), Variant("mlp_hist", "mlp_hist")),
@@ -43,12 +47,13 @@ STUDIES = {
           Variant("k5", "gru", meta_episode_length=5)),
     # What mixing leg layouts costs or gains (with --preset laptop_layouts): the same budget and number of robots
     # (48) on knees-back Go1 and Aliengo robots only, and on every layout of them with ANYmal-C robots, each
-    # template and layout once. Both mixes are pinned here, and so is the fixed learning rate both were first
-    # run with, so the study means the same whatever the preset's own mix and schedule become.
+    # template and layout once. Both mixes are pinned here, and so are the preset's settings both were first run
+    # with (a fixed learning rate, the default's command range), so the study means the same whatever the
+    # preset's own mix and settings become.
     "layouts": (Variant("knees_back", "gru", 48, templates=("go1", "aliengo"), layouts=("back",),
-                        fixed_learning_rate=True),
+                        pinned=_LAYOUTS_STUDY_SETTINGS),
                 Variant("mixed", "gru", 48, templates=("go1", "aliengo", "anymal_c"),
-                        layouts=("back", "forward", "facing", "apart"), fixed_learning_rate=True)),
+                        layouts=("back", "forward", "facing", "apart"), pinned=_LAYOUTS_STUDY_SETTINGS)),
 }
 
 
@@ -106,8 +111,9 @@ def study_runs(study: str, seeds: int, preset_name: str, samples: int | None = N
                 cfg.templates = variant.templates
             if variant.layouts is not None:
                 cfg.layouts = variant.layouts
-            if variant.fixed_learning_rate:
-                cfg.ppo.desired_kl = None
+            for path, value in variant.pinned:
+                *parents, name = path.split(".")
+                setattr(reduce(getattr, parents, cfg), name, value)
             if preset_name in WARM_STARTED:  # as `metaloco train` starts them: every variant from the same policy
                 cfg.init_from = str(default_policy_path())
             if samples is not None:
