@@ -17,11 +17,24 @@ from metaloco.robots.spec import load_template
 def test_fall_rates_are_running_means_over_each_robots_episodes():
     curriculum = RobotCurriculum(3, 0.5)
     curriculum.record(torch.tensor([0, 0, 1]), torch.tensor([True, False, True]))
-    assert curriculum.fall_rate.tolist() == pytest.approx([RATE, RATE, 0.0])
+    two = (1 - (1 - RATE) ** 2) / 2  # two episodes in a row, half of them falls
+    assert curriculum.fall_rate.tolist() == pytest.approx([two, RATE, 0.0])
     curriculum.record(torch.tensor([0]), torch.tensor([True]))
-    assert curriculum.fall_rate[0] == pytest.approx(RATE + RATE * (1 - RATE))
+    assert curriculum.fall_rate[0] == pytest.approx(two * (1 - RATE) + RATE)
     curriculum.record(torch.tensor([], dtype=torch.long), torch.tensor([], dtype=torch.bool))  # nothing ended
-    assert curriculum.fall_rate[0] == pytest.approx(RATE + RATE * (1 - RATE))
+    assert curriculum.fall_rate[0] == pytest.approx(two * (1 - RATE) + RATE)
+
+
+def test_many_episodes_ending_together_weigh_as_many_in_a_row():
+    """40 falls of one robot in one step move its rate as 40 falls one after the other, not past 1."""
+    together, one_by_one = RobotCurriculum(2, 0.5), RobotCurriculum(2, 0.5)
+    together.fall_rate[1] = 1.0
+    one_by_one.fall_rate[1] = 1.0
+    together.record(torch.tensor([0] * 40 + [1] * 40), torch.tensor([True] * 40 + [False] * 40))
+    for _ in range(40):
+        one_by_one.record(torch.tensor([0, 1]), torch.tensor([True, False]))
+    assert together.fall_rate.tolist() == pytest.approx(one_by_one.fall_rate.tolist())
+    assert together.fall_rate.tolist() == pytest.approx([1 - (1 - RATE) ** 40, (1 - RATE) ** 40])
 
 
 def test_draws_are_uniform_without_a_hard_share_and_weighted_by_falls_with_one():

@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 from metaloco import MetalocoError
 from metaloco.cli import app
 from metaloco.config import preset
-from metaloco.evaluation.study import STUDIES, execute, experiment, plan_study, run_state, study_runs
+from metaloco.evaluation.study import STUDIES, Variant, execute, experiment, plan_study, run_state, study_runs
 from metaloco.learning.checkpoint import load_checkpoint
 from metaloco.learning.runner import Trainer
 
@@ -23,7 +23,7 @@ def invoke(*args):
     return CliRunner().invoke(app, [str(a) for a in args])
 
 
-def test_study_configs():
+def test_study_configs(monkeypatch):
     runs = dict(study_runs("robots", 2, "smoke"))
     assert list(runs) == ["gru_32_seed0", "gru_32_seed1", "gru_8_seed0", "gru_8_seed1", "mlp_8_seed0", "mlp_8_seed1"]
     assert [(c.policy.arch, c.num_robots, c.seed) for c in runs.values()][::2] == [("gru", 32, 0), ("gru", 8, 0),
@@ -43,6 +43,11 @@ def test_study_configs():
     assert [name for name, _ in study_runs("k", 2, "smoke", variants=("k1",))] == ["k1_seed0", "k1_seed1"]
     with pytest.raises(MetalocoError, match="unknown study"):
         study_runs("size", 1, "smoke")
+    with pytest.raises(MetalocoError, match="study 'layouts' runs on --preset laptop_layouts .*not 'laptop_joystick'"):
+        study_runs("layouts", 1, "laptop_joystick")  # its pins would undo the joystick's command range
+    monkeypatch.setitem(STUDIES, "typo", (Variant("v", "gru", pinned=(("ppo.desired_kll", None),)),))
+    with pytest.raises(MetalocoError, match="study 'typo' pins ppo.desired_kll, which is no config field"):
+        study_runs("typo", 1, "smoke")
     with pytest.raises(MetalocoError, match="unknown variant k3 of study 'k'; known: k1, k2, k5"):
         study_runs("k", 1, "smoke", variants=("k3",))
 

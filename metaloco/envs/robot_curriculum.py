@@ -7,7 +7,8 @@ only. With ``EnvConfig.hard_robot_share`` set, that share of the draws (at every
 robot with probability in proportion to its recent fall rate, the rest uniformly, so the robots that still fall
 get more of the experience, as a terrain curriculum gives it to the levels a robot does not yet pass.
 
-A robot's fall rate is a running mean over its episodes (falls 1, time-outs 0) with weight ``RATE`` per episode;
+A robot's fall rate is a running mean over its episodes (falls 1, time-outs 0) with weight ``RATE`` per episode
+(episodes that end in the same step count as that many in a row with their mean outcome);
 it is not saved in checkpoints, so a resumed run learns it again within a few dozen episodes per robot.
 """
 
@@ -28,8 +29,10 @@ class RobotCurriculum:
         """Episodes of ``robots`` (k,) ended, ``fell`` (k,) bool where by a fall."""
         episodes = torch.zeros_like(self.fall_rate).index_add_(0, robots, torch.ones_like(fell, dtype=torch.float32))
         falls = torch.zeros_like(self.fall_rate).index_add_(0, robots, fell.float())
-        self.fall_rate += RATE * (falls - episodes * self.fall_rate)
-        self.fall_rate.clamp_(0.0, 1.0)
+        # n episodes ending together weigh as n in a row with their mean outcome: episodes that start together
+        # end together, dozens per robot at a GPU's thousands of environments
+        kept = (1.0 - RATE) ** episodes
+        self.fall_rate.mul_(kept).add_((1.0 - kept) * falls / episodes.clamp(min=1.0))
 
     def draw(self, k: int, generator: torch.Generator) -> torch.Tensor:
         """``k`` robot indices; with no hard share exactly the uniform draw (the same random numbers)."""

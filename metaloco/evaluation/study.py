@@ -14,7 +14,7 @@ from __future__ import annotations
 import json
 import shutil
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from functools import reduce
 from pathlib import Path
 
@@ -55,6 +55,8 @@ STUDIES = {
                 Variant("mixed", "gru", 48, templates=("go1", "aliengo", "anymal_c"),
                         layouts=("back", "forward", "facing", "apart"), pinned=_LAYOUTS_STUDY_SETTINGS)),
 }
+STUDY_PRESETS = {"layouts": ("laptop_layouts",)}
+"""Studies whose pinned settings belong to certain presets, and those presets (the rest run on any)."""
 
 
 @dataclass
@@ -92,6 +94,9 @@ def study_runs(study: str, seeds: int, preset_name: str, samples: int | None = N
         raise MetalocoError(f"--seeds must be positive, got {seeds}")
     if samples is not None and samples < 1:
         raise MetalocoError(f"--samples must be positive, got {samples}")
+    if preset_name not in STUDY_PRESETS.get(study, (preset_name,)):
+        raise MetalocoError(f"study '{study}' runs on --preset {' or '.join(STUDY_PRESETS[study])} (it pins settings "
+                            f"of that preset's), not '{preset_name}'")
     known = [v.name for v in STUDIES[study]]
     unknown = sorted(set(variants or ()) - set(known))
     if unknown:
@@ -113,7 +118,10 @@ def study_runs(study: str, seeds: int, preset_name: str, samples: int | None = N
                 cfg.layouts = variant.layouts
             for path, value in variant.pinned:
                 *parents, name = path.split(".")
-                setattr(reduce(getattr, parents, cfg), name, value)
+                parent = reduce(getattr, parents, cfg)
+                if name not in {f.name for f in fields(parent)}:  # setattr would add an attribute no run reads
+                    raise MetalocoError(f"study '{study}' pins {path}, which is no config field")
+                setattr(parent, name, value)
             if preset_name in WARM_STARTED:  # as `metaloco train` starts them: every variant from the same policy
                 cfg.init_from = str(default_policy_path())
             if samples is not None:
