@@ -85,6 +85,36 @@ def test_an_action_of_another_convention_sets_the_same_joint_targets_on_every_la
     env.close()
 
 
+def test_a_teacher_of_another_convention_sees_its_own_previous_action_through_restarts():
+    """A policy of another action convention driving the environment (its actions converted) reads back in its
+    previous-action input the actions it took, not the converted ones; after a restart, the stance's in its terms."""
+    env = _env(2, swing_offset=(0.0, 0.24, -0.52), episode_length=4, meta_episode_length=1)
+    obs = env.reset()
+    source = EnvConfig(action_offset=(0.0, 0.9, -1.8), action_scale=0.25)  # no swing offset
+    zero_there = env.params.joint_mirror * torch.tensor((0.0, 0.9, -1.8) * 4)
+    cloning = ReferenceCloning(ActorCritic(preset("smoke").policy, env.cfg.obs_dim, 12), CloningConfig(),
+                               Teacher(ActorCritic(preset("smoke").policy, env.cfg.obs_dim, 12), source))
+    torch.manual_seed(1)
+    restarted = lifted = 0
+    for _ in range(7):
+        taught = 0.3 * torch.randn(2, 12)
+        obs, _, done, _ = env.step(env.convert_action(taught, source))
+        seen = env.observed_action(source)
+        assert torch.allclose(seen, (env.prev_targets - zero_there) / 0.25, atol=1e-5)  # the targets, its way
+        if not done.all():
+            assert torch.allclose(seen[~done], taught[~done], atol=1e-5)  # its own action back ...
+            assert not torch.allclose(env.prev_action[~done], taught[~done], atol=1e-2)  # ... not the run's input
+        restarted += int(done.sum())
+        lifted += int((swing_lift(env.action_phase) > 0.1).sum())
+        teacher_obs = cloning._teacher_observation(env, obs)
+        changed = (teacher_obs != obs).any(0).nonzero().squeeze(-1)
+        assert torch.equal(teacher_obs[:, cloning.prev_action_at], seen)
+        assert changed.min() >= cloning.prev_action_at.start and changed.max() < cloning.prev_action_at.stop
+    assert restarted == 2 and lifted > 0  # restarts and the swing offset are both exercised
+    assert env.observed_action(env.cfg) is env.prev_action  # one convention: the input itself
+    env.close()
+
+
 def test_rows_learn_the_reference_where_cloned_and_the_teacher_elsewhere_across_meta_episodes():
     rows = ("trot", "walk", "trot", "pace", "trot")
     env = _env(5, episode_length=3, meta_episode_length=1)  # a new meta-episode every 3 steps
@@ -149,6 +179,23 @@ def test_cloning_fits_the_reference_then_ppo_trains_and_a_resumed_run_goes_on_cl
     ppo = resumed.cfg.ppo
     steps = {int(s["step"]) for s in resumed.ppo.optimizer.state.values()}
     assert steps == {2 * ppo.epochs * ppo.minibatches}
+
+
+def test_ppo_starts_with_a_fresh_optimizer_after_a_resume_with_more_samples_per_iteration(tmp_path):
+    """A run stopped at the end of its cloning and resumed with more samples per iteration (more ranks) stands past
+    the cloning budget by its samples, yet PPO has not started: its first iteration still resets the optimizer."""
+    run = tmp_path / "run"
+    cfg = _cloning_cfg(3, 3)
+    Trainer(cfg, run, log_tensorboard=False).train(progress=False)
+    data = load_checkpoint(run / "checkpoint.pt")
+    assert data["progress"]["cloning"]
+    data["progress"]["samples"] += 3 * cfg.samples_per_iteration  # as far as 4 ranks would have come
+    torch.save(data, run / "checkpoint.pt")
+    resumed = Trainer(cfg, run, resume=True, log_tensorboard=False, total_samples=cfg.samples_per_iteration * 7)
+    resumed.train(progress=False)
+    ppo = resumed.cfg.ppo
+    assert {int(s["step"]) for s in resumed.ppo.optimizer.state.values()} == {ppo.epochs * ppo.minibatches}
+    assert "cloning" not in load_checkpoint(run / "checkpoint.pt")["progress"]  # PPO has started
 
 
 def test_a_run_resumed_mid_cloning_refuses_a_warm_start_that_changed(tmp_path):

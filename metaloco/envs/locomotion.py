@@ -86,6 +86,11 @@ class EpisodeStats:
     _per_group: dict[str, torch.Tensor] = field(default_factory=dict)  # group -> (3, names), until pop_stats
 
 
+def _convention(cfg: EnvConfig) -> tuple:
+    """What an action means in ``cfg``: the offsets a zero action sets and the scale of the rest."""
+    return cfg.action_offset, cfg.swing_offset, cfg.action_scale
+
+
 class LocomotionEnv:
     action_dim = ACTION_DIM
 
@@ -144,6 +149,7 @@ class LocomotionEnv:
         self.change_step = torch.full((n,), -1, dtype=torch.long, device=dev)  # when each episode's command changes
         self.gravity_dir = torch.tensor([0.0, 0.0, -1.0], device=dev).expand(n, 3).clone()
         self.phase = torch.zeros(n, 4, device=dev)  # each leg's gait phase now (the reference's, for the observation)
+        self.action_phase = torch.zeros(n, 4, device=dev)  # the phase the last action's zero targets were set at
         self.hold_xy = torch.zeros(n, 2, device=dev)  # where a standing base settled (RewardSigmas.stand_hold)
         self.delay = torch.zeros(n, dtype=torch.long, device=dev)
         self.push_timer = torch.zeros(n, dtype=torch.long, device=dev)  # policy steps to each slot's next push
@@ -394,6 +400,7 @@ class LocomotionEnv:
         self.qpos[ids] = qpos
         self.qvel[ids] = qvel
         self.phase[ids] = ref0.phase
+        self.action_phase[ids] = ref0.phase
         self.feet_pos[ids] = ref0.feet_pos
         self.prev_targets[ids] = q0
         self.prev_action[ids] = (q0 - self._targets_at_zero(ids)) / self.cfg.action_scale
@@ -410,15 +417,17 @@ class LocomotionEnv:
             self.delay[ids] = torch.randint(lo, hi + 1, (k,), generator=self.torch_gen, device=self.device)
 
     def _targets_at_zero(self, ids: torch.Tensor | None = None,
-                         offsets: tuple[torch.Tensor, torch.Tensor | None] | None = None) -> torch.Tensor:
+                         offsets: tuple[torch.Tensor, torch.Tensor | None] | None = None,
+                         phase: torch.Tensor | None = None) -> torch.Tensor:
         """The joint targets of a zero action in slots ``ids`` (all: None) now: the action offset, and the swing
         offset of each leg as far as its phase has it lifted (``EnvConfig.swing_offset``); ``offsets``: another
-        convention's (``_offsets``), for every slot."""
+        convention's (``_offsets``), and ``phase``: another phase than now's, for every slot."""
         action_offset, swing_offset = offsets or (self.action_offset, self.swing_offset)
         offset = action_offset if ids is None else action_offset[ids]
         if swing_offset is None:
             return offset
-        phase, swing = (self.phase, swing_offset) if ids is None else (self.phase[ids], swing_offset[ids])
+        phase = phase if phase is not None else self.phase
+        phase, swing = (phase, swing_offset) if ids is None else (phase[ids], swing_offset[ids])
         return offset + swing_lift(phase).repeat_interleave(3, dim=-1) * swing
 
     def convert_action(self, action: torch.Tensor, source: EnvConfig) -> torch.Tensor:
@@ -426,11 +435,20 @@ class LocomotionEnv:
         (its offsets and scale): a policy trained under another convention, run here. The same action where the
         conventions are one."""
         own = self.cfg
-        if (source.action_offset, source.swing_offset, source.action_scale) == (own.action_offset, own.swing_offset,
-                                                                                own.action_scale):
+        if _convention(source) == _convention(own):
             return action
         targets = self._targets_at_zero(offsets=self._offsets(source)) + source.action_scale * action
         return (targets - self._targets_at_zero()) / own.action_scale
+
+    def observed_action(self, source: EnvConfig) -> torch.Tensor:
+        """The observation's previous action (B, 12) under the action convention of ``source``: the input a policy
+        trained there saw for the joint targets the last step set."""
+        own = self.cfg
+        if _convention(source) == _convention(own):
+            return self.prev_action
+        targets = self._targets_at_zero(phase=self.action_phase) + own.action_scale * self.prev_action
+        return (targets - self._targets_at_zero(offsets=self._offsets(source), phase=self.action_phase)
+                ) / source.action_scale
 
     @torch.inference_mode()
     def reference_action(self) -> torch.Tensor:
@@ -505,6 +523,7 @@ class LocomotionEnv:
         terms = reward_terms(inputs, cfg.sigmas)
         reward = torch.where(diverged, 0.0, total_reward(terms))
         self.prev_action.copy_(action)
+        self.action_phase.copy_(self.phase)
         self.phase.copy_(ref.phase)
         self.episode_return += reward
         self._record(terms, reward, fell, timeout, diverged, inputs.base_vel_heading[:, 0])

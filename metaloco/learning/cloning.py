@@ -27,7 +27,7 @@ import torch
 from torch import nn
 
 from metaloco import MetalocoError
-from metaloco.envs.config import EnvConfig
+from metaloco.envs.config import ACTION_DIM, EnvConfig
 from metaloco.learning.distributed import World
 from metaloco.learning.policies import ActorCritic
 from metaloco.learning.ppo import PPOConfig
@@ -61,9 +61,10 @@ def cloned_gaits(cfg: CloningConfig, warm_started: bool) -> torch.Tensor:
 @dataclass
 class Teacher:
     """The warm start's policy as the teacher of the gaits not cloned, with the environment config it was trained
-    in: its action convention (converted to the run's, ``LocomotionEnv.convert_action``) and observation (a
-    teacher that never saw lateral commands, its input at zero weight, would teach the trot to ignore them, so
-    rows with one learn the reference)."""
+    in: its action convention (its actions converted to the run's, ``LocomotionEnv.convert_action``, and its
+    previous-action input shown in its own, ``LocomotionEnv.observed_action``) and observation (a teacher that
+    never saw lateral commands, its input at zero weight, would teach the trot to ignore them, so rows with one
+    learn the reference)."""
 
     policy: ActorCritic
     env: EnvConfig
@@ -86,6 +87,7 @@ class ReferenceCloning:
         self.student_share = cfg.student_share
         self.teacher_knows_lateral = teacher is not None and any(name == "vy_cmd" for name, _ in teacher.env.layout)
         self.teacher_state: torch.Tensor | None = None
+        self.prev_action_at: slice | None = None  # where the observation holds the previous action
 
     @torch.no_grad()
     def collect(self, env, storage: RolloutStorage, obs: torch.Tensor, state: torch.Tensor, starts: torch.Tensor,
@@ -103,7 +105,8 @@ class ReferenceCloning:
             mean, value, next_state = self.policy.step(obs, state)
             label = env.reference_action()
             if teacher is not None:
-                taught, self.teacher_state = teacher.policy.actor_step(obs, self.teacher_state * keep)
+                taught, self.teacher_state = teacher.policy.actor_step(self._teacher_observation(env, obs),
+                                                                       self.teacher_state * keep)
                 cloned = self.cloned[env.cmd.gait]
                 if not self.teacher_knows_lateral:
                     cloned = cloned | (env.cmd.vy != 0)
@@ -121,6 +124,16 @@ class ReferenceCloning:
         last_value = self.policy.step(obs, state * (~starts).float()[:, None])[1]
         storage.compute_returns(last_value, gamma, lam)
         return obs, state, starts
+
+    def _teacher_observation(self, env, obs: torch.Tensor) -> torch.Tensor:
+        """``obs`` as the teacher's action convention has it: the previous action converted (the rest is the same)."""
+        if self.prev_action_at is None:
+            names = [name for name, _ in env.layout]
+            start = sum(size for _, size in env.layout[:names.index("prev_action")])
+            self.prev_action_at = slice(start, start + ACTION_DIM)
+        obs = obs.clone()
+        obs[:, self.prev_action_at] = env.observed_action(self.teacher.env)
+        return obs
 
     def update(self, storage: RolloutStorage, optimizer: torch.optim.Optimizer, ppo: PPOConfig) -> dict[str, float]:
         """Fit the actor's mean to the stored labels and the critic to the returns (mean squared errors), with the

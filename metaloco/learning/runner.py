@@ -140,10 +140,10 @@ class Trainer:
             torch.manual_seed(cfg.seed + 1000 * self.world.rank)
             self.world.broadcast_module(self.policy)
         self.samples_per_iteration = cfg.samples_per_iteration * self.world.size
-        # Reference cloning, until its samples are spent and PPO's first iteration has reset the optimizer.
-        first_ppo = -(-cfg.cloning.samples // self.samples_per_iteration) * self.samples_per_iteration
+        # Reference cloning, until its samples are spent and PPO's first iteration has reset the optimizer (a
+        # checkpoint says whether that happened: samples alone do not, a resume may change the samples per iteration)
         self.cloning = None
-        if 0 < cfg.cloning.samples and self.samples <= first_ppo:
+        if 0 < cfg.cloning.samples and (not resume or data["progress"].get("cloning", False)):
             self.cloning = ReferenceCloning(self.policy, cfg.cloning, self._teacher(), self.world)
             saved = data["progress"].get("teacher") if resume else None
             if saved is not None and self.cloning.teacher is not None and saved != self.cloning.teacher.digest:
@@ -260,8 +260,10 @@ class Trainer:
         if not self.world.main:
             return
         progress = {"iteration": self.iteration, "samples": self.samples, "wall_time": self.wall_time}
-        if self.cloning is not None and self.cloning.teacher is not None:
-            progress["teacher"] = self.cloning.teacher.digest
+        if self.cloning is not None:  # PPO has not started
+            progress["cloning"] = True
+            if self.cloning.teacher is not None:
+                progress["teacher"] = self.cloning.teacher.digest
         save_checkpoint(path or self.checkpoint_path, self.policy, self.ppo.optimizer, self.cfg, self.robots, progress)
 
     def close(self) -> None:
