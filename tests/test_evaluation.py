@@ -182,6 +182,8 @@ def test_walk_and_mass_tables_split_by_leg_layout_and_template_when_the_test_set
                                         "episodes": 8, "falls": 4, "causes": {"tilt": 4},
                                         "commands": [0.1, 0.2, 0.3, 0.4]}]
     assert "| other_facing | other | facing | 4 / 8 | 4 tilt | +0.1, +0.2, +0.3, +0.4 |" in md
+    # backward beside forward: the facing robot's falls going forward show on the forward side only
+    assert "Walk test (4 s) per direction" in md and "| 0.4 | 1.000 / 0.067 / 0.0 | 0.667 / 0.067 / 0.0 |" in md
 
 
 # ---- test set ----------------------------------------------------------------------------------------------------

@@ -112,6 +112,22 @@ def split_table(protocol: str, table: dict, group: str) -> str:
             f"({spec.key_header})\n\n" + "\n".join(lines) + "\n")
 
 
+def direction_table(protocol: str, table: dict) -> str:
+    """Backward beside forward at each commanded speed: survival / tracking error [m/s] / MER (the protocol's rows
+    pool the two directions, which a robot need not walk alike)."""
+    by_command = {round(c["v"], 6): c for c in table["commands"]}
+
+    def cell(c: dict | None) -> str:
+        return "-" if c is None or not c["episodes"] else (
+            f"{c['survival']:.3f} / {c['tracking_error']:.3f} / {c['mer']:.1f}")
+
+    lines = ["| \\|v_cmd\\| [m/s] | backward | forward |", "|---|---|---|"]
+    for speed in sorted({abs(v) for v in by_command}):
+        lines.append(f"| {speed:.1f} | {cell(by_command.get(-speed))} | {cell(by_command.get(speed))} |")
+    return (f"### {TABLES[protocol].title.split(':')[0]} per direction: survival / tracking error [m/s] / MER\n\n"
+            + "\n".join(lines) + "\n")
+
+
 def fallen_table(protocol: str, fallen: list[dict]) -> str:
     """The test robots that fell in ``protocol``, most falls first: falls, causes and the commands they fell at."""
     lines = ["| robot | template | leg layout | falls / episodes | causes | commands fallen at |",
@@ -179,6 +195,8 @@ def eval_markdown(evaluation: dict) -> str:
         if protocol in evaluation["protocols"]:
             lines.append(extra_table(protocol, {label: [evaluation]}))
     for protocol in ("walk", "mass"):
+        if evaluation["protocols"].get(protocol, {}).get("commands"):  # older eval.json files have none
+            lines.append(direction_table(protocol, evaluation["protocols"][protocol]))
         for group in ("layouts", "templates"):
             if group in evaluation["protocols"].get(protocol, {}):
                 lines.append(split_table(protocol, evaluation["protocols"][protocol], group))
