@@ -13,7 +13,7 @@ from metaloco.robots.generator import SCALE_HIGH, SCALE_LOW, generate_robot, sca
 from metaloco.robots.mjcf import build_model, robot_xml
 from metaloco.robots.spec import load_template, template_names
 
-TEMPLATES = ["go1", "aliengo", "go2", "a1", "b1"]
+TEMPLATES = ["go1", "aliengo", "go2", "a1", "b1", "spot"]
 
 
 def _all_robots(hundred_robots):
@@ -26,6 +26,10 @@ def test_shipped_templates():
     assert go1.total_mass == pytest.approx(12.744, abs=1e-3)  # robot_facts.md: menagerie sum 12.7434
     assert go1.thigh_length == go1.calf_length == 0.213
     assert load_template("aliengo").total_mass == pytest.approx(20.637, abs=1e-2)
+    spot = load_template("spot")  # robot_facts.md: 50.34 kg in the menagerie's masses; knees back
+    assert spot.total_mass == pytest.approx(50.34, abs=1e-2) and spot.layout == "back"
+    ratio = spot.total_mass * spot.leg_length / (go1.total_mass * go1.leg_length)  # the gains rule
+    assert spot.kp == pytest.approx(go1.kp * ratio, rel=2e-3) and spot.kd == pytest.approx(go1.kd * ratio, rel=2e-3)
 
 
 def test_scales_within_bounds_and_applied_per_link_type(hundred_robots):
