@@ -4,15 +4,24 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import pytest
+import torch
 from typer.testing import CliRunner
 
 from metaloco import MetalocoError
 from metaloco.cli import app
 from metaloco.config import preset
-from metaloco.evaluation.study import STUDIES, Variant, execute, experiment, plan_study, run_state, study_runs
+from metaloco.evaluation.study import (
+    STUDIES,
+    Variant,
+    adopt_runs,
+    execute,
+    experiment,
+    plan_study,
+    run_state,
+    study_runs,
+)
 from metaloco.learning.checkpoint import load_checkpoint
 from metaloco.learning.runner import Trainer
 
@@ -81,6 +90,14 @@ def test_study_run_states(tmp_path):
     other_seed = study_runs("arch", 2, "smoke", samples=ONE_ITERATION)[1][1]
     with pytest.raises(MetalocoError, match="another configuration"):
         run_state(run_dir, other_seed)
+    # the same configuration on robots it no longer generates (as after a template's change): not the study's run
+    data = load_checkpoint(run_dir / "checkpoint.pt")
+    data["robots"][0]["kp"] *= 2.0
+    torch.save(data, run_dir / "checkpoint.pt")
+    with pytest.raises(MetalocoError, match="trained on robots its configuration no longer generates"):
+        run_state(run_dir, cfg)
+    with pytest.raises(MetalocoError, match="no longer generates"):
+        adopt_runs([(name, cfg)], tmp_path / "study", [run_dir])
 
 
 def test_reuse_copies_a_finished_run_of_the_same_configuration(tmp_path):
@@ -169,11 +186,3 @@ def test_ray_executor_without_ray_says_how_to_install(tmp_path, monkeypatch):
     plan = plan_study("k", 1, "smoke", tmp_path / "k", samples=ONE_ITERATION, variants=("k1",))
     with pytest.raises(MetalocoError, match=r"needs Ray: pip install 'metaloco\[ray\]'"):
         execute(plan, "ray")
-
-
-def test_layouts_study_recognizes_its_published_mixed_arm():
-    """The mixed arm of the layouts study was trained once and published: today's study plans the same
-    experiment, so on a machine holding that run the study evaluates it rather than training it again."""
-    published = json.loads((Path(__file__).parents[1] / "docs/results/layouts/mixed_16M/config.json").read_text())
-    mixed = dict(study_runs("layouts", 1, "laptop_layouts"))["mixed_seed0"]
-    assert experiment(published) == experiment(json.loads(json.dumps(mixed.to_dict())))

@@ -22,6 +22,7 @@ from metaloco import MetalocoError
 from metaloco.config import WARM_STARTED, TrainConfig, preset
 from metaloco.evaluation.report import eval_path
 from metaloco.learning.checkpoint import default_policy_path, load_checkpoint
+from metaloco.learning.runner import training_robots
 
 EXECUTORS = ("sequential", "ray")
 
@@ -152,7 +153,16 @@ def run_state(run_dir: Path, cfg: TrainConfig) -> str:
     data = load_checkpoint(checkpoint)
     if experiment(data["config"]) != experiment(cfg.to_dict()):
         raise MetalocoError(f"{run_dir} holds a run of another configuration; choose another --out")
+    _refuse_stale(run_dir, data, cfg)
     return "done" if data["progress"]["samples"] >= cfg.total_samples else "partial"
+
+
+def _refuse_stale(run_dir: Path, data: dict, cfg: TrainConfig) -> None:
+    """A run of the same configuration whose robots its config no longer generates (a template changed since) is not
+    the study's run: counting it would compare arms trained on different robots."""
+    if data["robots"] != [r.to_dict() for r in training_robots(cfg)]:
+        raise MetalocoError(f"{run_dir} was trained on robots its configuration no longer generates (a template "
+                            "changed since); move it away to train that run again")
 
 
 def adopt_runs(runs: list[tuple[str, TrainConfig]], out: Path, reuse: list[Path], log=print) -> None:
@@ -164,6 +174,7 @@ def adopt_runs(runs: list[tuple[str, TrainConfig]], out: Path, reuse: list[Path]
         if not checkpoint.exists():
             raise MetalocoError(f"--reuse {source}: no checkpoint.pt in it")
         data = load_checkpoint(checkpoint)
+        _refuse_stale(source, data, TrainConfig.from_dict(data["config"]))
         source_experiment = experiment(data["config"])
         matches = [(name, cfg) for name, cfg in runs if experiment(cfg.to_dict()) == source_experiment]
         if not matches:
