@@ -446,9 +446,8 @@ class LocomotionEnv:
         own = self.cfg
         if _convention(source) == _convention(own):
             return self.prev_action
-        targets = self._targets_at_zero(phase=self.action_phase) + own.action_scale * self.prev_action
-        return (targets - self._targets_at_zero(offsets=self._offsets(source), phase=self.action_phase)
-                ) / source.action_scale
+        zero = self._targets_at_zero(offsets=self._offsets(source), phase=self.action_phase)
+        return (self.prev_targets - zero) / source.action_scale  # the targets the last step set, in its terms
 
     @torch.inference_mode()
     def reference_action(self) -> torch.Tensor:
