@@ -44,6 +44,13 @@ CORPUS = {
     "tests/assets/anymal_like.xml": {},
     "tests/assets/small_quadruped.urdf": {},
 }
+# The corpus models whose knees do not all point back (tests/test_corpus.py), for policies trained on every layout.
+CORPUS_LAYOUTS = {
+    "tests/assets/corpus/tq_anymal_style.xml": {},
+    "tests/assets/corpus/tq_anymal_b_style.urdf": {},
+    "tests/assets/corpus/tq_knees_inward.xml": {},
+}
+SETS = ("unseen", "imported", "imported_layouts")
 SAFETY = SafetyConfig()  # play's: 1 s soft start, 0.5 s settle
 REALISTIC = SENSOR_PRESETS["realistic"]
 IDEAL = SENSOR_PRESETS["ideal"]
@@ -72,18 +79,24 @@ MODE_KEYS = {"truth": "truth", "truth10": "truth, 10 ms latency", "ideal": "idea
              "pol25": "realistic, policy at 25 Hz"}
 
 
-def robot_models(name: str) -> list[tuple[str, object, float]]:
-    """(name, canonical MjModel, nominal height) of the set: 'unseen' (40 generated test robots) or 'imported'."""
+def robot_models(name: str, policy: str) -> list[tuple[str, object, float]]:
+    """(name, canonical MjModel, nominal height) of the set: 'unseen' (40 generated test robots, disjoint from the
+    training robots in ``robots.json`` beside the exported ``policy``) or imported corpus models ('imported': knees
+    back; 'imported_layouts': the other layouts)."""
     if name == "unseen":
         from metaloco.evaluation.robots import unseen_robot_set
         from metaloco.robots.mjcf import build_model
 
-        training = json.loads(Path("metaloco/policies/gru/robots.json").read_text())
+        robots_file = Path(policy).with_name("robots.json")
+        if not robots_file.is_file():
+            raise SystemExit(f"error: {robots_file} not found: the unseen set is checked against the policy's "
+                             "training robots (copy its run's robots.json beside the .onnx)")
+        training = json.loads(robots_file.read_text())
         return [(r.name, build_model(r), r.nominal_height) for r in unseen_robot_set(training)]
     from metaloco.robots.importer import import_robot
 
     out = []
-    for path, options in CORPUS.items():
+    for path, options in (CORPUS if name == "imported" else CORPUS_LAYOUTS).items():
         result = import_robot(path, **options)
         out.append((result.spec.name, result.model, result.spec.nominal_height))
     return out
@@ -91,7 +104,7 @@ def robot_models(name: str) -> list[tuple[str, object, float]]:
 
 def run_part(policy: str, robot_set: str, start: int, stop: int, modes: list[str], speeds: tuple[float, ...],
              walk: float, warmup: float) -> dict:
-    robots = robot_models(robot_set)[start:stop]
+    robots = robot_models(robot_set, policy)[start:stop]
     episodes = []
     began = time.time()
     for name, model, height in robots:
@@ -119,7 +132,7 @@ def tables(parts: list[dict]) -> str:
     episode at +-0.4 m/s (a fall is no trot), mean (worst episode).
     """
     lines = []
-    for robot_set in ("unseen", "imported"):
+    for robot_set in SETS:
         eps = [e for p in parts if p["set"] == robot_set for e in p["episodes"]]
         if not eps:
             continue
@@ -183,7 +196,7 @@ def timing(calls: int = 2000) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--set", choices=("unseen", "imported"), default="unseen")
+    parser.add_argument("--set", choices=SETS, default="unseen")
     parser.add_argument("--robots", default=":", help="slice of the set, START:STOP")
     parser.add_argument("--modes", default="truth,truth10,ideal,noise,realistic",
                         help="comma-separated keys: " + ", ".join(f"{k} ({v})" for k, v in MODE_KEYS.items()))
