@@ -84,13 +84,13 @@ def robots_generate(
 
 @robots_app.command("show")
 def robots_show(
-    robot: str = typer.Argument(..., help="Template name, or a robot's .json/.xml written by `robots generate`."),
+    robot: str = typer.Argument(..., help="Template name, metaloco robot .json/.xml, or any MJCF/URDF (imported)."),
     as_json: bool = typer.Option(False, "--json"),
 ) -> None:
-    """One robot's summary: mass, leg lengths, nominal height, gains."""
-    from metaloco.robots.spec import load_robot
+    """One robot's summary: mass, leg lengths, nominal height, stance, leg layout, gains."""
+    from metaloco.robots.importer import load_robot_spec
 
-    spec = load_robot(robot)
+    spec, _ = load_robot_spec(robot)
     summary = robot_summary(spec)
     text = "\n".join(f"{k:>16}: {v}" for k, v in summary.items())
     emit(summary, as_json, text)
@@ -101,7 +101,7 @@ def robot_summary(spec) -> dict:
         "name": spec.name, "template": spec.template, "total_mass": round(spec.total_mass, 4),
         "thigh_length": round(spec.thigh_length, 4), "calf_length": round(spec.calf_length, 4),
         "leg_length": round(spec.leg_length, 4), "nominal_height": round(spec.nominal_height, 4),
-        "stance_pose": [round(q, 4) for q in spec.stance_pose[:3]], "kp": round(spec.kp, 3),
+        "stance_pose": [round(q, 4) for q in spec.stance_pose[:3]], "layout": spec.layout, "kp": round(spec.kp, 3),
         "kd": round(spec.kd, 3), "torque_limit": [round(t, 2) for t in spec.torque_limit],
         "scales": spec.scales,
     }

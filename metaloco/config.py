@@ -169,15 +169,19 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
         # preset then extends whichever default is shipped. The action std is reset to 0.15 (the default's is
         # about 0.06): a knees-forward leg flexes its knee where a knees-back one extends it, a motion the
         # default's narrow distribution would not find (the terrain run's std reset to 0.15 is what moved it).
-        # Templates are used in turn and layouts drawn uniformly, so a repeated name weighs more: 60 robots, 12 of
-        # them ANYmal-C, and half of the 48 Go1 and Aliengo robots knees back (21 as drawn). With each template and
+        # Templates are used in turn and layouts drawn uniformly, so a repeated name weighs more: 60 robots, 10 of
+        # them ANYmal-C, 10 Spot, and half of the Go1, Aliengo and Spot robots knees back. With each template and
         # layout once (48 robots: 16 ANYmal-C, 7 knees back), 32 M samples brought the ANYmal-C robots of the layouts
         # test set to a survival of 1.00 and the new layouts to 0.96-0.98, but the 40 knees-back test robots down to
         # 0.92-0.95 (three short-calf Go1 robots tipping over) with a tracking error of 0.06 m/s, where the default
         # has 1.00 and 0.03-0.04.
+        # Spot robots (robots/templates/spot.json, 50 kg) joined at the line's seventh leg: the 33-80 kg knees-back
+        # corpus models were tracked within 0.051-0.071 m/s after the sixth (the knees-back default: 0.017-0.043), and
+        # the mixing study's knees-back arm, trained from the default on Go1 and Aliengo robots alone, within
+        # 0.037-0.057: what was missing was heavy knees-back robots, not fewer new layouts.
         cfg = preset("laptop_sim2real", arch)
         cfg.preset = name
-        cfg.templates = ("go1", "aliengo", "anymal_c", "go1", "aliengo")
+        cfg.templates = ("go1", "aliengo", "anymal_c", "go1", "aliengo", "spot")
         cfg.layouts = ("back", "back", "back", "forward", "facing", "apart")
         # Stances stay the templates' (knee_spread 0): drawing each robot's knee angle within 0.4 rad of its
         # template's (`train --knee-spread 0.4`), which would put an imported robot's -1.5 rad among the ANYmal-C

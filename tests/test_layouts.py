@@ -89,10 +89,11 @@ def _assert_the_stance_holds(robot, model: mujoco.MjModel, data: mujoco.MjData) 
 
 
 def test_generated_layouts_keep_the_shapes_and_hold_their_stance():
-    plain = generate_robots(["go1", "aliengo", "anymal_c"], 30, seed=7)
-    drawn = generate_robots(["go1", "aliengo", "anymal_c"], 30, seed=7, layouts=tuple(KNEE_LAYOUTS))
+    plain = generate_robots(["go1", "aliengo", "anymal_c", "spot"], 40, seed=7)
+    drawn = generate_robots(["go1", "aliengo", "anymal_c", "spot"], 40, seed=7, layouts=tuple(KNEE_LAYOUTS))
     assert [dataclasses.replace(r, layout="x") for r in plain] == [dataclasses.replace(r, layout="x") for r in drawn]
     assert {r.layout for r in drawn if r.template != "anymal_c"} == set(KNEE_LAYOUTS)
+    assert {r.layout for r in drawn if r.template == "spot"} == set(KNEE_LAYOUTS)  # Spot's heavy legs too
     assert {r.layout for r in drawn if r.template == "anymal_c"} == {"facing"}  # the template's own
     with pytest.raises(MetalocoError, match="unknown leg layouts sideways"):
         generate_robot("go1", 1, 0, ("sideways",))

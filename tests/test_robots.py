@@ -4,6 +4,7 @@ import dataclasses
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -148,6 +149,13 @@ def test_cli_generate_is_byte_identical_and_loads(tmp_path):
         mujoco.MjModel.from_xml_path(str(a / entry["xml"]))
     shown = json.loads(_cli("robots", "show", str(a / "go1_s5_000.json"), "--json").stdout)
     assert shown["name"] == "go1_s5_000" and shown["total_mass"] > 0
+
+
+def test_cli_shows_a_description_through_the_importer():
+    corpus = Path(__file__).parent / "assets" / "corpus"
+    shown = json.loads(_cli("robots", "show", str(corpus / "tq_anymal_style.xml"), "--json").stdout)
+    assert shown["template"] == "imported" and shown["layout"] == "facing" and shown["stance_pose"][2] == -1.5
+    assert json.loads(_cli("robots", "show", "go1", "--json").stdout)["layout"] == "back"
 
 
 @pytest.mark.parametrize("args, message", [
