@@ -50,7 +50,8 @@ CORPUS_LAYOUTS = {
     "tests/assets/corpus/tq_anymal_b_style.urdf": {},
     "tests/assets/corpus/tq_knees_inward.xml": {},
 }
-SETS = ("unseen", "imported", "imported_layouts")
+IMPORTED_SETS = {"imported": CORPUS, "imported_layouts": CORPUS_LAYOUTS}
+SETS = ("unseen", *IMPORTED_SETS)
 SAFETY = SafetyConfig()  # play's: 1 s soft start, 0.5 s settle
 REALISTIC = SENSOR_PRESETS["realistic"]
 IDEAL = SENSOR_PRESETS["ideal"]
@@ -96,7 +97,7 @@ def robot_models(name: str, policy: str) -> list[tuple[str, object, float]]:
     from metaloco.robots.importer import import_robot
 
     out = []
-    for path, options in (CORPUS if name == "imported" else CORPUS_LAYOUTS).items():
+    for path, options in IMPORTED_SETS[name].items():
         result = import_robot(path, **options)
         out.append((result.spec.name, result.model, result.spec.nominal_height))
     return out
