@@ -169,8 +169,8 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
         # preset then extends whichever default is shipped. The action std is reset to 0.15 (the default's is
         # about 0.06): a knees-forward leg flexes its knee where a knees-back one extends it, a motion the
         # default's narrow distribution would not find (the terrain run's std reset to 0.15 is what moved it).
-        # Templates are used in turn and layouts drawn uniformly, so a repeated name weighs more: 60 robots, 10 of
-        # them ANYmal-C, 10 Spot, and half of the Go1, Aliengo and Spot robots knees back. With each template and
+        # Templates are used in turn and layouts drawn uniformly, so a repeated name weighs more: 70 robots, 10 of
+        # them ANYmal-C, 20 Spot, and half of the Go1, Aliengo and Spot robots knees back. With each template and
         # layout once (48 robots: 16 ANYmal-C, 7 knees back), 32 M samples brought the ANYmal-C robots of the layouts
         # test set to a survival of 1.00 and the new layouts to 0.96-0.98, but the 40 knees-back test robots down to
         # 0.92-0.95 (three short-calf Go1 robots tipping over) with a tracking error of 0.06 m/s, where the default
@@ -178,10 +178,12 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
         # Spot robots (robots/templates/spot.json, 50 kg) joined at the line's seventh leg: the 33-80 kg knees-back
         # corpus models were tracked within 0.051-0.071 m/s after the sixth (the knees-back default: 0.017-0.043), and
         # the mixing study's knees-back arm, trained from the default on Go1 and Aliengo robots alone, within
-        # 0.037-0.057: what was missing was heavy knees-back robots, not fewer new layouts.
+        # 0.037-0.057: what was missing was heavy knees-back robots, not fewer new layouts. With 10 Spot robots (60 in
+        # all) the line's seventh leg still missed three of them by 1-5 mm/s; with 20 (70 robots: 20 Spot, 20 Go1,
+        # 20 Aliengo, 10 ANYmal-C, the shipped default's training robots) its eighth tracks them within 0.029-0.038.
         cfg = preset("laptop_sim2real", arch)
         cfg.preset = name
-        cfg.templates = ("go1", "aliengo", "anymal_c", "go1", "aliengo", "spot")
+        cfg.templates = ("go1", "aliengo", "anymal_c", "go1", "aliengo", "spot", "spot")
         cfg.layouts = ("back", "back", "back", "forward", "facing", "apart")
         # Stances stay the templates' (knee_spread 0): drawing each robot's knee angle within 0.4 rad of its
         # template's (`train --knee-spread 0.4`), which would put an imported robot's -1.5 rad among the ANYmal-C
@@ -192,7 +194,7 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
         # Backward commands reach -0.8 m/s (the default's -0.5): the 38.85 M-sample policy tracked the ANYmal-style
         # corpus models within 0.024-0.043 m/s walking forward at 0.1-0.4 m/s and 0.043-0.098 backward, its worst
         # at -0.4, the edge of the range it was trained on.
-        cfg.num_robots, cfg.total_samples, cfg.init_std = 60, 16_000_000, 0.15
+        cfg.num_robots, cfg.total_samples, cfg.init_std = 70, 16_000_000, 0.15
         cfg.env.v_cmd_range = (-0.8, 1.0)
         cfg.ppo.desired_kl = 0.01
         return cfg

@@ -17,7 +17,7 @@ from metaloco.robots.importer import import_robot
 from metaloco.sim.view import scene_option
 
 CORPUS = "tests/assets/corpus"
-# Robot file -> the import options it needs (and why): the walking robots, knees backward.
+# Robot file -> the import options it needs (and why): the knees-back robots.
 WALKERS = {
     "tq_go_style.xml": {},
     "tq_spot_style.xml": {},
@@ -28,7 +28,7 @@ WALKERS = {
     "tq_bad_inertia.urdf": {"balance_inertia": True},  # thigh inertias break MuJoCo's triangle rule
     "tq_mesh_collision.urdf": {"primitives_only": True},  # collision meshes not shipped
 }
-# Knees facing each other (ANYmal's layout): they import and stand; the shipped default walks knees-back robots.
+# Knees facing each other (ANYmal's layout): they import, stand and walk as the others do.
 FACING = {"tq_knees_inward.xml": {}, "tq_anymal_style.xml": {}, "tq_anymal_b_style.urdf": {}}
 
 
@@ -66,9 +66,10 @@ def shipped():
     return policy_from_checkpoint(load_checkpoint(default_policy_path()))
 
 
-FAST = ("tq_go_style.xml", "tq_unitree_style.urdf")  # one MJCF, one URDF in the default run; all with -m slow
+# one knees-back MJCF and URDF, one ANYmal-style model in the default run; all with -m slow
+FAST = ("tq_go_style.xml", "tq_unitree_style.urdf", "tq_anymal_style.xml")
 def _walk_cases():
-    for name in WALKERS:
+    for name in {**WALKERS, **FACING}:
         for v in (0.3, -0.3):
             marks = [] if name in FAST else [pytest.mark.slow]
             yield pytest.param(name, v, marks=marks, id=f"{name}{v:+.1f}")

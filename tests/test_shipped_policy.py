@@ -1,5 +1,6 @@
-"""The policies shipped in metaloco/policies/ (``gru``, the default, trained with domain randomization, and
-``gru_nominal``, trained without it): their files agree with each other, and they walk."""
+"""The policies shipped in metaloco/policies/ (``gru``, the default, trained on every leg layout with domain
+randomization; ``gru_sim2real``, the knees-back default before it; ``gru_nominal``, trained without randomization):
+their files agree with each other, and they walk."""
 
 import json
 
@@ -8,15 +9,17 @@ import onnxruntime as ort
 import pytest
 import torch
 
+from metaloco.config import preset
 from metaloco.deploy.play import play
 from metaloco.learning.checkpoint import default_policy_path, load_checkpoint, policy_from_checkpoint
+from metaloco.learning.runner import training_robots
 from metaloco.motion.commands import constant
 
 POLICIES = default_policy_path().parent.parent
-SHIPPED = [POLICIES / "gru", POLICIES / "gru_nominal"]
+SHIPPED = [POLICIES / "gru", POLICIES / "gru_sim2real", POLICIES / "gru_nominal"]
 
 
-def test_both_policies_are_shipped():
+def test_every_policy_is_shipped():
     assert all((d / "checkpoint.pt").is_file() for d in SHIPPED)
 
 
@@ -59,3 +62,9 @@ def test_shipped_policy_walks_a_template_it_never_trained_on(shipped):
     result = play("go2", shipped / "checkpoint.pt", constant(0.3, 0.0), duration=3.0)
     assert result["survived"]
     assert 0.15 < result["mean_forward_speed"] < 0.45
+
+
+def test_the_layouts_preset_generates_the_defaults_training_robots():
+    shipped = json.loads((POLICIES / "gru" / "robots.json").read_text())
+    assert json.loads(json.dumps([r.to_dict() for r in training_robots(preset("laptop_layouts"))])) == shipped
+    assert {r["layout"] for r in shipped} == {"back", "forward", "facing", "apart"}

@@ -13,6 +13,7 @@ from metaloco import MetalocoError
 from metaloco.cli import app
 from metaloco.config import preset
 from metaloco.evaluation.study import (
+    LAYOUTS_STUDY_START,
     STUDIES,
     Variant,
     adopt_runs,
@@ -22,7 +23,7 @@ from metaloco.evaluation.study import (
     run_state,
     study_runs,
 )
-from metaloco.learning.checkpoint import load_checkpoint
+from metaloco.learning.checkpoint import default_policy_path, load_checkpoint
 from metaloco.learning.runner import Trainer
 
 ONE_ITERATION = 64 * 32  # smoke preset: 64 environments x 32 steps
@@ -44,7 +45,9 @@ def test_study_configs(monkeypatch):
     assert set(mixed.templates) == {"go1", "aliengo", "anymal_c"}
     assert set(mixed.layouts) == {"back", "forward", "facing", "apart"}
     assert back.total_samples == mixed.total_samples and back.num_robots == mixed.num_robots == 48
-    assert back.init_from == mixed.init_from is not None  # both start from the shipped default
+    # both start from the knees-back default they were first run from, whichever default is shipped now
+    assert back.init_from == mixed.init_from == str(LAYOUTS_STUDY_START) != str(default_policy_path())
+    assert LAYOUTS_STUDY_START.is_file()
     for arm in (back, mixed):  # the settings both arms are pinned to ...
         assert arm.ppo.desired_kl is None and arm.env.v_cmd_range == (-0.5, 1.0)
     layouts = preset("laptop_layouts")  # ... whatever the preset's

@@ -21,7 +21,7 @@ from pathlib import Path
 from metaloco import MetalocoError
 from metaloco.config import WARM_STARTED, TrainConfig, preset
 from metaloco.evaluation.report import eval_path
-from metaloco.learning.checkpoint import default_policy_path, load_checkpoint
+from metaloco.learning.checkpoint import SHIPPED_POLICY, default_policy_path, load_checkpoint
 from metaloco.learning.runner import training_robots
 
 EXECUTORS = ("sequential", "ray")
@@ -39,7 +39,11 @@ class Variant:
     pinned: tuple[tuple[str, object], ...] = ()
 
 
-_LAYOUTS_STUDY_SETTINGS = (("ppo.desired_kl", None), ("env.v_cmd_range", (-0.5, 1.0)))
+# The policy both arms start from: the knees-back default they were first run from, shipped beside the mixed-layout
+# default that replaced it (a warm-started study would otherwise start from whatever default is shipped).
+LAYOUTS_STUDY_START = SHIPPED_POLICY.parent.parent / "gru_sim2real" / "checkpoint.pt"
+_LAYOUTS_STUDY_SETTINGS = (("ppo.desired_kl", None), ("env.v_cmd_range", (-0.5, 1.0)),
+                           ("init_from", str(LAYOUTS_STUDY_START)))
 
 STUDIES = {
     "arch": (Variant("gru", "gru"), Variant("mlp", "mlp"), Variant("mlp_hist", "mlp_hist")),
@@ -49,8 +53,8 @@ STUDIES = {
     # What mixing leg layouts costs or gains (with --preset laptop_layouts): the same budget and number of robots
     # (48) on knees-back Go1 and Aliengo robots only, and on every layout of them with ANYmal-C robots, each
     # template and layout once. Both mixes are pinned here, and so are the preset's settings both were first run
-    # with (a fixed learning rate, the default's command range), so the study means the same whatever the
-    # preset's own mix and settings become.
+    # with (a fixed learning rate, the default's command range) and the policy both start from, so the study means
+    # the same whatever the preset's own mix and settings and the shipped default become.
     "layouts": (Variant("knees_back", "gru", 48, templates=("go1", "aliengo"), layouts=("back",),
                         pinned=_LAYOUTS_STUDY_SETTINGS),
                 Variant("mixed", "gru", 48, templates=("go1", "aliengo", "anymal_c"),
@@ -117,14 +121,14 @@ def study_runs(study: str, seeds: int, preset_name: str, samples: int | None = N
                 cfg.templates = variant.templates
             if variant.layouts is not None:
                 cfg.layouts = variant.layouts
+            if preset_name in WARM_STARTED:  # as `metaloco train` starts them: every variant from the same policy
+                cfg.init_from = str(default_policy_path())
             for path, value in variant.pinned:
                 *parents, name = path.split(".")
                 parent = reduce(getattr, parents, cfg)
                 if name not in {f.name for f in fields(parent)}:  # setattr would add an attribute no run reads
                     raise MetalocoError(f"study '{study}' pins {path}, which is no config field")
                 setattr(parent, name, value)
-            if preset_name in WARM_STARTED:  # as `metaloco train` starts them: every variant from the same policy
-                cfg.init_from = str(default_policy_path())
             if samples is not None:
                 cfg.total_samples = samples
             runs.append((f"{variant.name}_seed{seed}", cfg))
