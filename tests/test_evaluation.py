@@ -265,6 +265,19 @@ def test_report_from_two_tiny_runs(tmp_path):
     assert {p.name for p in out.glob("*.png")} == {"learning_curves.png", "roll_per_robot.png", "mer_groups.png"}
 
 
+def test_run_labels_tell_the_layouts_studys_arms_apart():
+    from metaloco.evaluation.report import Run
+
+    def label(layouts):
+        config = {"policy": {"arch": "gru"}, "env": {"meta_episode_length": 5, "randomization": {"enabled": True}}}
+        if layouts is not None:
+            config["layouts"] = layouts
+        return Run(Path("run"), config, [], {"training": {"num_robots": 48}}).label
+
+    assert label(None) == label(["back"]) == "GRU-48 DR"  # configs saved before layouts existed read as knees back
+    assert label(["back", "forward", "facing", "apart"]) == "GRU-48 DR layouts"
+
+
 def test_report_refuses_unevaluated_run(tmp_path):
     run_dir = tmp_path / "run"
     run_dir.mkdir()

@@ -226,7 +226,10 @@ class Run:
         robots = self.evaluation["training"]["num_robots"]
         k = self.config["env"]["meta_episode_length"]
         randomized = self.config["env"].get("randomization", {}).get("enabled", False)
-        return f"{arch}-{robots}" + ("" if k == 5 else f" K={k}") + (" DR" if randomized else "")
+        # robots of other knee layouts are another experiment (the layouts study's arms differ in this alone)
+        mixed = set(self.config.get("layouts", ("back",))) != {"back"}
+        return (f"{arch}-{robots}" + ("" if k == 5 else f" K={k}") + (" DR" if randomized else "")
+                + (" layouts" if mixed else ""))
 
     @property
     def budget(self) -> dict:
