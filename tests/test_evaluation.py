@@ -268,14 +268,16 @@ def test_report_from_two_tiny_runs(tmp_path):
 def test_run_labels_tell_the_layouts_studys_arms_apart():
     from metaloco.evaluation.report import Run
 
-    def label(layouts):
-        config = {"policy": {"arch": "gru"}, "env": {"meta_episode_length": 5, "randomization": {"enabled": True}}}
-        if layouts is not None:
-            config["layouts"] = layouts
+    def label(templates, **layouts):
+        config = {"policy": {"arch": "gru"}, "env": {"meta_episode_length": 5, "randomization": {"enabled": True}},
+                  "templates": templates, **layouts}
         return Run(Path("run"), config, [], {"training": {"num_robots": 48}}).label
 
-    assert label(None) == label(["back"]) == "GRU-48 DR"  # configs saved before layouts existed read as knees back
-    assert label(["back", "forward", "facing", "apart"]) == "GRU-48 DR layouts"
+    knees_back = ["go1", "aliengo"]
+    # configs saved before layouts existed read as knees back
+    assert label(knees_back) == label(knees_back, layouts=None) == label(knees_back, layouts=["back"]) == "GRU-48 DR"
+    assert label(knees_back + ["anymal_c"], layouts=["back", "forward", "facing", "apart"]) == "GRU-48 DR layouts"
+    assert label(["anymal_c"], layouts=None) == "GRU-48 DR layouts"  # ANYmal-C's own knees face each other
 
 
 def test_report_refuses_unevaluated_run(tmp_path):

@@ -19,6 +19,7 @@ from metaloco import MetalocoError
 from metaloco.evaluation.field_report import FIELD_PLOT, field_tables, plot_field_terrain
 from metaloco.evaluation.protocols import MASS_SCALES, ROLL_SPEEDS, WALK_SPEEDS
 from metaloco.evaluation.results import read_eval, write_text_atomic
+from metaloco.robots.spec import load_template
 
 ARCH_LABELS = {"gru": "GRU", "mlp_hist": "MLP+hist", "mlp": "MLP"}
 PAPER = {
@@ -226,8 +227,10 @@ class Run:
         robots = self.evaluation["training"]["num_robots"]
         k = self.config["env"]["meta_episode_length"]
         randomized = self.config["env"].get("randomization", {}).get("enabled", False)
-        # robots of other knee layouts are another experiment (the layouts study's arms differ in this alone)
-        mixed = set(self.config.get("layouts", ("back",))) != {"back"}
+        # robots of other knee layouts are another experiment (the layouts study's arms differ in this alone): drawn
+        # for knees-back templates (`layouts`; None or absent: none drawn) or a template's own (ANYmal-C's)
+        drawn = set(self.config.get("layouts") or ("back",))
+        mixed = drawn | {load_template(t).layout for t in self.config.get("templates", ())} != {"back"}
         return (f"{arch}-{robots}" + ("" if k == 5 else f" K={k}") + (" DR" if randomized else "")
                 + (" layouts" if mixed else ""))
 
