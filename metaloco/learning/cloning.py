@@ -46,7 +46,8 @@ class CloningConfig:
     # it must know the teacher's action. 0: every environment executes its teacher's (behaviour cloning). With 0,
     # 1.5 M samples from the joystick line's v7 fitted the labels to a mean squared error of 0.0015, yet the student
     # stood through only 0.38 of the field test's 10 s stands and walked through 0.05-0.18 of its walks (the references
-    # alone, played back for 5 s: 1.00 and 0.85-0.90).
+    # alone, played back for 5 s: 1.00 and 0.85-0.90). With 0.5 the same 1.5 M samples kept 0.20-0.83 of the four
+    # other gaits' walks up (0.60-0.73 at 0.2 m/s) and 0.90 of the stands.
     student_share: float = 0.5
 
 
