@@ -138,7 +138,8 @@ def _train(out: Path, envs: int, procs: int, iterations: int) -> list[dict]:
     else:
         cmd = [sys.executable, "-m", "torch.distributed.run", "--nproc-per-node", str(procs),
                "--master-port", str(_free_port()), "-m", "metaloco.cli", *args]
-    subprocess.run(cmd, env=env, check=True, capture_output=True)
+    result = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    assert result.returncode == 0, f"{' '.join(cmd)} failed:\n{result.stdout[-3000:]}\n{result.stderr[-3000:]}"
     return [json.loads(x) for x in (out / "metrics.jsonl").read_text().splitlines()]
 
 
@@ -200,6 +201,7 @@ def test_a_killed_rank_stops_the_run_which_then_resumes(tmp_path):
     assert saved < 2048 * 1000
     resumed = [a if a != str(2048 * 1000) else str(saved + 2 * 2048) for a in args]
     resumed[resumed.index("--master-port") + 1] = str(_free_port())
-    subprocess.run([sys.executable, *resumed, "--resume"], env=env, check=True, capture_output=True)
+    result = subprocess.run([sys.executable, *resumed, "--resume"], env=env, capture_output=True, text=True)
+    assert result.returncode == 0, f"the resumed run failed:\n{result.stdout[-3000:]}\n{result.stderr[-3000:]}"
     iterations = [json.loads(x)["iteration"] for x in metrics.read_text().splitlines()]
     assert iterations == list(range(1, len(iterations) + 1)) and iterations[-1] == saved // 2048 + 2
