@@ -190,6 +190,8 @@ def train(
                                                         "--samples: the actor learns each gait's reference joint "
                                                         "angles, and the warm start's actions for the trot "
                                                         "(preset: 0)."),
+    reference_coef: float | None = typer.Option(None, help="Weight of reference cloning's loss kept beside PPO's "
+                                                           "on the cloned gaits' rows (preset: 0, PPO alone)."),
     checkpoint_minutes: float | None = typer.Option(None, help="Minutes between checkpoints (preset: 3)."),
     snapshot_minutes: str | None = typer.Option(None, help="Training minutes at which a copy of the checkpoint "
                                                 "is kept in RUN/snapshots/, comma-separated (default 30)."),
@@ -252,6 +254,12 @@ def train(
         if clone_samples < 0:
             fail(f"--clone-samples must be >= 0, got {clone_samples}")
         cfg.cloning.samples = clone_samples
+    if reference_coef is not None:
+        if resume:
+            fail("--reference-coef sets up a new run; a resumed run keeps its own")
+        if reference_coef < 0:
+            fail(f"--reference-coef must be >= 0, got {reference_coef}")
+        cfg.ppo.reference_coef = reference_coef
     cfg.seed = seed
     if threads is not None:
         if threads <= 0:

@@ -116,15 +116,23 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
         return TrainConfig(preset=name, total_samples=10_000_000 if name == "laptop_sim2real" else 16_000_000,
                            env=env, policy=PolicyConfig(arch=arch))
     if name == "laptop_terrain":
-        # laptop_sim2real on the terrain curriculum (its scenes replace the randomized bumps), warm-started from
-        # the shipped default by the CLI (`train --init-from`): the default already walks, the curriculum teaches
-        # it the ground. The critic also reads a height scan around the robot (an asymmetric critic, the standard
-        # choice of blind terrain policies): the value of a state depends on the step ahead, which the blind
-        # actor's observation does not show; the actor stays blind.
+        # laptop_layouts (the shipped default's robots, every leg layout, its command space and randomization) on
+        # the terrain curriculum, whose scenes replace the randomized bumps, warm-started from the shipped default by
+        # the CLI: the default already walks every layout, the curriculum teaches it the ground; on knees-back
+        # robots alone it would forget the other layouts. The action std is reset to 0.15 as the layouts preset's:
+        # warm-started at the knees-back default's 0.064, the first terrain run's std rose only to 0.084 in 7.4 M
+        # samples, and the second, reset to 0.15, climbed 15-25 degree slopes 0.12-0.25 more often.
+        # The critic also reads a height scan around the robot (an asymmetric critic, the standard choice of blind
+        # terrain policies): the value of a state depends on the step ahead, which the blind actor's observation
+        # does not show; the actor stays blind.
+        cfg = preset("laptop_layouts", arch)
+        cfg.preset = name
         families = tuple(f for f in RANDOMIZATION_FAMILIES if f != "terrain")
-        env = EnvConfig(randomization=RandomizationConfig(enabled=True, families=families),
-                        terrain=TerrainConfig(enabled=True), privileged=("height_scan",))
-        return TrainConfig(preset=name, total_samples=12_000_000, env=env, policy=PolicyConfig(arch=arch))
+        cfg.env.randomization = RandomizationConfig(enabled=True, families=families)
+        cfg.env.terrain = TerrainConfig(enabled=True)
+        cfg.env.privileged = ("height_scan",)
+        cfg.total_samples = 24_000_000
+        return cfg
     if name == "laptop_joystick":
         # laptop_sim2real with the full command space (forward, lateral, turning over peers' ranges, standing, the
         # planner's gaits, commands that change inside episodes), warm-started from the shipped default by the

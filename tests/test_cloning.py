@@ -19,7 +19,7 @@ from metaloco.envs.locomotion import LocomotionEnv
 from metaloco.learning.checkpoint import load_checkpoint, save_checkpoint
 from metaloco.learning.cloning import CloningConfig, ReferenceCloning, Teacher, cloned_gaits
 from metaloco.learning.policies import ActorCritic
-from metaloco.learning.runner import Trainer
+from metaloco.learning.runner import Trainer, collect_rollout
 from metaloco.learning.storage import RolloutStorage
 from metaloco.motion.gait import GAIT_NAMES, swing_lift
 from metaloco.motion.reference import gait_index, reference_joint_angles
@@ -142,7 +142,9 @@ def test_rows_learn_the_reference_where_cloned_and_the_teacher_elsewhere_across_
         reference = torch.stack(played)
         by_teacher = torch.tensor([g == "trot" for g in rows])
         by_teacher[4] = not lateral_cloned
-        assert torch.allclose(storage.actions[:, by_teacher], taught[:, by_teacher], atol=1e-5)
+        # step-by-step and whole-sequence float32 agree to a few ulps of the largest action (here up to ~250)
+        scale = float(taught.abs().max())
+        assert torch.allclose(storage.actions[:, by_teacher], taught[:, by_teacher], atol=1e-6 * scale, rtol=0)
         assert torch.equal(storage.actions[:, ~by_teacher], reference[:, ~by_teacher])
     env.close()
     # with no warm start every gait is cloned; a gait name must be the planner's
@@ -245,3 +247,81 @@ def test_the_student_share_executes_the_students_action_and_labels_it_by_the_tea
     env.close()
     with pytest.raises(MetalocoError, match="student_share must be a share"):
         ReferenceCloning(policy, CloningConfig(student_share=2.0), None)
+
+
+def test_a_rollout_for_the_reference_term_keeps_each_steps_reference_action_on_the_cloned_gaits_rows():
+    rows = ("trot", "walk", "pronk", "trot")
+    env = _env(4, episode_length=5, meta_episode_length=1)
+    env.set_commands(torch.full((4,), 0.3), torch.zeros(4), gait=torch.tensor([gait_index(g) for g in rows]))
+    obs = env.reset()
+    torch.manual_seed(2)
+    policy = ActorCritic(preset("smoke").policy, env.cfg.obs_dim, 12)
+    played = []
+    reference_action = env.reference_action
+    env.reference_action = lambda: played.append(reference_action()) or played[-1]
+    storage = RolloutStorage(8, 4, env.cfg.critic_obs_dim, 12, policy.state_size, labelled=True)
+    referenced = cloned_gaits(CloningConfig(), warm_started=True)
+    collect_rollout(policy, env, storage, obs, policy.initial_state(4), torch.ones(4, dtype=torch.bool), 0.95, 0.95,
+                    referenced_gaits=referenced)
+    assert len(played) == 8 and storage.starts[1:].any()  # through restarts, which keep each row's gait
+    assert torch.equal(storage.labels, torch.stack(played))
+    assert storage.label_weights.tolist() == [[0.0, 1.0, 1.0, 0.0]] * 8
+    assert (storage.labels - storage.actions).abs().amax() > 0.1  # the executed actions are the policy's
+    env.close()
+
+
+def _labelled_storage(seed: int) -> RolloutStorage:
+    torch.manual_seed(seed)
+    storage = RolloutStorage(16, 8, 5, 3, 0, labelled=True)
+    for _ in range(16):
+        storage.add_labels(torch.ones(8, 3), torch.tensor([1, 0] * 4))
+        storage.add(torch.randn(8, 5), torch.zeros(8, 0), torch.zeros(8, dtype=torch.bool), torch.randn(8, 3),
+                    torch.randn(8), torch.randn(8), torch.randn(8), torch.zeros(8, dtype=torch.bool))
+    storage.compute_returns(torch.zeros(8), 0.95, 0.95)
+    return storage
+
+
+def test_ppos_reference_term_pulls_the_mean_to_the_labels_of_the_weighted_rows_only():
+    from metaloco.learning.policies import PolicyConfig
+    from metaloco.learning.ppo import PPO, PPOConfig
+
+    cfg = PPOConfig(reference_coef=10.0, entropy_coef=0.0, rollout_steps=16, sequence_length=16, minibatches=1)
+
+    def policy() -> ActorCritic:
+        torch.manual_seed(5)
+        return ActorCritic(PolicyConfig(arch="mlp"), 5, 3)
+
+    pulled, plain = policy(), policy()
+    ppo = PPO(pulled, cfg)
+    losses = [ppo.update(_labelled_storage(0))["reference_loss"] for _ in range(20)]
+    assert losses[-1] < 0.2 * losses[0]  # the weighted rows' mean went to the labels
+    # what the unweighted rows' labels say changes nothing
+    same, other = _labelled_storage(0), _labelled_storage(0)
+    other.labels[:, 1::2] = -5.0
+    first, second = policy(), policy()
+    torch.manual_seed(9)
+    PPO(first, cfg).update(same)
+    torch.manual_seed(9)
+    PPO(second, cfg).update(other)
+    assert all(torch.equal(a, b) for a, b in zip(first.parameters(), second.parameters(), strict=True))
+    # without the term PPO's update takes another step; and the term needs the labels kept
+    same = _labelled_storage(0)
+    torch.manual_seed(9)
+    PPO(plain, PPOConfig(entropy_coef=0.0, rollout_steps=16, sequence_length=16, minibatches=1)).update(same)
+    assert not all(torch.equal(a, b) for a, b in zip(first.parameters(), plain.parameters(), strict=True))
+    unlabelled = RolloutStorage(16, 8, 5, 3, 0)
+    unlabelled.compute_returns(torch.zeros(8), 0.95, 0.95)
+    with pytest.raises(ValueError, match="needs a storage that keeps the reference's actions"):
+        PPO(policy(), cfg).update(unlabelled)
+
+
+def test_a_run_keeps_the_reference_term_after_cloning(tmp_path):
+    cfg = _cloning_cfg(4, 2)
+    cfg.ppo.reference_coef = 1.0
+    Trainer(cfg, tmp_path / "run", log_tensorboard=False).train(progress=False)
+    lines = _metrics(tmp_path / "run")
+    assert [("loss/cloning_loss" in x, "loss/reference_loss" in x) for x in lines] == [(True, False)] * 2 + [
+        (False, True)] * 2
+    result = CliRunner().invoke(app, ["train", "--preset", "smoke", "--out", str(tmp_path / "bad"),
+                                      "--reference-coef", "-1"])
+    assert result.exit_code == 2 and "--reference-coef must be >= 0, got -1" in result.output

@@ -9,6 +9,12 @@ With ``desired_kl`` set, the learning rate adapts after each minibatch as rsl_rl
 divided by 1.5 when the minibatch's KL from the collecting policy exceeds twice the target, multiplied by 1.5
 when it is below half of it. A fixed rate lets the update outrun a small action std (the KL grows as the std
 shrinks, and most samples end up clipped); the adapted one keeps each step's size in distribution space.
+
+With ``reference_coef`` set, reference cloning's loss (``learning.cloning``) stays beside PPO's after cloning ends:
+the mean squared distance of the actor's mean from the reference's action, over the rows of the cloned gaits,
+as DeepMimic-style work keeps a demonstration as a regularizer. Cloning alone gave the joystick line's walk,
+pace, bound and pronk 0.60-0.73 survival at 0.2 m/s; 6.2 M samples of PPO after it took them back to 0.18-0.60,
+its reward finding the trot-like motions the warm start knew.
 """
 
 from __future__ import annotations
@@ -38,6 +44,9 @@ class PPOConfig:
     rollout_steps: int = 32  # per environment and iteration; a multiple of sequence_length
     desired_kl: float | None = None  # adapt the learning rate toward this KL per minibatch (None: fixed rate)
     learning_rate_bounds: tuple[float, float] = (1e-6, 1e-3)  # where the adapted rate stays
+    # Weight of reference cloning's loss kept beside PPO's (module docstring): the actor's mean pulled toward the
+    # reference's action on the rows of the cloned gaits (``CloningConfig.gaits``). 0: PPO's loss alone.
+    reference_coef: float = 0.0
 
 
 class PPO:
@@ -63,6 +72,11 @@ class PPO:
         n_seq = batch.state0.shape[0]
         per_mb = max(1, n_seq // cfg.minibatches)
         totals = {"policy_loss": 0.0, "value_loss": 0.0, "entropy": 0.0, "approx_kl": 0.0, "clip_fraction": 0.0}
+        referenced = cfg.reference_coef > 0
+        if referenced:
+            if batch.labels is None:
+                raise ValueError("PPOConfig.reference_coef > 0 needs a storage that keeps the reference's actions")
+            totals["reference_loss"] = 0.0
         n_updates = 0
         for _ in range(cfg.epochs):
             order = torch.randperm(n_seq, device=batch.obs.device)
@@ -80,6 +94,10 @@ class PPO:
                 value_clipped = mb.values + torch.clamp(value - mb.values, -cfg.clip, cfg.clip)
                 value_loss = torch.max((value - mb.returns) ** 2, (value_clipped - mb.returns) ** 2).mean()
                 loss = policy_loss + cfg.value_coef * value_loss - cfg.entropy_coef * entropy
+                if referenced:
+                    weights = mb.label_weights
+                    reference_loss = ((mean - mb.labels) ** 2).mean(-1).mul(weights).sum() / weights.sum().clamp(min=1)
+                    loss = loss + cfg.reference_coef * reference_loss
                 self.optimizer.zero_grad(set_to_none=True)
                 loss.backward()
                 self.world.average_gradients(self.policy.parameters())
@@ -92,6 +110,8 @@ class PPO:
                     kl = ((ratio - 1) - log_ratio).mean()
                     totals["approx_kl"] += float(kl)
                     totals["clip_fraction"] += float(((ratio - 1).abs() > cfg.clip).float().mean())
+                    if referenced:
+                        totals["reference_loss"] += float(reference_loss)
                     if cfg.desired_kl is not None:
                         self._adapt_learning_rate(kl)
                 n_updates += 1

@@ -24,7 +24,7 @@ from metaloco.config import TrainConfig
 from metaloco.envs.config import ACTION_DIM
 from metaloco.envs.locomotion import LocomotionEnv
 from metaloco.learning.checkpoint import load_checkpoint, save_checkpoint
-from metaloco.learning.cloning import ReferenceCloning, Teacher
+from metaloco.learning.cloning import ReferenceCloning, Teacher, cloned_gaits
 from metaloco.learning.distributed import PeerLostError, World, close_world, init_world
 from metaloco.learning.policies import ActorCritic, grow_observation
 from metaloco.learning.ppo import PPO
@@ -51,13 +51,15 @@ def rank_robots(robots: list[RobotSpec], world: World) -> list[RobotSpec]:
 
 @torch.no_grad()
 def collect_rollout(policy: ActorCritic, env, storage: RolloutStorage, obs: torch.Tensor, state: torch.Tensor,
-                    starts: torch.Tensor, gamma: float, lam: float):
+                    starts: torch.Tensor, gamma: float, lam: float, referenced_gaits: torch.Tensor | None = None):
     """Fill ``storage`` with one rollout and its GAE returns; returns where the environments now stand.
 
     ``env`` is any batched environment with the LocomotionEnv step interface. The recurrent state is
     cleared where ``starts`` marks a new meta-episode, and stored as it goes into each step, so the update
     replays every sequence from exactly the state the actions were taken with. A time-out adds the
     discounted value of its terminal observation to its last reward (bootstrapping); a fall does not.
+    With ``referenced_gaits`` (bool by gait index) each step also stores the reference's action and whether the
+    row's gait learns it, for PPO's reference term.
     """
     split = policy.actor_state_size
     std = torch.exp(policy.log_std)
@@ -66,6 +68,8 @@ def collect_rollout(policy: ActorCritic, env, storage: RolloutStorage, obs: torc
         mean, value, next_state = policy.step(obs, state)
         action = mean + std * torch.randn_like(mean)
         log_prob = policy.distribution(mean).log_prob(action).sum(-1)
+        if referenced_gaits is not None:
+            storage.add_labels(env.reference_action(), referenced_gaits[env.cmd.gait])
         next_obs, reward, done, info = env.step(action)
         timeout = info["timeout"]
         if timeout.any():
@@ -120,7 +124,9 @@ class Trainer:
                                   cfg.env.critic_obs_dim - cfg.env.obs_dim).to(self.device)
         self.ppo = PPO(self.policy, cfg.ppo, self.world)
         self.storage = RolloutStorage(cfg.ppo.rollout_steps, cfg.env.num_envs, cfg.env.critic_obs_dim, ACTION_DIM,
-                                      self.policy.state_size, self.device)
+                                      self.policy.state_size, self.device, labelled=cfg.ppo.reference_coef > 0)
+        self.referenced_gaits = (cloned_gaits(cfg.cloning, cfg.init_from is not None).to(self.device)
+                                 if cfg.ppo.reference_coef > 0 else None)
         if cfg.init_from is not None and not resume:
             self._warm_start(Path(cfg.init_from))
         if resume:
@@ -181,7 +187,8 @@ class Trainer:
                 if self.cloning is not None and not cloning:  # PPO's first iteration, without cloning's momenta
                     self.ppo.reset_optimizer()
                     self.cloning = None
-                collect = self.cloning.collect if cloning else partial(collect_rollout, self.policy)
+                collect = self.cloning.collect if cloning else partial(collect_rollout, self.policy,
+                                                                          referenced_gaits=self.referenced_gaits)
                 obs, state, starts = collect(self.env, self.storage, obs, state, starts, cfg.ppo.gamma, cfg.ppo.lam)
                 torch.set_num_threads(cfg.torch_threads)
                 t1 = time.monotonic()
