@@ -14,16 +14,19 @@ from metaloco.robots.spec import load_template
 UPRIGHT = np.array([1.0, 0.0, 0.0, 0.0])
 
 
-def sensors(region=(1, 1, 1, 1), legs=(1, 1, 1, 1), robot=None) -> np.ndarray:
+def sensors(region=(1, 1, 1, 1), legs=(1, 1, 1, 1), robot=None, calves=None) -> np.ndarray:
+    """Contact counts: inside each foot region, on each calf's subtree (default: every leg contact), on each leg,
+    on the whole robot (default: the legs' sum)."""
     s = np.zeros(NSENSOR)
     s[slice(*SENSOR_LAYOUT["foot_contact"])] = region
+    s[slice(*SENSOR_LAYOUT["calf_contact"])] = legs if calves is None else calves
     s[slice(*SENSOR_LAYOUT["leg_contact"])] = legs
     s[SENSOR_LAYOUT["robot_contact"][0]] = sum(legs) if robot is None else robot
     return s
 
 
-def code_of(s, quat=UPRIGHT, height=0.3, nominal=0.3) -> int:
-    base, legs = falls.contacts_above_feet(s)
+def code_of(s, quat=UPRIGHT, height=0.3, nominal=0.3, uneven=False) -> int:
+    base, legs = falls.contacts_above_feet(s, uneven)
     return int(falls.fall_code(base, legs, quat, np.float64(height), nominal))
 
 
@@ -42,6 +45,22 @@ def test_constructed_sensor_readings_give_exact_causes():
     assert code_of(sensors(), quat=nearly) == 0
     assert falls.cause_name(code_of(sensors(), height=0.119, nominal=0.3)) == "height"
     assert code_of(sensors(), height=0.121, nominal=0.3) == 0
+
+
+def test_a_shin_may_touch_uneven_ground_and_nothing_above_it_may():
+    shin = sensors(legs=(2, 1, 1, 1))  # the FR calf touches outside its foot region
+    thigh = sensors(legs=(2, 1, 1, 1), calves=(1, 1, 1, 1))  # the FR contact is above the calf
+    assert falls.cause_name(code_of(shin)) == "FR leg"  # a plane: SPEC 7's rule
+    assert code_of(shin, uneven=True) == 0
+    assert falls.cause_name(code_of(thigh, uneven=True)) == "FR leg"
+    assert falls.cause_name(code_of(sensors(robot=5), uneven=True)) == "base"
+    # a mask per robot, broadcast over physics steps as the environment passes it
+    steps = np.stack([np.stack([sensors(), shin]), np.stack([sensors(), shin]), np.stack([thigh, sensors()])])
+    uneven = np.array([False, True, True])
+    _, legs = falls.contacts_above_feet(steps, uneven[:, None])
+    assert legs.any(1)[:, 0].tolist() == [True, False, True]
+    _, legs_t = falls.contacts_above_feet(torch.tensor(steps), torch.tensor(uneven)[:, None])
+    assert legs_t.any(1)[:, 0].tolist() == [True, False, True]
 
 
 def test_numpy_and_torch_agree_over_a_batch():
@@ -74,8 +93,8 @@ def _robot_with(extra: str, body: str) -> tuple[mujoco.MjModel, mujoco.MjData]:
     return model, data
 
 
-def _cause(model, data) -> str | None:
-    base, legs = falls.contacts_above_feet(data.sensordata.copy())
+def _cause(model, data, uneven: bool = False) -> str | None:
+    base, legs = falls.contacts_above_feet(data.sensordata.copy(), uneven)
     nominal = load_template("go1").nominal_height
     return falls.cause_name(int(falls.fall_code(base, legs, data.qpos[3:7], np.float64(data.qpos[2]), nominal)))
 
@@ -104,6 +123,20 @@ def test_a_thigh_or_base_on_the_floor_is_a_fall_named_by_its_part():
     trunk = '<geom name="trunk_pad" type="sphere" size="0.02" margin="1"/>'
     model, data = _robot_with(trunk, "base")
     assert _cause(model, data) == "base"
+
+
+def test_the_calf_sensors_tell_a_shin_from_a_thigh():
+    """MuJoCo's own contacts: a pad on the shin counts on its calf's subtree (a fall on a plane, none on uneven
+    ground); a pad on the thigh does not (a fall on either)."""
+    shin = '<geom name="shin_pad" type="sphere" size="0.02" pos="0 0 -0.08" margin="1"/>'
+    model, data = _robot_with(shin, "FR_calf")
+    calves = data.sensordata[slice(*SENSOR_LAYOUT["calf_contact"])]
+    regions = data.sensordata[slice(*SENSOR_LAYOUT["foot_contact"])]
+    assert calves[0] > regions[0] and (calves[1:] == regions[1:]).all()
+    assert _cause(model, data) == "FR leg" and _cause(model, data, uneven=True) is None
+    thigh = '<geom name="thigh_pad" type="sphere" size="0.02" pos="0 0 -0.1" margin="1"/>'
+    model, data = _robot_with(thigh, "RL_thigh")
+    assert _cause(model, data) == "RL leg" and _cause(model, data, uneven=True) == "RL leg"
 
 
 def test_a_robot_held_in_the_air_falls_only_by_tilt():

@@ -143,6 +143,10 @@ def test_torch_ground_matches_numpy_per_slot_and_a_plane_reads_zero_exactly():
     assert heights[2, 1] == pytest.approx(math.tan(math.radians(10)) * (FIELD_GRID.x1 - START), abs=1e-4)  # edge
     flat = Ground([plane, plane])
     assert flat.flat and (flat.height(xy[:2]) == 0).all()
+    # where the fall rule lets a shin touch: relief, not a height field as such (the field's flat floor has none)
+    level = field_model(GO1, Terrain("flat"))
+    assert Ground([stairs, plane, slope, level]).uneven.tolist() == [True, False, True, False]
+    assert flat.uneven.tolist() == [False, False]
 
 
 def test_env_heights_are_above_the_ground_under_the_feet():

@@ -189,7 +189,7 @@ class MujocoRobot:
         self._acc_sum += quat_to_matrix(d.qpos[3:7]).T @ ((d.qvel[0:3] - v0) / self.model.opt.timestep - GRAVITY)
         self._acc_n += 1
         if self.fell is None:
-            base, legs = contacts_above_feet(d.sensordata)
+            base, legs = contacts_above_feet(d.sensordata, self.ground.uneven)
             code = int(fall_code(base, legs, d.qpos[3:7], self.base_height(), self.nominal_height))
             if code:
                 self.fell, self.fell_at = CAUSES[code - 1], float(d.time)

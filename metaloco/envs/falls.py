@@ -4,7 +4,8 @@ A robot has fallen when, at any physics step,
 
 - a part of it above the feet touches the floor: the base (or any body outside the four legs), or a leg
   anywhere outside its **foot region**, a sphere of the foot radius plus ``mjcf.FOOT_REGION_MARGIN`` around the
-  foot centre; or
+  foot centre; on **uneven ground** (a height field with any relief: the field scenes, the terrain curriculum,
+  randomized bumps) only above its calf, the shin may touch; or
 - its base tilts more than ``MAX_TILT_DEG`` from upright; or
 - its base sinks below ``MIN_HEIGHT_FRACTION`` of its nominal stance height.
 
@@ -17,8 +18,17 @@ falls are what they were. Tilt and height catch robots whose upper parts have no
 description that collides only through meshes, imported without them) and so could lie on the floor
 untouched.
 
+Why a shin may touch uneven ground: a blind robot finds a step with its feet and shins, a shin that meets a step's
+edge is what climbing stairs looks like, and ending the episode there stopped every terrain run at 0.2 h0
+stairs: on the shipped default's field test 37 of the 39 falls on 0.2 h0 stairs down and 14 of the 36 on 0.3 h0
+stairs up were a front leg touching above its foot (a shin on an edge, where looked at), most others the trunk.
+Blind terrain policies of the legged_gym lineage end an episode on a trunk contact only, and the field's
+measurements of public descriptions (SPEC 16) count a fall when a body above the calf touches. On a plane a shin
+on the floor is a leg folding under the robot, and SPEC 7's rule (any contact above the feet) stays, so every
+flat-ground protocol measures what it did.
+
 The MJCF contract (``metaloco.robots.mjcf``) gives the sensors: per leg, floor contacts inside the foot
-region and floor contacts of the whole leg subtree; and floor contacts of the whole robot. The functions
+region, of the calf's subtree and of the whole leg's; and floor contacts of the whole robot. The functions
 here work on numpy arrays and torch tensors alike.
 """
 
@@ -38,15 +48,21 @@ CAUSES = ("base", *(f"{leg} leg" for leg in LEGS), "tilt", "height")
 
 _REGION = slice(*SENSOR_LAYOUT["foot_contact"])
 _LEG = slice(*SENSOR_LAYOUT["leg_contact"])
+_CALF = slice(*SENSOR_LAYOUT["calf_contact"])
 _ROBOT = SENSOR_LAYOUT["robot_contact"][0]
 
 
-def contacts_above_feet(sensordata):
+def contacts_above_feet(sensordata, uneven=False):
     """``(base, legs)``: the base (or a body outside the legs) touches the floor (...,); each leg touches it
-    outside its foot region (..., 4). ``sensordata`` (..., nsensordata) of one or more physics steps."""
-    region, leg = sensordata[..., _REGION], sensordata[..., _LEG]
+    outside its foot region (..., 4), or only above its calf where the ground is ``uneven`` (a bool, or a mask
+    broadcasting against ``sensordata[..., 0]``). ``sensordata`` (..., nsensordata) of one or more physics steps."""
+    region, calf, leg = sensordata[..., _REGION], sensordata[..., _CALF], sensordata[..., _LEG]
     base = sensordata[..., _ROBOT] - leg.sum(-1) > 0.5
-    return base, leg - region > 0.5
+    above_calf = leg - calf > 0.5
+    shin = calf - region > 0.5
+    if isinstance(uneven, bool):
+        return base, above_calf if uneven else above_calf | shin
+    return base, above_calf | (shin & ~uneven[..., None])
 
 
 def up_z(quat):

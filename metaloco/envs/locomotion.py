@@ -487,7 +487,7 @@ class LocomotionEnv:
         self.feet_pos.copy_(sensors[:, -1, _FOOT_POS].reshape(-1, 4, 3))
         self.step_count += 1
 
-        base_touch, legs_touch = contacts_above_feet(sensors)  # at any of the physics steps
+        base_touch, legs_touch = contacts_above_feet(sensors, self.ground.uneven[:, None])  # at any physics step
         cause = fall_code(base_touch.any(1), legs_touch.any(1), qpos[:, 3:7], self.base_height(qpos, self.feet_pos),
                           self.params.nominal_height)
         fell = (cause > 0) | diverged

@@ -5,8 +5,9 @@ Names the environment relies on: free joint ``root``; bodies ``base``, ``{LEG}_h
 sites ``{LEG}_foot_site`` and ``imu``; keyframe ``home``. Sensors, in this order: foot positions (4 x 3, world),
 foot linear velocities (4 x 3, world), floor contacts inside each foot region (4; the site
 ``{LEG}_foot_region``, a sphere of the foot radius plus ``FOOT_REGION_MARGIN`` around the foot centre), floor
-contacts of the whole robot (1), floor contacts of each leg's subtree from its hip body down (4). The fall
-rule built on them is ``metaloco.envs.falls``. The importer adds the same sensors (``contract_sensors``).
+contacts of the whole robot (1), floor contacts of each leg's subtree from its hip body down (4), floor contacts
+of each leg's subtree from its calf body down (4: what tells a shin from a thigh). The fall rule built on them is
+``metaloco.envs.falls``. The importer adds the same sensors (``contract_sensors``).
 
 MuJoCo's automatic reset on a diverging state is disabled: the environment detects the divergence itself
 (non-finite or huge state), resets that environment alone and counts it.
@@ -28,8 +29,8 @@ from metaloco.robots.spec import RobotSpec, leg_signs
 from metaloco.terrain.randomized import hfield_xml
 
 SENSOR_LAYOUT = {"foot_pos": (0, 12), "foot_vel": (12, 24), "foot_contact": (24, 28), "robot_contact": (28, 29),
-                 "leg_contact": (29, 33)}
-NSENSOR = 33
+                 "leg_contact": (29, 33), "calf_contact": (33, 37)}
+NSENSOR = 37
 FOOT_REGION_MARGIN = 0.03  # m beyond the foot radius: the foot region of the fall rule (metaloco.envs.falls)
 
 
@@ -43,6 +44,8 @@ def contract_sensors() -> list[tuple[str, dict[str, str]]]:
                              "data": "found"}) for leg in LEGS]
     sensors.append(("contact", {"name": "robot_contact", "subtree1": "base", "geom2": "floor", "data": "found"}))
     sensors += [("contact", {"name": f"{leg}_leg_contact", "subtree1": f"{leg}_hip", "geom2": "floor",
+                             "data": "found"}) for leg in LEGS]
+    sensors += [("contact", {"name": f"{leg}_calf_contact", "subtree1": f"{leg}_calf", "geom2": "floor",
                              "data": "found"}) for leg in LEGS]
     return sensors
 

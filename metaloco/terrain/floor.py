@@ -59,7 +59,8 @@ def set_heights(model: mujoco.MjModel, heights: np.ndarray) -> None:
 
 class HeightField:
     """The height-field floor of a compiled model, in metres: ``heights`` (rows, cols) on a grid starting at
-    ``origin`` (x, y), ``cell`` (dx, dy) apart. A model without one has a flat floor at z = 0 (``flat``)."""
+    ``origin`` (x, y), ``cell`` (dx, dy) apart. A model without one has a flat floor at z = 0 (``flat``); ``uneven``:
+    the heights have any relief (the fall rule lets a shin touch there)."""
 
     def __init__(self, model: mujoco.MjModel):
         floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
@@ -67,6 +68,7 @@ class HeightField:
         if self.flat:
             self.shape, self.heights = (1, 1), np.zeros((1, 1))
             self.origin, self.cell, self.bottom = np.zeros(2), np.ones(2), 0.0
+            self.uneven = False
             return
         if not np.allclose(model.geom_quat[floor], (1, 0, 0, 0)):
             raise MetalocoError("a rotated height-field floor is not supported")
@@ -79,6 +81,7 @@ class HeightField:
         self.bottom = float(pos[2])
         data = model.hfield_data[adr:adr + rows * cols].reshape(rows, cols).astype(np.float64)
         self.heights = self.bottom + sz * data
+        self.uneven = bool(np.ptp(data) > 0)
         self.origin = np.array([pos[0] - sx, pos[1] - sy])
         self.cell = np.array([2 * sx / (cols - 1), 2 * sy / (rows - 1)])
 

@@ -3,7 +3,8 @@ observation's base height are measured from.
 
 Built from the slots' models (``floor.HeightField``): slots whose floor is the plane read exactly 0, and when no
 slot has a height field no interpolation runs at all, so flat-ground results are what they were before terrain
-existed. ``update`` follows the slots that take new models (a new robot, new randomized bumps).
+existed. ``uneven`` marks the slots whose floor has relief, where the fall rule lets a shin touch. ``update``
+follows the slots that take new models (a new robot, new randomized bumps).
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ class Ground:
         fields = [HeightField(m) for m in models]
         self.device = torch.device(device)
         self.flat = all(f.flat for f in fields)
+        self.uneven = torch.tensor([f.uneven for f in fields], dtype=torch.bool, device=self.device)  # (B,)
         if self.flat:
             return
         shapes = {f.shape for f in fields if not f.flat}
@@ -43,6 +45,7 @@ class Ground:
 
     def _write(self, ids, fields: list[HeightField]) -> None:
         for i, f in zip(ids, fields):
+            self.uneven[i] = f.uneven
             if f.flat:  # a plane among height fields: a map of zeros of the same size
                 self.heights[i] = 0.0
             else:
