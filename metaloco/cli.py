@@ -24,6 +24,15 @@ def fail(message: str, code: int = 2) -> None:
     raise typer.Exit(code)
 
 
+def _new_run_setting(option: str, value: float, resume: bool) -> float:
+    """``value`` of an option only a new run takes (a resumed run keeps its own); at least 0."""
+    if resume:
+        fail(f"{option} sets up a new run; a resumed run keeps its own")
+    if value < 0:
+        fail(f"{option} must be >= 0, got {value}")
+    return value
+
+
 def emit(data, as_json: bool, text: str | None = None) -> None:
     if as_json:
         typer.echo(json.dumps(data, indent=2))
@@ -249,17 +258,9 @@ def train(
             fail("--init-std needs --init-from (or a preset that warm-starts) and a positive std")
         cfg.init_std = init_std
     if clone_samples is not None:
-        if resume:
-            fail("--clone-samples sets up a new run; a resumed run keeps its own")
-        if clone_samples < 0:
-            fail(f"--clone-samples must be >= 0, got {clone_samples}")
-        cfg.cloning.samples = clone_samples
+        cfg.cloning.samples = _new_run_setting("--clone-samples", clone_samples, resume)
     if reference_coef is not None:
-        if resume:
-            fail("--reference-coef sets up a new run; a resumed run keeps its own")
-        if reference_coef < 0:
-            fail(f"--reference-coef must be >= 0, got {reference_coef}")
-        cfg.ppo.reference_coef = reference_coef
+        cfg.ppo.reference_coef = _new_run_setting("--reference-coef", reference_coef, resume)
     cfg.seed = seed
     if threads is not None:
         if threads <= 0:
