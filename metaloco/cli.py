@@ -201,6 +201,8 @@ def train(
                                                         "(preset: 0)."),
     reference_coef: float | None = typer.Option(None, help="Weight of reference cloning's loss kept beside PPO's "
                                                            "on the cloned gaits' rows (preset: 0, PPO alone)."),
+    gamma: float | None = typer.Option(None, help="Discount of PPO's returns, in (0, 1) (preset: 0.95, the paper's: "
+                                                  "a horizon of 20 policy steps, 0.4 s)."),
     checkpoint_minutes: float | None = typer.Option(None, help="Minutes between checkpoints (preset: 3)."),
     snapshot_minutes: str | None = typer.Option(None, help="Training minutes at which a copy of the checkpoint "
                                                 "is kept in RUN/snapshots/, comma-separated (default 30)."),
@@ -261,6 +263,10 @@ def train(
         cfg.cloning.samples = _new_run_setting("--clone-samples", clone_samples, resume)
     if reference_coef is not None:
         cfg.ppo.reference_coef = _new_run_setting("--reference-coef", reference_coef, resume)
+    if gamma is not None:
+        if not 0 < gamma < 1:
+            fail(f"--gamma must lie in (0, 1), got {gamma}")
+        cfg.ppo.gamma = _new_run_setting("--gamma", gamma, resume)
     cfg.seed = seed
     if threads is not None:
         if threads <= 0:

@@ -230,6 +230,22 @@ def test_cli_train_rejects_bad_snapshot_minutes(tmp_path, value, message):
     assert not (tmp_path / "run").exists()
 
 
+def test_cli_train_sets_the_discount_of_a_new_run_only(tmp_path):
+    from typer.testing import CliRunner
+
+    from metaloco.cli import app
+
+    run = tmp_path / "run"
+    result = CliRunner().invoke(app, ["train", "--preset", "smoke", "--gamma", "0.99", "--samples", "2048",
+                                      "--no-progress", "--out", str(run)])
+    assert result.exit_code == 0, result.output
+    assert json.loads((run / "config.json").read_text())["ppo"]["gamma"] == 0.99
+    for args, message in ((["--gamma", "1"], "--gamma must lie in (0, 1), got 1.0"),
+                          (["--gamma", "0.9", "--resume"], "a resumed run keeps its own")):
+        result = CliRunner().invoke(app, ["train", "--preset", "smoke", "--out", str(run), *args])
+        assert result.exit_code == 2 and message in result.output
+
+
 def test_per_group_records_divide_each_groups_sums_by_its_own_steps():
     from metaloco.learning.runner import _per_group
 

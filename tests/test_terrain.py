@@ -13,7 +13,7 @@ import torch
 from metaloco import MetalocoError
 from metaloco.envs.falls import contacts_above_feet
 from metaloco.robots.generator import generate_robots
-from metaloco.robots.mjcf import SENSOR_LAYOUT, robot_xml
+from metaloco.robots.mjcf import ARENA_BYTES, SENSOR_LAYOUT, robot_xml
 from metaloco.robots.spec import load_template
 from metaloco.terrain.floor import HeightField, set_heights, with_field
 from metaloco.terrain.ground import Ground
@@ -117,6 +117,22 @@ def test_the_start_pose_touches_every_floor_with_its_feet_only(extreme_robots):
             base_touch, legs_touch = contacts_above_feet(data.sensordata)
             assert not base_touch and not legs_touch.any(), (robot.name, terrain.name)
             assert (data.sensordata[foot_region] > 0.5).all(), (robot.name, terrain.name)
+
+
+def test_a_robot_lying_on_stairs_fits_its_arena():
+    """A shin may rest on a step, so robots lie on terrain with hundreds of contacts before they count as fallen;
+    an arena overflow would stop the process (256 KB did, at 149 contacts)."""
+    robot = load_template("anymal_c")
+    model = field_model(robot, Terrain("stairs_up", 0.5))
+    assert model.narena == ARENA_BYTES
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    data.qpos[0], data.qpos[2] = 2.0, 0.6
+    data.qpos[3:7] = (math.cos(math.pi / 4), math.sin(math.pi / 4), 0.0, 0.0)  # on its side
+    for _ in range(400):
+        mujoco.mj_step(model, data)
+    assert data.maxuse_con > 500  # the construction lies on the steps
+    assert data.maxuse_arena < ARENA_BYTES / 2
 
 
 def test_ground_height_matches_the_collision_geometry_off_the_edges():

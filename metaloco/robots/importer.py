@@ -28,7 +28,7 @@ import mujoco
 import numpy as np
 
 from metaloco import JOINTS, LEGS, MetalocoError
-from metaloco.robots.mjcf import contract_sensors, foot_region_site
+from metaloco.robots.mjcf import ARENA_BYTES, contract_sensors, foot_region_site
 from metaloco.robots.spec import KNEE_LAYOUTS, RobotSpec, load_robot, load_template
 
 # What the importer accepts as a robot, far beyond real quadrupeds (0.5-150 kg, links of 0.05-0.6 m): the
@@ -565,7 +565,7 @@ def _canonical_xml(spec: mujoco.MjSpec, model: mujoco.MjModel, base: int, add_fr
             geom.contype, geom.conaffinity = 2, 1
     spec.option.timestep = 0.005
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    spec.memory = 256 * 1024
+    spec.memory = ARENA_BYTES
     spec.modelname = robot.name
     # They name the source's joints and bodies (or fix its qpos size); the contract's own are added below.
     for items in (spec.actuators, spec.sensors, spec.keys, spec.tendons, spec.equalities, spec.pairs, spec.excludes):

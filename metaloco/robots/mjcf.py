@@ -12,8 +12,10 @@ of each leg's subtree from its calf body down (4: what tells a shin from a thigh
 MuJoCo's automatic reset on a diverging state is disabled: the environment detects the divergence itself
 (non-finite or huge state), resets that environment alone and counts it.
 
-MjData gets a 256 KB arena (MuJoCo sizes it at 14 MB by default; a stance uses 19 KB): mujoco.rollout resets
-the data for every environment, and clearing 14 MB each time cost a third of the batched step.
+MjData gets a 4 MB arena (``ARENA_BYTES``; MuJoCo sizes it at 14 MB by default): a stance uses 19 KB, but a
+robot on terrain may lie with its shins on the steps (the fall rule lets them touch), and a model that overflows
+its arena stops the whole process. ANYmal-C tumbled onto 0.5 h0 stairs uses up to 1.4 MB (736 contacts); 256 KB
+ended a training run at 149 contacts. The batched step runs as fast with 4 MB as with 256 KB (docs/benchmarks.md).
 
 Robot geoms collide with the floor only (contype 2 / conaffinity 1 against the floor's 1 / 2). Joints carry
 damping and armature; dry friction loss is left to domain randomization because its 12 extra constraint
@@ -31,6 +33,7 @@ from metaloco.terrain.randomized import hfield_xml
 SENSOR_LAYOUT = {"foot_pos": (0, 12), "foot_vel": (12, 24), "foot_contact": (24, 28), "robot_contact": (28, 29),
                  "leg_contact": (29, 33), "calf_contact": (33, 37)}
 NSENSOR = 37
+ARENA_BYTES = 4 * 1024 * 1024  # each MjData's arena: contacts, constraints and the solver's stack
 FOOT_REGION_MARGIN = 0.03  # m beyond the foot radius: the foot region of the fall rule (metaloco.envs.falls)
 
 
@@ -100,7 +103,7 @@ def robot_xml(robot: RobotSpec, terrain_height: float = 0.0) -> str:
     return f"""<mujoco model="{robot.name}">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="0.005" integrator="implicitfast"><flag autoreset="disable"/></option>
-  <size memory="256K"/>
+  <size memory="{ARENA_BYTES}"/>
   <visual><global offwidth="1280" offheight="720"/></visual>
   <asset>
     <texture name="grid" type="2d" builtin="checker" rgb1=".25 .3 .35" rgb2=".35 .4 .45" width="256" height="256"/>
