@@ -131,6 +131,9 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
         cfg.env.randomization = RandomizationConfig(enabled=True, families=families)
         cfg.env.terrain = TerrainConfig(enabled=True)
         cfg.env.privileged = ("height_scan",)
+        # On uneven ground the reference's heights are a guess (envs/rewards.py): its vertical widths are three
+        # times SPEC 7's there, and slip counts the feet that touch.
+        cfg.env.sigmas = dataclasses.replace(cfg.env.sigmas, uneven_vertical=3.0)
         cfg.total_samples = 24_000_000
         return cfg
     if name == "laptop_joystick":

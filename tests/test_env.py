@@ -120,6 +120,22 @@ def test_a_flying_gait_has_its_own_vertical_velocity_width():
     assert reward_terms(x, RewardSigmas())["base_vel"].tolist() == pytest.approx([math.exp(-25.0)] * 2, rel=1e-5)
 
 
+def test_uneven_ground_widens_the_vertical_kernels_and_counts_slip_of_touching_feet():
+    e = 0.04
+    x = _inputs(2, base_vel_heading=torch.tensor([e, e, 0.0]), feet_heading=torch.tensor([e, e, 0.0]),
+                feet_vel=torch.tensor([e, 0.0]))
+    x.uneven = torch.tensor([False, True])
+    x.feet_contact = torch.tensor([[1.0, 1.0, 1.0, 1.0], [1.0, 0.0, 0.0, 0.0]])  # on terrain: three feet in the air
+    s = RewardSigmas(uneven_vertical=3.0)
+    terms = reward_terms(x, s)
+    flat = reward_terms(x, RewardSigmas())
+    for name in ("base_vel", "feet_pos", "feet_slip"):  # flat ground: SPEC 7's kernels exactly
+        assert float(terms[name][0]) == float(flat[name][0]), name
+    assert float(terms["base_vel"][1]) == pytest.approx(math.exp(-((e / 0.3) ** 2 + (e / 0.3) ** 2)), rel=1e-5)
+    assert float(terms["feet_pos"][1]) == pytest.approx(math.exp(-((e / 0.3) ** 2 + (e / 0.15) ** 2)), rel=1e-5)
+    assert float(terms["feet_slip"][1]) == pytest.approx(math.exp(-(e / s.feet_slip) ** 2), rel=1e-5)
+
+
 def test_slip_counts_only_reference_stance_feet():
     x = _inputs(feet_vel=torch.tensor([0.5, 0.0]))
     x.ref_contact[:] = 0.0

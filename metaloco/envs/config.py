@@ -69,6 +69,7 @@ class RewardSigmas:
     swing_contact: float | None = None  # the contact-schedule kernel (envs/rewards.py); None: SPEC 7's reward
     stand_hold: float | None = None  # m: a standing base held where it settled (envs/rewards.py); None: off
     flight_vertical_vel: float | None = None  # m/s: base_vel's vertical width for a gait that flies; None: base_vel's
+    uneven_vertical: float | None = None  # on uneven ground: vertical widths times this, slip of touching feet only
 
 
 RANDOMIZATION_FAMILIES = ("friction", "gravity", "joint_dynamics", "masses", "delay", "noise", "terrain", "pushes")

@@ -560,15 +560,21 @@ class LocomotionEnv:
             feet_heading=vel_and_feet[:, 1:],
             ref_feet_heading=to_heading(ref.feet_pos - ref.base_pos[:, None, :], ref.base_yaw),
             action=action, prev_action=self.prev_action, feet_vel=feet_vel[..., :2], ref_contact=ref.contact,
-            roll=roll, pitch=pitch, **self._contact_schedule(sensors, ref), **self._stand_hold(qpos),
+            roll=roll, pitch=pitch, **self._feet_contact(sensors, ref), **self._stand_hold(qpos),
             flight=None if self.cfg.sigmas.flight_vertical_vel is None else self.reference.gaits.flight[self.cmd.gait],
         )
 
-    def _contact_schedule(self, sensors: torch.Tensor, ref: Reference) -> dict[str, torch.Tensor]:
-        """The contact-schedule kernel's inputs, where the reward has one (``RewardSigmas.swing_contact``)."""
-        if self.cfg.sigmas.swing_contact is None:
-            return {}
-        return {"feet_contact": (sensors[:, _FOOT_CONTACT] > 0).float(), "ref_lift": swing_lift(ref.phase)}
+    def _feet_contact(self, sensors: torch.Tensor, ref: Reference) -> dict[str, torch.Tensor]:
+        """The reward's contact inputs, where it reads them: the contact-schedule kernel's
+        (``RewardSigmas.swing_contact``) and the rows on uneven ground (``RewardSigmas.uneven_vertical``)."""
+        sigmas, out = self.cfg.sigmas, {}
+        if sigmas.swing_contact is not None or sigmas.uneven_vertical is not None:
+            out["feet_contact"] = (sensors[:, _FOOT_CONTACT] > 0).float()
+        if sigmas.swing_contact is not None:
+            out["ref_lift"] = swing_lift(ref.phase)
+        if sigmas.uneven_vertical is not None:
+            out["uneven"] = self.ground.uneven
+        return out
 
     def _stand_hold(self, qpos: torch.Tensor) -> dict[str, torch.Tensor]:
         """The stand-hold kernel's input, where the reward has one (``RewardSigmas.stand_hold``): a standing base's

@@ -26,6 +26,16 @@ velocity instead of 0.1 m/s. Its reference takes off at about 1 m/s and lands at
 so at 0.1 m/s the kernel is near zero wherever the robot's vertical speed misses the reference's by 0.2 m/s or
 more, most of a cycle for any robot that does not already jump as high: the joystick policy's pronk earned 0.047
 of it on average (0.008 reward per step; its trot 0.69), no gradient towards jumping.
+
+With ``RewardSigmas.uneven_vertical`` set, rows on uneven ground (``Ground.uneven``: a height field with relief)
+have the vertical widths of the base-velocity and feet kernels multiplied by it, and the slip kernel counts only
+the feet that touch the ground. On flat ground the reference's heights are the robot's to follow; on terrain
+they are a guess: the reference lands each foot on the surface at the planner's time and raises the base with
+the ground under its feet, while a blind robot finds a step a little early or late and climbs by its own
+rhythm. Measured on the terrain curriculum (laptop_terrain, 2.6 M samples): reward per step 0.053 against the
+flat-ground layouts run's 0.367, most of it lost in the slip (mean kernel 0.23 against 0.61; it also charges a
+foot the reference has down and the robot still carries in the air), the base velocity (0.36 against 0.73) and
+the feet (0.57 against 0.90). Blind terrain policies reward clearance and contact slip rather than vertical tracking.
 """
 
 from __future__ import annotations
@@ -54,6 +64,7 @@ class RewardInputs:
     roll: torch.Tensor  # (B,)
     pitch: torch.Tensor  # (B,)
     feet_contact: torch.Tensor | None = None  # (B, 4) 1 where a foot touches the ground
+    uneven: torch.Tensor | None = None  # (B,) bool: the row's ground has relief
     ref_lift: torch.Tensor | None = None  # (B, 4) the reference swing's height over its apex, in [0, 1]
     hold_error: torch.Tensor | None = None  # (B,) m: a standing base's distance from where it stood; 0 if moving
     flight: torch.Tensor | None = None  # (B,) bool: the row's gait flies (Gait.flight)
@@ -66,8 +77,14 @@ def reward_terms(x: RewardInputs, s: RewardSigmas) -> dict[str, torch.Tensor]:
         vertical = torch.where(x.flight, s.flight_vertical_vel, s.base_vel[1])
         vel_sigma = torch.stack((vel_sigma[0].expand_as(vertical), vertical, vel_sigma[2].expand_as(vertical)), -1)
     feet_sigma = x.feet_heading.new_tensor(s.feet_pos)
+    stance = x.ref_contact
+    if s.uneven_vertical is not None:
+        vertical = torch.where(x.uneven, s.uneven_vertical, 1.0)
+        widen = torch.stack((torch.ones_like(vertical), vertical, torch.ones_like(vertical)), -1)  # (B, 3)
+        vel_sigma, feet_sigma = vel_sigma * widen, feet_sigma * widen[:, None, :]
+        stance = stance * torch.where(x.uneven[:, None], x.feet_contact, 1.0)
     feet_err = (((x.feet_heading - x.ref_feet_heading) / feet_sigma) ** 2).sum(-1).mean(-1)
-    slip = ((x.feet_vel**2).sum(-1) * x.ref_contact).sum(-1) / s.feet_slip**2
+    slip = ((x.feet_vel**2).sum(-1) * stance).sum(-1) / s.feet_slip**2
     terms = {
         "base_height": torch.exp(-(((x.base_height - x.ref_height) / s.base_height) ** 2)),
         "base_vel": torch.exp(-(((x.base_vel_heading - x.ref_vel_heading) / vel_sigma) ** 2).sum(-1)),
