@@ -79,8 +79,8 @@ def reward_terms(x: RewardInputs, s: RewardSigmas) -> dict[str, torch.Tensor]:
     feet_sigma = x.feet_heading.new_tensor(s.feet_pos)
     stance = x.ref_contact
     if s.uneven_vertical is not None:
-        vertical = torch.where(x.uneven, s.uneven_vertical, 1.0)
-        widen = torch.stack((torch.ones_like(vertical), vertical, torch.ones_like(vertical)), -1)  # (B, 3)
+        scale = torch.where(x.uneven, s.uneven_vertical, 1.0)
+        widen = torch.stack((torch.ones_like(scale), scale, torch.ones_like(scale)), -1)  # (B, 3)
         vel_sigma, feet_sigma = vel_sigma * widen, feet_sigma * widen[:, None, :]
         stance = stance * torch.where(x.uneven[:, None], x.feet_contact, 1.0)
     feet_err = (((x.feet_heading - x.ref_feet_heading) / feet_sigma) ** 2).sum(-1).mean(-1)
