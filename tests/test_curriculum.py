@@ -18,7 +18,7 @@ from metaloco.motion.reference import Command, ReferenceGenerator
 from metaloco.robots.batch import RobotTensors
 from metaloco.robots.spec import load_template
 from metaloco.terrain.curriculum import TerrainCurriculum, next_levels, progress_along
-from metaloco.terrain.scenes import KINDS, TRAIN_GRID, TREAD, Terrain
+from metaloco.terrain.scenes import FINE_HEIGHT_LEVELS, KINDS, TRAIN_GRID, TREAD, Terrain
 
 GO1 = load_template("go1")
 
@@ -49,6 +49,26 @@ def test_slots_take_the_kinds_in_turn_and_report_their_levels():
     stats = cur.stats()
     assert stats["terrain/stairs_up/mean_level"] == 1.0 and "terrain/flat/mean_level" not in stats
     assert stats["terrain/share_level_1"] == pytest.approx(13 / 16)
+
+
+def test_a_finer_ladder_moves_slots_through_its_own_levels_and_logs_their_values():
+    cur = TerrainCurriculum(KINDS, 7, 0, torch.device("cpu"), height_levels=FINE_HEIGHT_LEVELS)
+    stairs, slope = KINDS.index("stairs_up"), KINDS.index("slope_up")
+    assert cur.top[stairs] == 9 and cur.top[slope] == 4  # 10 heights; slopes keep the field's 5
+    for _ in range(3):
+        cur.update(torch.arange(7), torch.zeros(7, dtype=torch.bool), torch.ones(7), 0.8, 0.5)
+    assert cur.terrain(stairs) == Terrain("stairs_up", 0.2) and cur.terrain(slope) == Terrain("slope_up", 20.0)
+    stats = cur.stats()
+    assert stats["terrain/stairs_up/mean_level"] == 3.0
+    assert stats["terrain/stairs_up/mean_level_value"] == pytest.approx(0.2)
+    assert stats["terrain/slope_up/mean_level_value"] == pytest.approx(20.0)
+    assert preset("laptop_terrain").env.terrain.height_levels == FINE_HEIGHT_LEVELS
+
+
+@pytest.mark.parametrize("ladder", [(), (0.1, 0.1), (0.2, 0.1), (0.0, 0.1), (0.5, 1.5)])
+def test_a_ladder_must_rise_within_its_range(ladder):
+    with pytest.raises(ValueError, match="height_levels must rise strictly"):
+        TerrainConfig(height_levels=ladder)
 
 
 def step_ground(edge: float, height: float):

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from metaloco.motion.gait import GAITS
-from metaloco.terrain.scenes import KINDS
+from metaloco.terrain.scenes import HEIGHT_LEVELS, KINDS, SLOPE_LEVELS
 
 _FORWARD_LAYOUT: tuple[tuple[str, int], ...] = (
     ("joint_pos", 12),
@@ -142,12 +142,18 @@ class TerrainConfig:
     down_fraction: float = 0.5  # below it, or a fall: one level down
     start: float = 0.3  # m from the start to the feature, each way
     min_speed: float = 0.3  # m/s: terrain slots' |forward command| at least this, so they reach the feature
+    height_levels: tuple[float, ...] = HEIGHT_LEVELS  # the ladder of stairs, rough ground and boxes (h0 fractions)
+    slope_levels: tuple[float, ...] = SLOPE_LEVELS  # the ladder of slopes (degrees)
 
     def __post_init__(self) -> None:
         unknown = set(self.kinds) - set(KINDS)
         if unknown or not self.kinds:
             raise ValueError(f"unknown terrain kinds: {', '.join(sorted(unknown)) or 'none given'}; "
                              f"known: {', '.join(KINDS)}")
+        for name, ladder, top in (("height_levels", self.height_levels, 1.0),
+                                  ("slope_levels", self.slope_levels, 40.0)):
+            if not ladder or any(b <= a for a, b in zip(ladder, ladder[1:])) or not 0 < ladder[0] <= ladder[-1] <= top:
+                raise ValueError(f"terrain {name} must rise strictly within (0, {top:g}], got {ladder}")
 
 
 @dataclass

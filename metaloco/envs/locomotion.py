@@ -112,7 +112,8 @@ class LocomotionEnv:
         if cfg.terrain.enabled:
             if terrain > 0:
                 raise ValueError("the terrain curriculum and randomized bumps both draw the floor; switch one off")
-            self.curriculum = TerrainCurriculum(cfg.terrain.kinds, n, cfg.terrain.start_level, dev)
+            self.curriculum = TerrainCurriculum(cfg.terrain.kinds, n, cfg.terrain.start_level, dev,
+                                                cfg.terrain.height_levels, cfg.terrain.slope_levels)
             models = models or [with_field(mujoco.MjSpec.from_string(robot_xml(r)), TRAIN_GRID) for r in robots]
         self.base_models = models or [build_model(r, terrain) for r in robots]
         if terrain > 0 and not all(m.nhfield for m in self.base_models):

@@ -4,8 +4,10 @@ or down after each episode by how far its robot got against its command.
 The rule (``next_levels``, legged_gym's in spirit, for short episodes): up one level when the episode timed out
 (no fall) and the base covered at least ``up_fraction`` of the distance its reference covered (the displacement
 projected on the reference's); down one when the robot fell or covered less than ``down_fraction``; else it
-stays. Levels are those of the field test (``scenes.levels``), so a slot that climbs its kind's top level trains
-on the hardest field row; it stays there while it succeeds.
+stays. Levels are a ladder per kind (``TerrainConfig.height_levels`` and ``slope_levels``; by default the field
+test's, ``scenes.levels``) up to the field's hardest row; a slot that climbs to the top stays there while it
+succeeds. The logs give each kind's mean level as an index and as a value (h0 fraction or degrees), the value
+comparing runs on different ladders.
 
 Slots take the kinds in turn (slot i: ``kinds[i % len(kinds)]``) and keep theirs for the whole run; ``flat`` is a
 kind of its own (one level), so flat-ground walking keeps its share. A slot keeps its terrain kind across robots
@@ -17,7 +19,7 @@ from __future__ import annotations
 
 import torch
 
-from metaloco.terrain.scenes import Terrain, levels
+from metaloco.terrain.scenes import HEIGHT_LEVELS, SLOPE_LEVELS, Terrain, levels
 
 
 def next_levels(level: torch.Tensor, top: torch.Tensor, fell: torch.Tensor, progress: torch.Tensor,
@@ -38,9 +40,10 @@ def progress_along(actual: torch.Tensor, reference: torch.Tensor) -> torch.Tenso
 class TerrainCurriculum:
     """Each slot's kind and level (module docstring)."""
 
-    def __init__(self, kinds: tuple[str, ...], num_slots: int, start_level: int, device: torch.device):
+    def __init__(self, kinds: tuple[str, ...], num_slots: int, start_level: int, device: torch.device,
+                 height_levels: tuple[float, ...] = HEIGHT_LEVELS, slope_levels: tuple[float, ...] = SLOPE_LEVELS):
         self.kinds = kinds
-        self.levels = [levels(k) for k in kinds]
+        self.levels = [levels(k, height_levels, slope_levels) for k in kinds]
         self.kind = torch.arange(num_slots, device=device) % len(kinds)
         self.top = torch.tensor([len(lv) - 1 for lv in self.levels], device=device)[self.kind]
         self.level = torch.minimum(torch.full((num_slots,), start_level, device=device), self.top)
@@ -63,9 +66,15 @@ class TerrainCurriculum:
         return changed
 
     def stats(self) -> dict[str, float]:
-        """For the logs: the mean level (index) per kind, and the share of slots at each level index."""
-        out = {f"terrain/{kind}/mean_level": float(self.level[self.kind == k].float().mean())
-               for k, kind in enumerate(self.kinds) if kind != "flat" and (self.kind == k).any()}
+        """For the logs: the mean level per kind (its index and its value), and the share of slots at each level
+        index."""
+        out = {}
+        for k, kind in enumerate(self.kinds):
+            mine = self.level[self.kind == k]
+            if kind == "flat" or len(mine) == 0:
+                continue
+            out[f"terrain/{kind}/mean_level"] = float(mine.float().mean())
+            out[f"terrain/{kind}/mean_level_value"] = float(torch.tensor(self.levels[k])[mine.cpu()].mean())
         for lv in range(int(self.top.max()) + 1):
             out[f"terrain/share_level_{lv}"] = float((self.level == lv).float().mean())
         return out

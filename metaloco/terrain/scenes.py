@@ -37,6 +37,9 @@ BOX_SIZE = 0.3  # m, the side of a box
 BOX_FILL = 0.5  # probability that a box is raised
 HEIGHT_LEVELS = (0.05, 0.1, 0.2, 0.3, 0.4, 0.5)  # fractions of the nominal base height h0
 SLOPE_LEVELS = (5.0, 10.0, 15.0, 20.0, 25.0)  # degrees
+FINE_HEIGHT_LEVELS = (0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5)
+"""The terrain curriculum's finer ladder (``TerrainConfig.height_levels`` in laptop_terrain): 10 levels, legged_gym's
+count, so no step between levels doubles the height."""
 KINDS = ("flat", "slope_up", "slope_down", "stairs_up", "stairs_down", "rough", "boxes")
 SLOPE_KINDS = ("slope_up", "slope_down")
 RANDOM_KINDS = ("rough", "boxes")
@@ -135,11 +138,12 @@ class Terrain:
         return field * np.clip((x - start) / ROUGH_SPACING, 0.0, 1.0)
 
 
-def levels(kind: str) -> tuple[float, ...]:
-    """The levels of ``kind`` that the field protocol runs."""
+def levels(kind: str, height_levels: tuple[float, ...] = HEIGHT_LEVELS,
+           slope_levels: tuple[float, ...] = SLOPE_LEVELS) -> tuple[float, ...]:
+    """The levels of ``kind``: by default those the field protocol runs."""
     if kind == "flat":
         return (0.0,)
-    return SLOPE_LEVELS if kind in SLOPE_KINDS else HEIGHT_LEVELS
+    return slope_levels if kind in SLOPE_KINDS else height_levels
 
 
 def field_terrains() -> list[Terrain]:
