@@ -441,6 +441,64 @@ def eval_cmd(
          "\n".join(lines + [f"wrote {json_path} and {md_path}"]))
 
 
+@app.command("probe")
+def probe_cmd(
+    policy: Path | None = typer.Option(None, help="Checkpoint (default: the shipped GRU policy)."),
+    test_robots: int = typer.Option(40, help="Robots in the generated test set (two at least: the probe fits on "
+                                             "half of them and scores on the others)."),
+    test_set: str = typer.Option("default", help="Generated test set: default | layouts | mixed (as eval's)."),
+    episodes: int = typer.Option(40, help="Episodes per terrain row, the robots in turn (one per robot at least)."),
+    rows: str | None = typer.Option(None, help="The field's terrain rows to run, comma-separated, as eval's "
+                                               "--field-rows (default: flat, and stairs and slopes up and down at "
+                                               "their three lowest levels)."),
+    seed: int = typer.Option(0, help="Seed of the episodes' initial phases."),
+    out: Path | None = typer.Option(None, help="Output folder for probe.json, probe.md and probe.png (default: "
+                                               "beside the checkpoint in probe/, or ./probe for the shipped one)."),
+    progress: bool = typer.Option(True, help="Show the progress bar (on stderr)."),
+    as_json: bool = typer.Option(False, "--json"),
+) -> None:
+    """What the blind policy's memory knows about the ground: a linear probe of its recurrent state on the field's
+    stairs and slopes, and those rows again with the state zeroed every step."""
+    import json
+
+    from metaloco.evaluation.evaluate import select_robots
+    from metaloco.evaluation.field import scene_models, select_tasks, total_steps
+    from metaloco.evaluation.memory_probe import PROBE_ROWS, plot_probe, probe_markdown, probe_memory, r2_text
+    from metaloco.evaluation.protocols import ProgressBar
+    from metaloco.evaluation.results import write_text_atomic
+    from metaloco.learning.checkpoint import default_policy_path, load_checkpoint, policy_from_checkpoint
+
+    if test_robots < 2:
+        fail(f"--test-robots {test_robots}: the probe needs two at least")
+    if episodes < 1:
+        fail(f"--episodes must be positive, got {episodes}")
+    chosen = tuple(_split(rows)) if rows is not None else PROBE_ROWS
+    tasks = select_tasks(chosen)
+    if any(t.group != "terrain" for t in tasks):
+        fail(f"--rows {rows}: the probe runs terrain rows only (terrain/...)")
+    path = policy or default_policy_path()
+    out = out or (path.parent / "probe" if policy is not None else Path("probe"))
+    _check_out_dir(out)
+    data = load_checkpoint(path)
+    net, cfg = policy_from_checkpoint(data)
+    if net.actor_state_size == 0:
+        fail(f"{path} has no recurrent state to probe ({cfg.policy.arch})")
+    robots, models, _ = select_robots(data["robots"], test_robots, test_set=test_set)
+    per_row = max(episodes, len(robots))
+    steps = 2 * total_steps(len(robots), cfg.env, per_row, tasks)  # the rows twice
+    with ProgressBar(steps, progress and not as_json) as bar:
+        result = probe_memory(net, cfg.env, robots, models, scene_models(robots), seed, per_row, chosen, bar)
+    out.mkdir(exist_ok=True)
+    write_text_atomic(out / "probe.json", json.dumps({"policy": str(path), **result}, indent=1))
+    write_text_atomic(out / "probe.md", probe_markdown(result, str(path)))
+    plot_probe(result, out / "probe.png")
+    lines = [f"{target}: R^2 {r2_text(r['state'])} from the recurrent state, {r2_text(r['observation'])} from the "
+             f"observation, {r2_text(r['both'])} from both" for target, r in result["probe"].items()]
+    lines += [" | ".join(f"{r['name'].removeprefix('terrain/')} {r['success']:.2f}/{r['success_memoryless']:.2f}"
+                         for r in result["rows"]) + "  (success with / without memory)"]
+    emit({**result, "out": str(out)}, as_json, "\n".join(lines + [f"wrote {out}/probe.json, probe.md, probe.png"]))
+
+
 def _evaluate_missing(run_dirs: list[Path], evaluate: bool, episodes: int, test_robots: int, progress: bool) -> None:
     """Evaluate the runs that have no RUN_DIR/eval/eval.json yet (or say which, with --no-evaluate)."""
     from metaloco.evaluation.evaluate import evaluate_run

@@ -452,9 +452,12 @@ def scene_models(robots: list[RobotSpec], specs: list[mujoco.MjSpec] | None = No
 def run_field(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec], models: list[mujoco.MjModel],
               field_models: list[mujoco.MjModel], seed: int = 0, batch_size: int = BATCH_SIZE,
               advance: Callable[[int], None] | None = None, describe: Callable[[str], None] | None = None,
-              per_row: int = EPISODES_PER_ROW, tasks: list[Task] | None = None) -> dict:
+              per_row: int = EPISODES_PER_ROW, tasks: list[Task] | None = None,
+              on_step: Callable[[list[Job], int, LocomotionEnv, torch.Tensor, torch.Tensor, torch.Tensor], None]
+              | None = None) -> dict:
     """The field rows (default: every one, ``field_tasks``) on ``robots`` (``models``: plane floors,
-    ``field_models``: field floors, per robot)."""
+    ``field_models``: field floors, per robot). ``on_step(jobs, t, env, obs, state, alive)`` sees each batch's
+    step ``t`` before the physics: the observation the policy acted on and the recurrent state it made of it."""
     tasks = tasks or field_tasks()
     jobs = field_jobs(tasks, len(robots), env_cfg, per_row)
     slot_models = [_slot_model(tasks[j.task], j, robots, models, field_models) for j in jobs]
@@ -473,7 +476,8 @@ def run_field(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec], 
                 describe(f"field: {tasks[jobs[members[0]].task].group} ({len(members)} episodes)")
             batch = [jobs[k] for k in members]
             for k, tr in zip(members, _run_batch(policy, env_cfg, robots, models, [tasks[j.task] for j in batch],
-                                                  batch, [slot_models[k] for k in members], seed + b, advance)):
+                                                  batch, [slot_models[k] for k in members], seed + b, advance,
+                                                  on_step)):
                 traces[k] = tr
     finally:
         torch.set_num_threads(threads)
@@ -501,7 +505,7 @@ def _slot_model(task: Task, job: Job, robots, models, field_models) -> mujoco.Mj
 
 
 def _run_batch(policy: ActorCritic, env_cfg: EnvConfig, robots, models, tasks: list[Task], jobs: list[Job],
-               slot_models: list[mujoco.MjModel], seed: int, advance) -> list[Traces]:
+               slot_models: list[mujoco.MjModel], seed: int, advance, on_step=None) -> list[Traces]:
     from metaloco.evaluation.protocols import FALL_NAMES
 
     n = len(jobs)
@@ -534,6 +538,8 @@ def _run_batch(policy: ActorCritic, env_cfg: EnvConfig, robots, models, tasks: l
                 env.change_commands(everyone, *_command(commands[:, k]))
                 obs = env.observe()  # the policy sees the new command at once, as a deployed one does
             action, state = policy.actor_step(obs, state)
+            if on_step is not None:
+                on_step(jobs, t, env, obs, state, alive)
             obs, _, done, info = env.step(action)
             new_fall = alive & info["fell"]
             code = torch.where(new_fall, torch.where(info["diverged"], len(FALL_NAMES), info["fall_cause"]), code)

@@ -412,7 +412,7 @@ def run_protocols(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpe
         field_models = field_models or field.scene_models(robots)
         total += field.total_steps(len(robots), env_cfg, field.episodes_per_row(episodes), tasks)
     results = {}
-    with _Bar(total, progress) as bar:
+    with ProgressBar(total, progress) as bar:
         for i, (name, jobs) in enumerate(plans.items()):
             protocol = table[name]
             res = EpisodeResults.empty(len(jobs))
@@ -434,7 +434,7 @@ def run_protocols(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpe
     return {name: results[name] for name in names}
 
 
-class _Bar:
+class ProgressBar:
     """A rich progress bar over environment steps, on stderr (stdout stays clean for --json)."""
 
     def __init__(self, total: int, enabled: bool):
@@ -448,7 +448,7 @@ class _Bar:
                                      TimeRemainingColumn(), console=Console(stderr=True))
             self.task = self.progress.add_task("eval", total=total)
 
-    def __enter__(self) -> _Bar:
+    def __enter__(self) -> ProgressBar:
         if self.progress is not None:
             self.progress.start()
         return self
