@@ -190,7 +190,7 @@ def plot_probe(result: dict, path) -> None:
     left.set_xticks(x, [t.replace("_", " ") for t in targets])
     left.set_ylabel("probe R^2 on unseen robots")
     left.set_ylim(min(0.0, *[result["probe"][t][s] or 0.0 for t in targets for s, _ in sources]) - 0.05, 1.0)
-    left.legend(fontsize=8)
+    left.legend(fontsize=8, loc="lower left")
     left.grid(axis="y", alpha=0.3)
     names = [r["name"].removeprefix("terrain/") for r in result["rows"]]
     x = np.arange(len(names))
