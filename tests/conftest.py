@@ -20,6 +20,18 @@ def hundred_robots():
 
 
 @pytest.fixture(scope="session")
+def shipped_on_two_robots():
+    """The shipped policy, its config, and two unseen test robots with their models."""
+    from metaloco.evaluation.evaluate import select_robots
+    from metaloco.learning.checkpoint import default_policy_path, load_checkpoint, policy_from_checkpoint
+
+    data = load_checkpoint(default_policy_path())
+    policy, cfg = policy_from_checkpoint(data)
+    robots, models, _ = select_robots(data["robots"], 2)
+    return policy, cfg, robots, models
+
+
+@pytest.fixture(scope="session")
 def train_robots():
     from metaloco.robots.generator import generate_robots
 

@@ -121,19 +121,8 @@ def test_a_command_change_reanchors_the_reference_and_keeps_the_gait_clock():
 
 
 # ---- the protocol on the shipped policy --------------------------------------------------------------------------
-@pytest.fixture(scope="module")
-def shipped():
-    from metaloco.evaluation.evaluate import select_robots
-    from metaloco.learning.checkpoint import default_policy_path, load_checkpoint, policy_from_checkpoint
-
-    data = load_checkpoint(default_policy_path())
-    policy, cfg = policy_from_checkpoint(data)
-    robots, models, _ = select_robots(data["robots"], 2)
-    return policy, cfg, robots, models
-
-
-def test_field_rows_on_the_shipped_policy(shipped):
-    policy, cfg, robots, models = shipped
+def test_field_rows_on_the_shipped_policy(shipped_on_two_robots):
+    policy, cfg, robots, models = shipped_on_two_robots
     names = {"terrain/flat", "terrain/stairs_up/0.5", "yaw/+0.3", "lateral/+0.2", "stand", "sequence"}
     tasks = [t for t in field.field_tasks() if t.name in names]
     result = field.run_field(policy, cfg.env, robots, models, field.scene_models(robots), per_row=2, tasks=tasks)
@@ -240,10 +229,10 @@ def test_play_on_terrain_with_a_timeline(tmp_path):
     assert isinstance(bad.exception, MetalocoError) and "unknown terrain 'steps'" in str(bad.exception)
 
 
-def test_field_protocol_refuses_the_warp_backend(shipped):
+def test_field_protocol_refuses_the_warp_backend(shipped_on_two_robots):
     from metaloco.evaluation.protocols import run_protocols
 
-    policy, cfg, robots, models = shipped
+    policy, cfg, robots, models = shipped_on_two_robots
     with pytest.raises(MetalocoError, match="CPU backend"):
         run_protocols(policy, cfg.env, robots, models, ["field"], backend="warp")
 

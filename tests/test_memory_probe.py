@@ -58,20 +58,9 @@ def test_the_ground_grade_under_constructed_feet():
     assert ground_grade(env, torch.tensor(feet)).tolist() == pytest.approx([0.2, -0.2, 0.0], abs=1e-6)
 
 
-@pytest.fixture(scope="module")
-def shipped():
-    from metaloco.evaluation.evaluate import select_robots
-    from metaloco.learning.checkpoint import default_policy_path, load_checkpoint, policy_from_checkpoint
-
-    data = load_checkpoint(default_policy_path())
-    policy, cfg = policy_from_checkpoint(data)
-    robots, models, _ = select_robots(data["robots"], 2)
-    return policy, cfg, robots, models
-
-
-def test_a_memoryless_policy_ignores_its_state(shipped):
-    policy = shipped[0]
-    obs = torch.randn(3, shipped[1].env.obs_dim)
+def test_a_memoryless_policy_ignores_its_state(shipped_on_two_robots):
+    policy = shipped_on_two_robots[0]
+    obs = torch.randn(3, shipped_on_two_robots[1].env.obs_dim)
     s1, s2 = torch.randn(3, policy.actor_state_size), torch.randn(3, policy.actor_state_size)
     with torch.no_grad():
         assert not torch.allclose(policy.actor_step(obs, s1)[0], policy.actor_step(obs, s2)[0])
@@ -80,10 +69,10 @@ def test_a_memoryless_policy_ignores_its_state(shipped):
         assert torch.equal(blind.actor_step(obs, s1)[0], policy.actor_step(obs, torch.zeros_like(s1))[0])
 
 
-def test_the_samples_on_the_field_rows_read_the_ground(shipped):
+def test_the_samples_on_the_field_rows_read_the_ground(shipped_on_two_robots):
     """On a 10 degree ramp the grade under feet that all stand on it is the ramp's; on flat ground exactly 0; the
     state and observation are the actor's own."""
-    policy, cfg, robots, models = shipped
+    policy, cfg, robots, models = shipped_on_two_robots
     tasks = field.select_tasks(("terrain/flat", "terrain/slope_up/10"))
     samples = _Samples(tasks, np.array([r.nominal_height for r in robots]))
     field.run_field(policy, cfg.env, robots, models, field.scene_models(robots), per_row=2, tasks=tasks,
