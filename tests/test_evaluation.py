@@ -265,12 +265,12 @@ def test_report_from_two_tiny_runs(tmp_path):
     assert {p.name for p in out.glob("*.png")} == {"learning_curves.png", "roll_per_robot.png", "mer_groups.png"}
 
 
-def test_run_labels_tell_the_layouts_studys_arms_apart():
+def test_run_labels_tell_the_layouts_studys_arms_and_the_field_runs_apart():
     from metaloco.evaluation.report import Run
 
-    def label(templates, **layouts):
-        config = {"policy": {"arch": "gru"}, "env": {"meta_episode_length": 5, "randomization": {"enabled": True}},
-                  "templates": templates, **layouts}
+    def label(templates, env=None, **layouts):
+        config = {"policy": {"arch": "gru"}, "env": {"meta_episode_length": 5, "randomization": {"enabled": True},
+                                                     **(env or {})}, "templates": templates, **layouts}
         return Run(Path("run"), config, [], {"training": {"num_robots": 48}}).label
 
     knees_back = ["go1", "aliengo"]
@@ -278,6 +278,10 @@ def test_run_labels_tell_the_layouts_studys_arms_apart():
     assert label(knees_back) == label(knees_back, layouts=None) == label(knees_back, layouts=["back"]) == "GRU-48 DR"
     assert label(knees_back + ["anymal_c"], layouts=["back", "forward", "facing", "apart"]) == "GRU-48 DR layouts"
     assert label(["anymal_c"], layouts=None) == "GRU-48 DR layouts"  # ANYmal-C's own knees face each other
+    # the terrain curriculum and the joystick's commands are other experiments too
+    assert label(knees_back, {"terrain": {"enabled": True}}) == "GRU-48 DR terrain"
+    assert label(knees_back, {"terrain": {"enabled": False}, "observation": "forward"}) == "GRU-48 DR"
+    assert label(knees_back, {"observation": "joystick"}) == "GRU-48 DR joystick"
 
 
 def test_report_refuses_unevaluated_run(tmp_path):

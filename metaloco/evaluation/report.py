@@ -231,8 +231,11 @@ class Run:
         # for knees-back templates (`layouts`; None or absent: none drawn) or a template's own (ANYmal-C's)
         drawn = set(self.config.get("layouts") or ("back",))
         mixed = drawn | {load_template(t).layout for t in self.config.get("templates", ())} != {"back"}
+        # so are a terrain curriculum and the joystick's commands (the field test compares them with the default)
+        terrain = self.config["env"].get("terrain", {}).get("enabled", False)
+        joystick = self.config["env"].get("observation", "forward") == "joystick"
         return (f"{arch}-{robots}" + ("" if k == 5 else f" K={k}") + (" DR" if randomized else "")
-                + (" layouts" if mixed else ""))
+                + (" layouts" if mixed else "") + (" terrain" if terrain else "") + (" joystick" if joystick else ""))
 
     @property
     def budget(self) -> dict:
