@@ -203,6 +203,8 @@ def train(
                                                            "on the cloned gaits' rows (preset: 0, PPO alone)."),
     gamma: float | None = typer.Option(None, help="Discount of PPO's returns, in (0, 1) (preset: 0.95, the paper's: "
                                                   "a horizon of 20 policy steps, 0.4 s)."),
+    advantage_by_gait: bool = typer.Option(False, "--advantage-by-gait", help="Standardize PPO's advantages "
+                                           "within each gait's rows (preset: over the whole batch)."),
     checkpoint_minutes: float | None = typer.Option(None, help="Minutes between checkpoints (preset: 3)."),
     snapshot_minutes: str | None = typer.Option(None, help="Training minutes at which a copy of the checkpoint "
                                                 "is kept in RUN/snapshots/, comma-separated (default 30)."),
@@ -267,6 +269,8 @@ def train(
         if not 0 < gamma < 1:
             fail(f"--gamma must lie in (0, 1), got {gamma}")
         cfg.ppo.gamma = _new_run_setting("--gamma", gamma, resume)
+    if advantage_by_gait:
+        cfg.ppo.advantage_by_gait = bool(_new_run_setting("--advantage-by-gait", 1.0, resume))
     cfg.seed = seed
     if threads is not None:
         if threads <= 0:

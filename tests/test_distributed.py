@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import signal
@@ -13,6 +14,7 @@ import time
 from datetime import timedelta
 from pathlib import Path
 
+import pytest
 import torch
 import torch.distributed as dist
 import torch.multiprocessing as mp
@@ -38,8 +40,9 @@ def _policy() -> ActorCritic:
     return ActorCritic(PolicyConfig(arch="gru"), OBS, ACT)
 
 
-def _rollout(policy: ActorCritic, envs: slice) -> RolloutStorage:
-    """A fixed random rollout of ENVS environments (meta-episode starts included), restricted to ``envs``."""
+def _rollout(policy: ActorCritic, envs: slice, grouped: bool = False) -> RolloutStorage:
+    """A fixed random rollout of ENVS environments (meta-episode starts included), restricted to ``envs``;
+    ``grouped``: with gaits 0-2 drawn per step, and gait 5 on environment 0 alone (one rank has none of it)."""
     g = torch.Generator().manual_seed(1)
     full = {
         "obs": torch.randn(STEPS, ENVS, OBS, generator=g) * 3 + 1,
@@ -47,13 +50,17 @@ def _rollout(policy: ActorCritic, envs: slice) -> RolloutStorage:
         "actions": torch.randn(STEPS, ENVS, ACT, generator=g),
         "rewards": torch.rand(STEPS, ENVS, generator=g),
         "dones": torch.rand(STEPS, ENVS, generator=g) < 0.05,
+        "groups": torch.randint(0, 3, (STEPS, ENVS), generator=g),
     }
     full["starts"][0] = True
+    full["groups"][:, 0] = 5
     n = len(range(ENVS)[envs])
-    storage = RolloutStorage(STEPS, n, OBS, ACT, policy.state_size)
+    storage = RolloutStorage(STEPS, n, OBS, ACT, policy.state_size, grouped=grouped)
     state = policy.initial_state(n)
     with torch.no_grad():
         for t in range(STEPS):
+            if grouped:
+                storage.add_groups(full["groups"][t, envs])
             obs, starts = full["obs"][t, envs], full["starts"][t, envs]
             state = state * (~starts).float()[:, None]
             mean, value, next_state = policy.step(obs, state)
@@ -65,32 +72,34 @@ def _rollout(policy: ActorCritic, envs: slice) -> RolloutStorage:
     return storage
 
 
-def _one_update(world: World, envs: slice) -> dict[str, torch.Tensor]:
+def _one_update(world: World, envs: slice, grouped: bool = False) -> dict[str, torch.Tensor]:
     policy = _policy()
-    storage = _rollout(policy, envs)
+    storage = _rollout(policy, envs, grouped)
     normalizer = ObsNormalizer(OBS)
     normalizer.update(storage.obs.reshape(-1, OBS), world)
-    PPO(policy, PPO_ONE_STEP, world).update(storage)
+    PPO(policy, dataclasses.replace(PPO_ONE_STEP, advantage_by_gait=grouped), world).update(storage)
     return {**{k: v.detach().clone() for k, v in policy.state_dict().items()},
             "norm_mean": normalizer.mean.clone(), "norm_var": normalizer.var.clone()}
 
 
-def _rank_main(rank: int, port: int, out: str) -> None:
+def _rank_main(rank: int, port: int, out: str, grouped: bool) -> None:
     os.environ.update(MASTER_ADDR="127.0.0.1", MASTER_PORT=str(port))
     torch.set_num_threads(1)
     dist.init_process_group("gloo", rank=rank, world_size=2)
     half = ENVS // 2
-    result = _one_update(World(rank, 2), slice(rank * half, (rank + 1) * half))
+    result = _one_update(World(rank, 2), slice(rank * half, (rank + 1) * half), grouped)
     torch.save(result, Path(out) / f"rank{rank}.pt")
     dist.destroy_process_group()
 
 
-def test_two_ranks_update_as_one_process_of_all_the_data(tmp_path):
-    """Gradients averaged, advantages and observation statistics pooled: each rank's weights after one PPO step
-    on half the environments equal one process's step on all of them (float tolerance)."""
-    mp.start_processes(_rank_main, args=(_free_port(), str(tmp_path)), nprocs=2, start_method="spawn")
+@pytest.mark.parametrize("grouped", [False, True])
+def test_two_ranks_update_as_one_process_of_all_the_data(tmp_path, grouped):
+    """Gradients averaged, advantages and observation statistics pooled (over the whole batch, or within each
+    gait, one of which only rank 0 has): each rank's weights after one PPO step on half the environments equal
+    one process's step on all of them (float tolerance)."""
+    mp.start_processes(_rank_main, args=(_free_port(), str(tmp_path), grouped), nprocs=2, start_method="spawn")
     ranks = [torch.load(tmp_path / f"rank{r}.pt") for r in range(2)]
-    whole = _one_update(World(), slice(0, ENVS))
+    whole = _one_update(World(), slice(0, ENVS), grouped)
     before = _policy().state_dict()
     moved = [k for k in before if not torch.equal(before[k], whole[k])]
     assert moved, "the update changed nothing: the comparison would be empty"

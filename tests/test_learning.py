@@ -1,5 +1,6 @@
 """Recurrent PPO: sequence replay, a memory task, training, checkpoints and resume."""
 
+import dataclasses
 import json
 import os
 import signal
@@ -230,20 +231,60 @@ def test_cli_train_rejects_bad_snapshot_minutes(tmp_path, value, message):
     assert not (tmp_path / "run").exists()
 
 
-def test_cli_train_sets_the_discount_of_a_new_run_only(tmp_path):
+def test_cli_train_sets_the_discount_and_advantage_groups_of_a_new_run_only(tmp_path):
     from typer.testing import CliRunner
 
     from metaloco.cli import app
 
     run = tmp_path / "run"
-    result = CliRunner().invoke(app, ["train", "--preset", "smoke", "--gamma", "0.99", "--samples", "2048",
-                                      "--no-progress", "--out", str(run)])
+    result = CliRunner().invoke(app, ["train", "--preset", "smoke", "--gamma", "0.99", "--advantage-by-gait",
+                                      "--samples", "2048", "--no-progress", "--out", str(run)])
     assert result.exit_code == 0, result.output
-    assert json.loads((run / "config.json").read_text())["ppo"]["gamma"] == 0.99
+    ppo = json.loads((run / "config.json").read_text())["ppo"]
+    assert ppo["gamma"] == 0.99 and ppo["advantage_by_gait"] is True
     for args, message in ((["--gamma", "1"], "--gamma must lie in (0, 1), got 1.0"),
-                          (["--gamma", "0.9", "--resume"], "a resumed run keeps its own")):
+                          (["--gamma", "0.9", "--resume"], "a resumed run keeps its own"),
+                          (["--advantage-by-gait", "--resume"], "a resumed run keeps its own")):
         result = CliRunner().invoke(app, ["train", "--preset", "smoke", "--out", str(run), *args])
         assert result.exit_code == 2 and message in result.output
+
+
+def test_advantages_standardized_within_each_gait():
+    from metaloco.learning.distributed import World
+    from metaloco.learning.ppo import standardized, standardized_by_group
+
+    x = torch.tensor([[1.0, 3.0, 10.0], [20.0, 30.0, 7.0]])
+    groups = torch.tensor([[0, 0, 2], [2, 2, 4]])  # gait 1 and 3 have no rows; gait 4 has one
+    out = standardized_by_group(x, groups, 6, World())
+    assert out.flatten().tolist() == pytest.approx([-0.7071068, 0.7071068, -1.0, 0.0, 1.0, 0.0], abs=1e-6)
+    whole = standardized(x, World())
+    assert whole.mean().item() == pytest.approx(0.0, abs=1e-6) and whole.std().item() == pytest.approx(1.0)
+
+
+def test_a_grouped_rollout_keeps_each_rows_gait_and_ppo_needs_it():
+    from metaloco.envs.locomotion import LocomotionEnv
+    from metaloco.motion.reference import gait_index
+    from metaloco.robots.spec import load_template
+
+    cfg = preset("laptop_joystick").env
+    env = LocomotionEnv([load_template("go1")], dataclasses.replace(cfg, num_envs=3, threads=1))
+    gaits = torch.tensor([gait_index(g) for g in ("trot", "pace", "walk")])
+    env.set_commands(torch.full((3,), 0.3), torch.zeros(3), gait=gaits)
+    obs = env.reset()
+    policy = ActorCritic(preset("smoke").policy, env.cfg.obs_dim, 12)
+    storage = RolloutStorage(16, 3, env.cfg.critic_obs_dim, 12, policy.state_size, grouped=True)
+    collect_rollout(policy, env, storage, obs, policy.initial_state(3), torch.ones(3, dtype=torch.bool), 0.95, 0.95)
+    env.close()
+    assert storage.groups.tolist() == [gaits.tolist()] * 16
+    batch = storage.sequences(16)
+    assert torch.equal(batch.groups, storage.groups) and torch.equal(batch.select(torch.tensor([2])).groups,
+                                                                     storage.groups[:, 2:])
+    ppo_cfg = PPOConfig(advantage_by_gait=True, rollout_steps=16, sequence_length=16, minibatches=1)
+    PPO(policy, ppo_cfg).update(storage)  # runs on the grouped storage
+    plain = RolloutStorage(16, 3, env.cfg.critic_obs_dim, 12, policy.state_size)
+    plain.compute_returns(torch.zeros(3), 0.95, 0.95)
+    with pytest.raises(ValueError, match="keeps each step's gait"):
+        PPO(policy, ppo_cfg).update(plain)
 
 
 def test_per_group_records_divide_each_groups_sums_by_its_own_steps():

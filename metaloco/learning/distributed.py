@@ -9,6 +9,7 @@ folder. A single process is the world of one, where every reduction is the ident
 
 from __future__ import annotations
 
+import math
 import os
 import re
 from dataclasses import dataclass
@@ -79,7 +80,8 @@ def mean_and_var(x: torch.Tensor, world: World) -> tuple[torch.Tensor, torch.Ten
     A world of one takes torch's own two-pass statistics, so a single process computes what it always did."""
     if not world.distributed:
         return x.mean(0), x.var(0, unbiased=False), x.shape[0]
-    flat = x.reshape(x.shape[0], -1).double()  # sums of squares in float64: the one-pass variance stays exact
+    # sums of squares in float64: the one-pass variance stays exact; a rank may hold no rows (x.shape[0] == 0)
+    flat = x.reshape(x.shape[0], math.prod(x.shape[1:])).double()
     count = torch.tensor([float(x.shape[0])], device=x.device, dtype=torch.float64)
     sums = world.all_sum(torch.cat([flat.sum(0), (flat * flat).sum(0), count]))
     n, dim = sums[-1], flat.shape[1]

@@ -15,6 +15,12 @@ the mean squared distance of the actor's mean from the reference's action, over 
 as DeepMimic-style work keeps a demonstration as a regularizer. Cloning alone gave the joystick line's walk,
 pace, bound and pronk 0.60-0.73 survival at 0.2 m/s; 6.2 M samples of PPO after it took them back to 0.18-0.60,
 its reward finding the trot-like motions the warm start knew.
+
+With ``advantage_by_gait`` set, advantages are standardized within each gait's rows rather than over the whole
+batch, as multi-task RL normalizes per task. The imitation reward is a product of kernels, and gaits far from
+what a robot does easily earn little of it: on the joystick line (v9) a step of the trot earned 0.18-0.20, of the
+walk, pace, bound or pronk 0.007-0.04. Their TD errors, and so their advantages, are an order of magnitude smaller
+than the trot's, and standardized together the trot's rows carry nearly all of the policy gradient.
 """
 
 from __future__ import annotations
@@ -27,6 +33,7 @@ from torch import nn
 from metaloco.learning.distributed import World, mean_and_var
 from metaloco.learning.policies import ActorCritic
 from metaloco.learning.storage import RolloutStorage
+from metaloco.motion.gait import GAIT_NAMES
 
 
 @dataclass
@@ -47,6 +54,7 @@ class PPOConfig:
     # Weight of reference cloning's loss kept beside PPO's (module docstring): the actor's mean pulled toward the
     # reference's action on the rows of the cloned gaits (``CloningConfig.gaits``). 0: PPO's loss alone.
     reference_coef: float = 0.0
+    advantage_by_gait: bool = False  # standardize advantages within each gait's rows (module docstring)
 
 
 class PPO:
@@ -65,10 +73,12 @@ class PPO:
     def update(self, storage: RolloutStorage) -> dict[str, float]:
         cfg = self.cfg
         batch = storage.sequences(cfg.sequence_length)
-        adv = batch.advantages
-        mean, var, n = mean_and_var(adv.reshape(-1), self.world)
-        std = torch.sqrt(var * n / max(n - 1, 1))  # unbiased, as torch.std
-        batch.advantages = (adv - mean) / (std + 1e-8)
+        if cfg.advantage_by_gait:
+            if batch.groups is None:
+                raise ValueError("PPOConfig.advantage_by_gait needs a storage that keeps each step's gait")
+            batch.advantages = standardized_by_group(batch.advantages, batch.groups, len(GAIT_NAMES), self.world)
+        else:
+            batch.advantages = standardized(batch.advantages, self.world)
         n_seq = batch.state0.shape[0]
         per_mb = max(1, n_seq // cfg.minibatches)
         totals = {"policy_loss": 0.0, "value_loss": 0.0, "entropy": 0.0, "approx_kl": 0.0, "clip_fraction": 0.0}
@@ -131,3 +141,25 @@ class PPO:
             lr = min(high, lr * 1.5)
         for group in self.optimizer.param_groups:
             group["lr"] = lr
+
+
+def standardized(x: torch.Tensor, world: World) -> torch.Tensor:
+    """``x`` less its mean over every rank, over its (unbiased) standard deviation."""
+    mean, var, n = mean_and_var(x.reshape(-1), world)
+    std = torch.sqrt(var * n / max(n - 1, 1))  # unbiased, as torch.std
+    return (x - mean) / (std + 1e-8)
+
+
+def standardized_by_group(x: torch.Tensor, groups: torch.Tensor, num_groups: int, world: World) -> torch.Tensor:
+    """``x`` standardized within each group (``groups`` of x's shape, indices below ``num_groups``); every rank
+    takes part for every group, its own rows of a group possibly none. A group of one sample keeps it centred."""
+    out = torch.zeros_like(x)
+    for g in range(num_groups):
+        mask = groups == g
+        if not world.distributed and not mask.any():
+            continue
+        mean, var, n = mean_and_var(x[mask].reshape(-1, 1), world)  # (k, 1): an empty share reshapes too
+        if n > 0:
+            std = torch.sqrt(var * n / max(n - 1, 1))
+            out[mask] = (x[mask] - mean[0]) / (std[0] + 1e-8)
+    return out

@@ -59,7 +59,7 @@ def collect_rollout(policy: ActorCritic, env, storage: RolloutStorage, obs: torc
     replays every sequence from exactly the state the actions were taken with. A time-out adds the
     discounted value of its terminal observation to its last reward (bootstrapping); a fall does not.
     With ``referenced_gaits`` (bool by gait index) each step also stores the reference's action and whether the
-    row's gait learns it, for PPO's reference term.
+    row's gait learns it, for PPO's reference term; a grouped storage also keeps each row's gait.
     """
     split = policy.actor_state_size
     std = torch.exp(policy.log_std)
@@ -70,6 +70,8 @@ def collect_rollout(policy: ActorCritic, env, storage: RolloutStorage, obs: torc
         log_prob = policy.distribution(mean).log_prob(action).sum(-1)
         if referenced_gaits is not None:
             storage.add_labels(env.reference_action(), referenced_gaits[env.cmd.gait])
+        if storage.groups is not None:
+            storage.add_groups(env.cmd.gait)
         next_obs, reward, done, info = env.step(action)
         timeout = info["timeout"]
         if timeout.any():
@@ -124,7 +126,8 @@ class Trainer:
                                   cfg.env.critic_obs_dim - cfg.env.obs_dim).to(self.device)
         self.ppo = PPO(self.policy, cfg.ppo, self.world)
         self.storage = RolloutStorage(cfg.ppo.rollout_steps, cfg.env.num_envs, cfg.env.critic_obs_dim, ACTION_DIM,
-                                      self.policy.state_size, self.device, labelled=cfg.ppo.reference_coef > 0)
+                                      self.policy.state_size, self.device, labelled=cfg.ppo.reference_coef > 0,
+                                      grouped=cfg.ppo.advantage_by_gait)
         self.referenced_gaits = (cloned_gaits(cfg.cloning, cfg.init_from is not None).to(self.device)
                                  if cfg.ppo.reference_coef > 0 else None)
         if cfg.init_from is not None and not resume:

@@ -21,19 +21,20 @@ class SequenceBatch:
     state0: torch.Tensor
     labels: torch.Tensor | None = None  # (L, N, A) the reference's actions, where the storage keeps them
     label_weights: torch.Tensor | None = None  # (L, N) 1 where a row learns its label, else 0
+    groups: torch.Tensor | None = None  # (L, N) each step's gait index, where the storage keeps them
 
     def select(self, idx: torch.Tensor) -> SequenceBatch:
         labelled = (None, None) if self.labels is None else (self.labels[:, idx], self.label_weights[:, idx])
         return SequenceBatch(*(t[:, idx] for t in (self.obs, self.actions, self.log_probs, self.values,
                                                    self.returns, self.advantages, self.starts)),
-                             self.state0[idx], *labelled)
+                             self.state0[idx], *labelled, None if self.groups is None else self.groups[:, idx])
 
 
 class RolloutStorage:
     def __init__(self, steps: int, num_envs: int, obs_dim: int, action_dim: int, state_size: int,
-                 device: torch.device | str = "cpu", labelled: bool = False):
+                 device: torch.device | str = "cpu", labelled: bool = False, grouped: bool = False):
         """``labelled``: also keep each step's reference action and whether its row learns it (PPO's reference
-        term, ``PPOConfig.reference_coef``)."""
+        term, ``PPOConfig.reference_coef``); ``grouped``: each step's gait (``PPOConfig.advantage_by_gait``)."""
         T, B = steps, num_envs
         self.steps, self.num_envs = T, B
         self.obs = torch.zeros(T, B, obs_dim, device=device)
@@ -48,6 +49,7 @@ class RolloutStorage:
         self.advantages = torch.zeros(T, B, device=device)
         self.labels = torch.zeros(T, B, action_dim, device=device) if labelled else None
         self.label_weights = torch.zeros(T, B, device=device) if labelled else None
+        self.groups = torch.zeros(T, B, dtype=torch.long, device=device) if grouped else None
         self.t = 0
 
     def add(self, obs, state, starts, actions, log_probs, values, rewards, dones) -> None:
@@ -60,6 +62,10 @@ class RolloutStorage:
     def add_labels(self, labels: torch.Tensor, weights: torch.Tensor) -> None:
         """The reference's actions for the step ``add`` stores next, and which rows learn them."""
         self.labels[self.t], self.label_weights[self.t] = labels, weights.float()
+
+    def add_groups(self, groups: torch.Tensor) -> None:
+        """Each row's gait index for the step ``add`` stores next."""
+        self.groups[self.t] = groups
 
     def compute_returns(self, last_value: torch.Tensor, gamma: float, lam: float) -> None:
         """GAE(lambda). Episode ends cut the return; time-outs were bootstrapped into their reward."""
@@ -87,4 +93,5 @@ class RolloutStorage:
         state0 = self.states.reshape(chunks, length, B, -1)[:, 0].reshape(chunks * B, -1)
         labelled = (None, None) if self.labels is None else (cut(self.labels), cut(self.label_weights))
         return SequenceBatch(cut(self.obs), cut(self.actions), cut(self.log_probs), cut(self.values),
-                             cut(self.returns), cut(self.advantages), cut(self.starts), state0, *labelled)
+                             cut(self.returns), cut(self.advantages), cut(self.starts), state0, *labelled,
+                             None if self.groups is None else cut(self.groups))
