@@ -112,6 +112,18 @@ def test_the_stand_hold_kernel_charges_the_distance_from_where_the_robot_stood()
     assert "stand_hold" not in reward_terms(x, RewardSigmas())  # off: SPEC 7's reward as it was
 
 
+def test_a_held_stand_has_its_own_height_width():
+    x = _inputs(2)
+    x.base_height = x.ref_height + 0.01  # both bases 1 cm high
+    x.hold_error, x.held = torch.zeros(2), torch.tensor([True, False])
+    terms = reward_terms(x, RewardSigmas(stand_hold=0.05, stand_height=0.01))
+    assert terms["base_height"].tolist() == pytest.approx([math.exp(-1.0), math.exp(-0.04)], rel=1e-5)
+    assert reward_terms(x, RewardSigmas(stand_hold=0.05))["base_height"].tolist() == pytest.approx(
+        [math.exp(-0.04)] * 2, rel=1e-5)  # off: SPEC 7's width for every row
+    with pytest.raises(ValueError, match="set stand_hold too"):
+        RewardSigmas(stand_height=0.01)
+
+
 def test_a_flying_gait_has_its_own_vertical_velocity_width():
     x = _inputs(2, base_vel_heading=torch.tensor([0.0, 0.5, 0.0]))
     x.flight = torch.tensor([True, False])

@@ -254,6 +254,7 @@ def test_a_standing_robot_is_held_where_it_stood_after_settling_and_is_not_pushe
     moved = float(torch.linalg.vector_norm(env.qpos[0, :2] - settled))
     assert float(info["terms"]["stand_hold"][0]) == pytest.approx(math.exp(-((moved / 0.05) ** 2)), rel=1e-4)
     assert float(info["terms"]["stand_hold"][1]) == 1.0  # walking: not held
+    assert env._stand_hold(env.qpos)["held"].tolist() == [True, False]
     env.close()
     pushed = LocomotionEnv([GO1], replace(env.cfg, randomization=RandomizationConfig(
         enabled=True, families=("pushes",), push_velocity=(1.0, 1.0), push_interval_s=(0.02, 0.02))))

@@ -68,8 +68,13 @@ class RewardSigmas:
     roll_pitch: float = 0.5
     swing_contact: float | None = None  # the contact-schedule kernel (envs/rewards.py); None: SPEC 7's reward
     stand_hold: float | None = None  # m: a standing base held where it settled (envs/rewards.py); None: off
+    stand_height: float | None = None  # m: base_height's width for a settled standing base (needs stand_hold)
     flight_vertical_vel: float | None = None  # m/s: base_vel's vertical width for a gait that flies; None: base_vel's
     uneven_vertical: float | None = None  # on uneven ground: vertical widths times this, slip of touching feet only
+
+    def __post_init__(self) -> None:
+        if self.stand_height is not None and self.stand_hold is None:
+            raise ValueError("RewardSigmas.stand_height applies to a held stand: set stand_hold too")
 
 
 RANDOMIZATION_FAMILIES = ("friction", "gravity", "joint_dynamics", "masses", "delay", "noise", "terrain", "pushes")

@@ -578,9 +578,9 @@ class LocomotionEnv:
         return out
 
     def _stand_hold(self, qpos: torch.Tensor) -> dict[str, torch.Tensor]:
-        """The stand-hold kernel's input, where the reward has one (``RewardSigmas.stand_hold``): a standing base's
-        distance from where it stood ``STAND_SETTLE_S`` after its stand began (the field test's settling time);
-        the place is taken here, when that time comes."""
+        """The stand-hold kernel's inputs, where the reward has one (``RewardSigmas.stand_hold``): a standing base's
+        distance from where it stood ``STAND_SETTLE_S`` after its stand began (the field test's settling time; the
+        place is taken here, when that time comes), and which bases are past that time."""
         if self.cfg.sigmas.stand_hold is None:
             return {}
         standing = self.cmd.gait == STAND
@@ -589,7 +589,8 @@ class LocomotionEnv:
         arrived = standing & (since == settle)
         self.hold_xy[arrived] = qpos[arrived, :2]
         moved = torch.linalg.vector_norm(qpos[:, :2] - self.hold_xy, dim=-1)
-        return {"hold_error": torch.where(standing & (since >= settle), moved, 0.0)}
+        held = standing & (since >= settle)
+        return {"hold_error": torch.where(held, moved, 0.0), "held": held}
 
     @staticmethod
     def world_yaw_rate(quat: torch.Tensor, qvel: torch.Tensor) -> torch.Tensor:

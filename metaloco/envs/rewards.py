@@ -21,6 +21,11 @@ kernels compare velocities, and a creep of a few millimetres a second is invisib
 0.1 m/s for a foot's slip), yet over 10 s it is the drift a robot left standing must not have (the joystick
 policy crept 10.6 cm in 10 s on average).
 
+With ``RewardSigmas.stand_height`` set (beside ``stand_hold``), a settled standing base (from 1 s into its stand)
+has that width for its height instead of SPEC 7's 5 cm. The stand must hold its height within 1 cm, and at 5 cm
+the kernel hardly sees it: the joystick policy stood 1.2 cm off its nominal height (v9, field test), which cost
+it 6% of the kernel, exp(-(1.2 / 5)^2) = 0.94.
+
 With ``RewardSigmas.flight_vertical_vel`` set, a gait that flies (the pronk) has that width for the vertical base
 velocity instead of 0.1 m/s. Its reference takes off at about 1 m/s and lands at as much (``motion/reference.py``),
 so at 0.1 m/s the kernel is near zero wherever the robot's vertical speed misses the reference's by 0.2 m/s or
@@ -67,6 +72,7 @@ class RewardInputs:
     uneven: torch.Tensor | None = None  # (B,) bool: the row's ground has relief
     ref_lift: torch.Tensor | None = None  # (B, 4) the reference swing's height over its apex, in [0, 1]
     hold_error: torch.Tensor | None = None  # (B,) m: a standing base's distance from where it stood; 0 if moving
+    held: torch.Tensor | None = None  # (B,) bool: a standing base past its settling time (the hold applies)
     flight: torch.Tensor | None = None  # (B,) bool: the row's gait flies (Gait.flight)
 
 
@@ -85,8 +91,9 @@ def reward_terms(x: RewardInputs, s: RewardSigmas) -> dict[str, torch.Tensor]:
         stance = stance * torch.where(x.uneven[:, None], x.feet_contact, 1.0)
     feet_err = (((x.feet_heading - x.ref_feet_heading) / feet_sigma) ** 2).sum(-1).mean(-1)
     slip = ((x.feet_vel**2).sum(-1) * stance).sum(-1) / s.feet_slip**2
+    height_sigma = s.base_height if s.stand_height is None else torch.where(x.held, s.stand_height, s.base_height)
     terms = {
-        "base_height": torch.exp(-(((x.base_height - x.ref_height) / s.base_height) ** 2)),
+        "base_height": torch.exp(-(((x.base_height - x.ref_height) / height_sigma) ** 2)),
         "base_vel": torch.exp(-(((x.base_vel_heading - x.ref_vel_heading) / vel_sigma) ** 2).sum(-1)),
         "feet_pos": torch.exp(-feet_err),
         "yaw_rate": torch.exp(-(((x.yaw_rate - x.ref_yaw_rate) / s.yaw_rate) ** 2)),
