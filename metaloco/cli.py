@@ -452,9 +452,9 @@ def probe_cmd(
                                              "half of them and scores on the others)."),
     test_set: str = typer.Option("default", help="Generated test set: default | layouts | mixed (as eval's)."),
     episodes: int = typer.Option(40, help="Episodes per terrain row, the robots in turn (one per robot at least)."),
-    rows: str | None = typer.Option(None, help="The field's terrain rows to run, comma-separated, as eval's "
-                                               "--field-rows (default: flat, and stairs and slopes up and down at "
-                                               "their three lowest levels)."),
+    rows: str | None = typer.Option(None, help="The field's rows of flat ground, stairs and slopes to run, "
+                                               "comma-separated, as eval's --field-rows (default: flat, and stairs "
+                                               "and slopes up and down at their three lowest levels)."),
     seed: int = typer.Option(0, help="Seed of the episodes' initial phases."),
     out: Path | None = typer.Option(None, help="Output folder for probe.json, probe.md and probe.png (default: "
                                                "beside the checkpoint in probe/, or ./probe for the shipped one)."),
@@ -478,8 +478,6 @@ def probe_cmd(
         fail(f"--episodes must be positive, got {episodes}")
     chosen = tuple(_split(rows)) if rows is not None else PROBE_ROWS
     tasks = select_tasks(chosen)
-    if any(t.group != "terrain" for t in tasks):
-        fail(f"--rows {rows}: the probe runs terrain rows only (terrain/...)")
     path = policy or default_policy_path()
     out = out or (path.parent / "probe" if policy is not None else Path("probe"))
     _check_out_dir(out)

@@ -257,6 +257,8 @@ def test_advantages_standardized_within_each_gait():
     groups = torch.tensor([[0, 0, 2], [2, 2, 4]])  # gait 1 and 3 have no rows; gait 4 has one
     out = standardized_by_group(x, groups, 6, World())
     assert out.flatten().tolist() == pytest.approx([-0.7071068, 0.7071068, -1.0, 0.0, 1.0, 0.0], abs=1e-6)
+    with pytest.raises(ValueError, match=r"group indices must lie in \[0, 6\), got 0..6"):
+        standardized_by_group(x, torch.tensor([[0, 0, 2], [2, 2, 6]]), 6, World())
     whole = standardized(x, World())
     assert whole.mean().item() == pytest.approx(0.0, abs=1e-6) and whole.std().item() == pytest.approx(1.0)
 

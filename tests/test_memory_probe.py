@@ -56,6 +56,8 @@ def test_the_ground_grade_under_constructed_feet():
     qpos[:, 3:7] = torch.tensor(quats)
     env = SimpleNamespace(qpos=qpos, ground=ground)
     assert ground_grade(env, torch.tensor(feet)).tolist() == pytest.approx([0.2, -0.2, 0.0], abs=1e-6)
+    crossed = torch.tensor(feet)[:1, [2, 3, 0, 1]]  # rear feet ahead of the front ones: no grade to read
+    assert torch.isnan(ground_grade(SimpleNamespace(qpos=qpos[:1], ground=ground), crossed)).all()
 
 
 def test_a_memoryless_policy_ignores_its_state(shipped_on_two_robots):
@@ -100,7 +102,8 @@ def test_cli_probe_writes_its_files_and_refuses_bad_input(tmp_path):
     assert (out / "probe.png").stat().st_size > 0 and "state zeroed" in (out / "probe.md").read_text()
     assert "grade: R^2" in result.output
     for args, message in ((["--test-robots", "1"], "needs two at least"),
-                          (["--rows", "stand"], "terrain rows only"),
+                          (["--rows", "stand"], "flat ground, stairs and slopes"),
+                          (["--rows", "terrain/rough/0.1"], "not terrain/rough/0.1"),
                           (["--rows", "stairs"], "no field row matches")):
         bad = CliRunner().invoke(app, ["probe", *args, "--no-progress", "--out", str(tmp_path / "bad")])
         assert bad.exit_code != 0

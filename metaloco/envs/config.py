@@ -155,8 +155,9 @@ class TerrainConfig:
         if unknown or not self.kinds:
             raise ValueError(f"unknown terrain kinds: {', '.join(sorted(unknown)) or 'none given'}; "
                              f"known: {', '.join(KINDS)}")
-        for name, ladder, top in (("height_levels", self.height_levels, 1.0),
-                                  ("slope_levels", self.slope_levels, 40.0)):
+        # up to the field's hardest rows, which the training scenes are sized for
+        for name, ladder, top in (("height_levels", self.height_levels, HEIGHT_LEVELS[-1]),
+                                  ("slope_levels", self.slope_levels, SLOPE_LEVELS[-1])):
             if not ladder or any(b <= a for a, b in zip(ladder, ladder[1:])) or not 0 < ladder[0] <= ladder[-1] <= top:
                 raise ValueError(f"terrain {name} must rise strictly within (0, {top:g}], got {ladder}")
 

@@ -35,6 +35,8 @@ from metaloco.evaluation.field import EPISODES_PER_ROW, Job, Task, run_field, se
 from metaloco.learning.policies import ActorCritic
 from metaloco.terrain.scenes import SLOPE_KINDS, START, TREAD, Terrain
 
+PROBED_KINDS = ("flat", "stairs_up", "stairs_down", "slope_up", "slope_down")  # the kinds with a mean grade
+MIN_RUN = 0.1  # m: feet closer than this along the heading (a robot turned across its path) give no grade
 PROBE_ROWS = ("terrain/flat", *(f"terrain/{kind}/{level:g}" for kind, levels in
                                 (("stairs_up", (0.05, 0.1, 0.2)), ("stairs_down", (0.05, 0.1, 0.2)),
                                  ("slope_up", (5.0, 10.0, 15.0)), ("slope_down", (5.0, 10.0, 15.0)))
@@ -68,13 +70,15 @@ def scene_grade(terrain: Terrain, h0: float) -> float:
 
 
 def ground_grade(env, feet_pos: torch.Tensor) -> torch.Tensor:
-    """(B,) the ground's rise per metre from the rear feet to the front feet (``feet_pos`` (B, 4, 3), world)."""
+    """(B,) the ground's rise per metre from the rear feet to the front feet (``feet_pos`` (B, 4, 3), world); NaN
+    where they lie less than ``MIN_RUN`` apart along the heading."""
     _, _, yaw = roll_pitch_yaw(env.qpos[:, 3:7])
     heading = torch.stack([torch.cos(yaw), torch.sin(yaw)], -1)
     ground = env.ground.height(feet_pos[..., :2])  # (B, 4); legs FR, FL, RR, RL
     front, rear = feet_pos[:, :2, :2].mean(1), feet_pos[:, 2:, :2].mean(1)
-    run = ((front - rear) * heading).sum(-1).clamp(min=1e-3)
-    return (ground[:, :2].mean(1) - ground[:, 2:].mean(1)) / run
+    run = ((front - rear) * heading).sum(-1)
+    rise = ground[:, :2].mean(1) - ground[:, 2:].mean(1)
+    return torch.where(run >= MIN_RUN, rise / run.clamp(min=MIN_RUN), torch.nan)
 
 
 class _Samples:
@@ -105,6 +109,8 @@ class _Samples:
         self.robot.append(robot[keep])
 
     def arrays(self) -> dict[str, np.ndarray]:
+        if not self.state:
+            raise MetalocoError("the probe gathered no samples: every robot fell within its first steps")
         return {"state": np.concatenate(self.state), "obs": np.concatenate(self.obs),
                 "on_feature": np.concatenate(self.on_feature), "robot": np.concatenate(self.robot),
                 **{t: np.concatenate(v) for t, v in self.targets.items()}}
@@ -124,19 +130,19 @@ def ridge_r2(x_train: np.ndarray, y_train: np.ndarray, x_test: np.ndarray, y_tes
 
 
 def probe_fit(samples: dict[str, np.ndarray]) -> dict[str, dict[str, float]]:
-    """Per target: R^2 on the odd-numbered robots' samples of the probe from the state and from the observation,
-    fitted on the even-numbered robots', and the sample counts."""
+    """Per target: R^2 on the odd-numbered robots' samples of the probe from the state, from the observation and
+    from both, fitted on the even-numbered robots' (None where either side has fewer than two samples), and the
+    sample counts."""
     out = {}
+    inputs = {"state": samples["state"], "observation": samples["obs"],
+              "both": np.concatenate([samples["state"], samples["obs"]], 1)}
     for target in TARGETS:
-        use = samples["on_feature"] if target == "scene_grade" else np.ones(len(samples["robot"]), dtype=bool)
-        train, test = use & (samples["robot"] % 2 == 0), use & (samples["robot"] % 2 == 1)
-        if train.sum() < 2 or test.sum() < 2:
-            raise MetalocoError("the probe needs at least two test robots (an even- and an odd-numbered one)")
         y = samples[target].astype(np.float64)
-        inputs = {"state": samples["state"], "observation": samples["obs"],
-                  "both": np.concatenate([samples["state"], samples["obs"]], 1)}
+        use = np.isfinite(y) & (samples["on_feature"] if target == "scene_grade" else True)
+        train, test = use & (samples["robot"] % 2 == 0), use & (samples["robot"] % 2 == 1)
+        enough = train.sum() >= 2 and test.sum() >= 2
         out[target] = {source: ridge_r2(x[train].astype(np.float64), y[train], x[test].astype(np.float64), y[test])
-                       for source, x in inputs.items()}
+                       if enough else None for source, x in inputs.items()}
         out[target]["train_samples"], out[target]["test_samples"] = int(train.sum()), int(test.sum())
     return out
 
@@ -146,6 +152,12 @@ def probe_memory(policy: ActorCritic, env_cfg, robots, models, field_models, see
                  per_row: int = EPISODES_PER_ROW, rows: tuple[str, ...] = PROBE_ROWS, bar=None) -> dict:
     """The probe and the memory-removed rows (module docstring), JSON-able."""
     tasks = select_tasks(rows)
+    other = sorted({t.name for t in tasks if t.group != "terrain" or t.terrain.kind not in PROBED_KINDS})
+    if other:
+        raise MetalocoError(f"the probe runs flat ground, stairs and slopes, whose grade it knows; not "
+                            f"{', '.join(other)}")
+    if len(robots) < 2:
+        raise MetalocoError("the probe needs two test robots at least (it fits on one half and scores on the other)")
     h0 = np.array([r.nominal_height for r in robots])
     samples = _Samples(tasks, h0)
     advance, describe = (bar.advance, bar.describe) if bar is not None else (None, None)

@@ -153,6 +153,8 @@ def standardized(x: torch.Tensor, world: World) -> torch.Tensor:
 def standardized_by_group(x: torch.Tensor, groups: torch.Tensor, num_groups: int, world: World) -> torch.Tensor:
     """``x`` standardized within each group (``groups`` of x's shape, indices below ``num_groups``); every rank
     takes part for every group, its own rows of a group possibly none. A group of one sample keeps it centred."""
+    if groups.numel() and not 0 <= int(groups.min()) <= int(groups.max()) < num_groups:
+        raise ValueError(f"group indices must lie in [0, {num_groups}), got {int(groups.min())}..{int(groups.max())}")
     out = torch.zeros_like(x)
     for g in range(num_groups):
         mask = groups == g
