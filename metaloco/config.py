@@ -19,7 +19,6 @@ from metaloco.envs.config import (
 from metaloco.learning.cloning import CloningConfig
 from metaloco.learning.policies import ARCHS, PolicyConfig
 from metaloco.learning.ppo import PPOConfig
-from metaloco.terrain.scenes import FINE_HEIGHT_LEVELS
 
 TRAIN_ROBOT_SEED = 1
 """Seed of the default training robot set; evaluation sets use other seeds (checked, not assumed)."""
@@ -130,11 +129,12 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
         cfg.preset = name
         families = tuple(f for f in RANDOMIZATION_FAMILIES if f != "terrain")
         cfg.env.randomization = RandomizationConfig(enabled=True, families=families)
-        # The curriculum climbs a ladder of 10 heights (FINE_HEIGHT_LEVELS, legged_gym's count) rather than the
-        # field's 6: on the field's ladder the stairs-up slots of the 8 M-sample run (v5) sat at 0.1 h0 (mean level
-        # index 1.00) from 1 M samples on, the next level's 0.2 h0 bringing every slot down again, and on the field
-        # v5 climbed 0.1 h0 stairs 0.875 of the time and 0.2 h0 ones never (its front feet stopped at the riser).
-        cfg.env.terrain = TerrainConfig(enabled=True, height_levels=FINE_HEIGHT_LEVELS)
+        # The curriculum climbs the field's ladder of heights. A ladder of 10 (scenes.FINE_HEIGHT_LEVELS, legged_gym's
+        # count; TerrainConfig.height_levels) was tried because v5's stairs-up slots sat at 0.1 h0 from 1 M samples on,
+        # the next level twice as high: at v5's 8.05 M samples and seed (v6) its stairs-up slots stayed at 0.10-0.13
+        # h0 and the field's rows came out lower nearly everywhere (flat 0.925 against 0.975, slopes up 20 degrees
+        # 0.425 against 0.625, stairs down 0.2 h0 0.800 against 0.925; stairs up 0.2 h0 and boxes 0.2 h0 0 in both).
+        cfg.env.terrain = TerrainConfig(enabled=True)
         cfg.env.privileged = ("height_scan",)
         # On uneven ground the reference's heights are a guess (envs/rewards.py): its vertical widths are three
         # times SPEC 7's there, and slip counts the feet that touch.

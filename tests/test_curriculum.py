@@ -62,7 +62,6 @@ def test_a_finer_ladder_moves_slots_through_its_own_levels_and_logs_their_values
     assert stats["terrain/stairs_up/mean_level"] == 3.0
     assert stats["terrain/stairs_up/mean_level_value"] == pytest.approx(0.2)
     assert stats["terrain/slope_up/mean_level_value"] == pytest.approx(20.0)
-    assert preset("laptop_terrain").env.terrain.height_levels == FINE_HEIGHT_LEVELS
 
 
 @pytest.mark.parametrize("ladder", [(), (0.1, 0.1), (0.2, 0.1), (0.0, 0.1), (0.5, 1.5)])

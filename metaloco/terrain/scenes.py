@@ -38,8 +38,9 @@ BOX_FILL = 0.5  # probability that a box is raised
 HEIGHT_LEVELS = (0.05, 0.1, 0.2, 0.3, 0.4, 0.5)  # fractions of the nominal base height h0
 SLOPE_LEVELS = (5.0, 10.0, 15.0, 20.0, 25.0)  # degrees
 FINE_HEIGHT_LEVELS = (0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5)
-"""The terrain curriculum's finer ladder (``TerrainConfig.height_levels`` in laptop_terrain): 10 levels, legged_gym's
-count, so no step between levels doubles the height."""
+"""A finer ladder for the terrain curriculum (``TerrainConfig.height_levels``): 10 levels, legged_gym's count, so no
+step between levels doubles the height. Measured against the field's ladder in the ``laptop_terrain`` preset's
+notes (it did worse there); kept for runs that ask for it."""
 KINDS = ("flat", "slope_up", "slope_down", "stairs_up", "stairs_down", "rough", "boxes")
 SLOPE_KINDS = ("slope_up", "slope_down")
 RANDOM_KINDS = ("rough", "boxes")
