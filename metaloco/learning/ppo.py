@@ -158,10 +158,6 @@ def standardized_by_group(x: torch.Tensor, groups: torch.Tensor, num_groups: int
     out = torch.zeros_like(x)
     for g in range(num_groups):
         mask = groups == g
-        if not world.distributed and not mask.any():
-            continue
-        mean, var, n = mean_and_var(x[mask].reshape(-1, 1), world)  # (k, 1): an empty share reshapes too
-        if n > 0:
-            std = torch.sqrt(var * n / max(n - 1, 1))
-            out[mask] = (x[mask] - mean[0]) / (std[0] + 1e-8)
+        if world.distributed or mask.any():  # a rank without rows of the gait still joins its statistics
+            out[mask] = standardized(x[mask], world)
     return out
