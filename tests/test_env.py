@@ -148,6 +148,21 @@ def test_uneven_ground_widens_the_vertical_kernels_and_counts_slip_of_touching_f
     assert float(terms["feet_slip"][1]) == pytest.approx(math.exp(-(e / s.feet_slip) ** 2), rel=1e-5)
 
 
+def test_swing_clearance_charges_a_swing_foot_below_its_bump_on_uneven_ground_only():
+    x = _inputs(2)
+    x.uneven = torch.tensor([False, True])
+    x.ref_bump = torch.tensor([[0.08, 0.0, 0.08, 0.0]]).repeat(2, 1)  # a trot: two feet at their apex, two down
+    x.feet_clearance = torch.tensor([[0.02, 0.0, 0.12, -0.05]]).repeat(2, 1)  # 6 cm short, above it; stance feet
+    sigma = 0.05
+    terms = reward_terms(x, RewardSigmas(swing_clearance=sigma))
+    assert float(terms["swing_clearance"][0]) == 1.0  # flat ground: SPEC 7's reward
+    # only the swing foot short of its bump counts: a higher foot is free, and a stance foot's bump is 0
+    assert float(terms["swing_clearance"][1]) == pytest.approx(math.exp(-((0.06 / sigma) ** 2) / 4), rel=1e-5)
+    assert "swing_clearance" not in reward_terms(x, RewardSigmas())
+    with pytest.raises(ValueError, match="swing_clearance must be positive"):
+        RewardSigmas(swing_clearance=0.0)
+
+
 def test_slip_counts_only_reference_stance_feet():
     x = _inputs(feet_vel=torch.tensor([0.5, 0.0]))
     x.ref_contact[:] = 0.0

@@ -249,6 +249,27 @@ def test_cli_train_sets_the_discount_and_advantage_groups_of_a_new_run_only(tmp_
         assert result.exit_code == 2 and message in result.output
 
 
+def test_cli_train_sets_reward_widths_of_a_new_run_only(tmp_path):
+    from typer.testing import CliRunner
+
+    from metaloco.cli import app
+
+    run = tmp_path / "run"
+    result = CliRunner().invoke(app, ["train", "--preset", "smoke", "--sigma", "swing_clearance=0.05", "--sigma",
+                                      "base_vel=0.2,0.1,0.2", "--samples", "2048", "--no-progress", "--out", str(run)])
+    assert result.exit_code == 0, result.output
+    sigmas = json.loads((run / "config.json").read_text())["env"]["sigmas"]
+    assert sigmas["swing_clearance"] == 0.05 and sigmas["base_vel"] == [0.2, 0.1, 0.2]
+    for args, message in ((["--sigma", "swing_clearance"], "expected NAME=VALUE"),
+                          (["--sigma", "wobble=1"], "expected NAME=VALUE with NAME one of base_height"),
+                          (["--sigma", "feet_slip=fast"], "'fast' is not a number"),
+                          (["--sigma", "feet_slip=-1"], "feet_slip must be positive"),
+                          (["--sigma", "stand_height=0.01"], "set stand_hold too"),
+                          (["--sigma", "feet_slip=0.2", "--resume"], "a resumed run keeps its own")):
+        result = CliRunner().invoke(app, ["train", "--preset", "smoke", "--out", str(tmp_path / "other"), *args])
+        assert result.exit_code == 2 and message in result.output, (args, result.output)
+
+
 def test_advantages_standardized_within_each_gait():
     from metaloco.learning.distributed import World
     from metaloco.learning.ppo import standardized, standardized_by_group

@@ -188,6 +188,27 @@ def test_env_heights_are_above_the_ground_under_the_feet():
     assert env.observe()[:, height_index].tolist() == pytest.approx([0.5 * h + 0.3, 2 * h + 0.3], abs=1e-5)
 
 
+def test_clearance_reads_the_ground_a_foot_is_moving_over():
+    from metaloco.envs.config import EnvConfig, RewardSigmas
+    from metaloco.envs.locomotion import CLEARANCE_LOOK_AHEAD_S, LocomotionEnv
+    from metaloco.sim.backend import make_backend
+
+    h = 0.3 * GO1.nominal_height
+    models = [field_model(GO1, Terrain("stairs_up", 0.3)), field_model(GO1, Terrain("flat"))]
+    env = LocomotionEnv([GO1], EnvConfig(num_envs=2, threads=1, sigmas=RewardSigmas(swing_clearance=0.05)),
+                        backend=make_backend("cpu", models, 1), robot_assignment=[0, 0])
+    z = GO1.foot_radius + 0.08
+    feet = torch.zeros(2, 4, 3)
+    feet[:, :, 0] = START - 0.04  # every foot 4 cm short of the first riser, 8 cm above the floor ...
+    feet[:, :, 2] = z
+    vel = torch.zeros(2, 4, 3)
+    vel[:, 0, 0] = 0.04 / CLEARANCE_LOOK_AHEAD_S[-1] + 0.1  # ... the first moving over the riser within the look
+    vel[:, 1, 0] = -1.0  # the second moving away from it
+    clearance = env._clearance(feet, vel)["feet_clearance"]
+    assert clearance[0].tolist() == pytest.approx([0.08 - h, 0.08, 0.08, 0.08], abs=1e-5)
+    assert clearance[1].tolist() == pytest.approx([0.08] * 4, abs=1e-5)  # flat ground
+
+
 def test_parse_terrain_and_bad_levels():
     assert parse_terrain("stairs_up:0.2") == Terrain("stairs_up", 0.2)
     assert parse_terrain("flat") == Terrain("flat")

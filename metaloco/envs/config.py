@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 from metaloco.motion.gait import GAITS
@@ -71,10 +72,16 @@ class RewardSigmas:
     stand_height: float | None = None  # m: base_height's width for a settled standing base (needs stand_hold)
     flight_vertical_vel: float | None = None  # m/s: base_vel's vertical width for a gait that flies; None: base_vel's
     uneven_vertical: float | None = None  # on uneven ground: vertical widths times this, slip of touching feet only
+    swing_clearance: float | None = None  # m: on uneven ground, a swing foot short of its bump's clearance (rewards.py)
 
     def __post_init__(self) -> None:
         if self.stand_height is not None and self.stand_hold is None:
             raise ValueError("RewardSigmas.stand_height applies to a held stand: set stand_hold too")
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            widths = value if isinstance(value, (tuple, list)) else (value,)
+            if any(w is not None and not w > 0 for w in widths):
+                raise ValueError(f"RewardSigmas.{f.name} must be positive, got {value}")
 
 
 RANDOMIZATION_FAMILIES = ("friction", "gravity", "joint_dynamics", "masses", "delay", "noise", "terrain", "pushes")

@@ -64,6 +64,7 @@ _FOOT_CONTACT = slice(*SENSOR_LAYOUT["foot_contact"])
 _RATE_STEP = 1e-3  # s: the reference's joint rates at an episode start, by finite difference over this
 LAYOUT_NAMES = tuple(KNEE_LAYOUTS)
 STAND_SETTLE_S = 1.0  # s: a stand's settling time, after which RewardSigmas.stand_hold holds the base
+CLEARANCE_LOOK_AHEAD_S = (0.0, 0.05, 0.1)  # s of a foot's velocity where RewardSigmas.swing_clearance reads ground
 GROUP_NAMES = {"layout": LAYOUT_NAMES, "gait": GAIT_NAMES}
 """What training statistics are split by (``EpisodeStats.group_sums``) and the names of each."""
 
@@ -561,7 +562,8 @@ class LocomotionEnv:
             feet_heading=vel_and_feet[:, 1:],
             ref_feet_heading=to_heading(ref.feet_pos - ref.base_pos[:, None, :], ref.base_yaw),
             action=action, prev_action=self.prev_action, feet_vel=feet_vel[..., :2], ref_contact=ref.contact,
-            roll=roll, pitch=pitch, **self._feet_contact(sensors, ref), **self._stand_hold(qpos),
+            roll=roll, pitch=pitch, **self._feet_contact(sensors, ref), **self._clearance(feet, feet_vel),
+            **self._stand_hold(qpos),
             flight=None if self.cfg.sigmas.flight_vertical_vel is None else self.reference.gaits.flight[self.cmd.gait],
         )
 
@@ -573,9 +575,22 @@ class LocomotionEnv:
             out["feet_contact"] = (sensors[:, _FOOT_CONTACT] > 0).float()
         if sigmas.swing_contact is not None:
             out["ref_lift"] = swing_lift(ref.phase)
-        if sigmas.uneven_vertical is not None:
+        if sigmas.uneven_vertical is not None or sigmas.swing_clearance is not None:
             out["uneven"] = self.ground.uneven
+        if sigmas.swing_clearance is not None:
+            out["ref_bump"] = self.params.swing_height[:, None] * swing_lift(ref.phase)
         return out
+
+    def _clearance(self, feet: torch.Tensor, feet_vel: torch.Tensor) -> dict[str, torch.Tensor]:
+        """The clearance kernel's input, where the reward has one (``RewardSigmas.swing_clearance``): each foot's
+        height above the highest ground under it and where its horizontal velocity takes it within
+        ``CLEARANCE_LOOK_AHEAD_S``, the foot's radius off."""
+        if self.cfg.sigmas.swing_clearance is None:
+            return {}
+        ahead = torch.tensor(CLEARANCE_LOOK_AHEAD_S, device=feet.device)[:, None]
+        points = feet[:, :, None, :2] + feet_vel[:, :, None, :2] * ahead  # (B, 4, looks, 2)
+        ground = self.ground.height(points).amax(-1)
+        return {"feet_clearance": feet[..., 2] - self.params.foot_radius[:, None] - ground}
 
     def _stand_hold(self, qpos: torch.Tensor) -> dict[str, torch.Tensor]:
         """The stand-hold kernel's inputs, where the reward has one (``RewardSigmas.stand_hold``): a standing base's

@@ -74,6 +74,8 @@ class RewardInputs:
     hold_error: torch.Tensor | None = None  # (B,) m: a standing base's distance from where it stood; 0 if moving
     held: torch.Tensor | None = None  # (B,) bool: a standing base past its settling time (the hold applies)
     flight: torch.Tensor | None = None  # (B,) bool: the row's gait flies (Gait.flight)
+    feet_clearance: torch.Tensor | None = None  # (B, 4) m: each foot's height above the ground under and ahead of it
+    ref_bump: torch.Tensor | None = None  # (B, 4) m: the reference swing's height above its ground line
 
 
 def reward_terms(x: RewardInputs, s: RewardSigmas) -> dict[str, torch.Tensor]:
@@ -103,6 +105,10 @@ def reward_terms(x: RewardInputs, s: RewardSigmas) -> dict[str, torch.Tensor]:
     }
     if s.swing_contact is not None:
         terms["swing_contact"] = torch.exp(-(x.ref_lift * x.feet_contact).sum(-1) / s.swing_contact)
+    if s.swing_clearance is not None:
+        short = torch.clamp(x.ref_bump - x.feet_clearance, min=0.0) / s.swing_clearance
+        short = torch.where(x.ref_bump > 0, short, 0.0)
+        terms["swing_clearance"] = torch.where(x.uneven, torch.exp(-(short**2).mean(-1)), 1.0)
     if s.stand_hold is not None:
         terms["stand_hold"] = torch.exp(-((x.hold_error / s.stand_hold) ** 2))
     return terms
