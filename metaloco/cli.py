@@ -33,33 +33,6 @@ def _new_run_setting(option: str, value: float, resume: bool) -> float:
     return value
 
 
-def _with_sigmas(sigmas, settings: list[str]):
-    """``sigmas`` (RewardSigmas) with ``name=value`` settings: a number, comma-separated numbers for a tuple, or
-    ``none`` to turn an optional kernel off."""
-    import dataclasses
-
-    known = {f.name: f for f in dataclasses.fields(sigmas)}
-    changes = {}
-    for setting in settings:
-        name, _, text = setting.partition("=")
-        if name not in known or not text:
-            fail(f"--sigma {setting!r}: expected NAME=VALUE with NAME one of {', '.join(known)}")
-        try:
-            if text.lower() == "none":
-                value = None
-            elif isinstance(getattr(sigmas, name), tuple):
-                value = tuple(float(v) for v in _split(text))
-            else:
-                value = float(text)
-        except ValueError:
-            fail(f"--sigma {setting!r}: {text!r} is not a number")
-        changes[name] = value
-    try:
-        return dataclasses.replace(sigmas, **changes)
-    except (TypeError, ValueError) as e:
-        fail(f"--sigma: {e}")
-
-
 def emit(data, as_json: bool, text: str | None = None) -> None:
     if as_json:
         typer.echo(json.dumps(data, indent=2))
@@ -232,9 +205,9 @@ def train(
                                                   "a horizon of 20 policy steps, 0.4 s)."),
     advantage_by_gait: bool = typer.Option(False, "--advantage-by-gait", help="Standardize PPO's advantages "
                                            "within each gait's rows (preset: over the whole batch)."),
-    sigma: list[str] | None = typer.Option(None, help="A reward kernel's width, NAME=VALUE (RewardSigmas: "
-                                          "swing_clearance=0.05, stand_height=0.015, base_vel=0.3,0.1,0.3; none "
-                                          "turns an optional kernel off); repeatable, for a new run."),
+    setting: list[str] | None = typer.Option(None, "--set", help="Any training setting of a new run, PATH=VALUE "
+                                             "(repeatable): env.sigmas.swing_clearance=0.05, env.episode_length=256, "
+                                             "env.terrain.kinds=flat,stairs_up; none turns an optional one off."),
     checkpoint_minutes: float | None = typer.Option(None, help="Minutes between checkpoints (preset: 3)."),
     snapshot_minutes: str | None = typer.Option(None, help="Training minutes at which a copy of the checkpoint "
                                                 "is kept in RUN/snapshots/, comma-separated (default 30)."),
@@ -249,7 +222,7 @@ def train(
 
     Data-parallel on several processes or GPUs: `torchrun --nproc-per-node N -m metaloco.cli train ...`
     (each process runs the preset's environments on its share of the robots)."""
-    from metaloco.config import WARM_STARTED, preset
+    from metaloco.config import WARM_STARTED, preset, with_setting
     from metaloco.learning.runner import Trainer
 
     _check_physics(backend, device)
@@ -301,9 +274,6 @@ def train(
         cfg.ppo.gamma = _new_run_setting("--gamma", gamma, resume)
     if advantage_by_gait:
         cfg.ppo.advantage_by_gait = bool(_new_run_setting("--advantage-by-gait", 1.0, resume))
-    if sigma:
-        _new_run_setting("--sigma", 0.0, resume)
-        cfg.env.sigmas = _with_sigmas(cfg.env.sigmas, sigma)
     cfg.seed = seed
     if threads is not None:
         if threads <= 0:
@@ -318,6 +288,16 @@ def train(
             fail(f"--snapshot-minutes must be comma-separated numbers, got '{snapshot_minutes}'")
         if any(m <= 0 for m in cfg.snapshot_minutes):
             fail("--snapshot-minutes must be positive")
+    # last, so a setting given by its path wins over the options above
+    for item in setting or ():
+        _new_run_setting("--set", 0.0, resume)
+        path, _, text = item.partition("=")
+        if not text:
+            fail(f"--set {item!r}: expected PATH=VALUE (env.episode_length=256)")
+        try:
+            cfg = with_setting(cfg, path, text)
+        except MetalocoError as e:
+            fail(f"--set {item}: {e}")
     run_dir = out or Path("runs") / f"{arch}_{preset_name}_s{seed}"
     _check_out_dir(run_dir)
     # a resumed run keeps its config; --samples then extends its budget

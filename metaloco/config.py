@@ -98,6 +98,57 @@ def _is_tuple(hint) -> bool:
     return False
 
 
+def with_setting(cfg, path: str, text: str):
+    """``cfg`` (a config dataclass) with the setting at dotted ``path`` (``env.episode_length``,
+    ``env.sigmas.swing_clearance``) parsed from ``text`` by the field's type: a number, ``true``/``false``, a word,
+    comma-separated values for a tuple, ``none`` for an optional setting. Each config on the path is rebuilt, so it
+    checks its values as at construction. Raises ``MetalocoError`` naming the problem."""
+    head, _, rest = path.partition(".")
+    if not dataclasses.is_dataclass(cfg) or head not in {f.name for f in dataclasses.fields(cfg)}:
+        known = ", ".join(f.name for f in dataclasses.fields(cfg)) if dataclasses.is_dataclass(cfg) else "none"
+        raise MetalocoError(f"no setting '{head}' in {type(cfg).__name__} (its settings: {known})")
+    hint = typing.get_type_hints(type(cfg))[head]
+    if rest:
+        value = with_setting(getattr(cfg, head), rest, text)
+    elif dataclasses.is_dataclass(hint):
+        raise MetalocoError(f"'{head}' is a group of settings; set one of them ({head}.NAME=VALUE)")
+    else:
+        value = _parse_setting(hint, text, head)
+    try:
+        return dataclasses.replace(cfg, **{head: value})
+    except (TypeError, ValueError) as e:
+        raise MetalocoError(str(e)) from None
+
+
+def _parse_setting(hint, text: str, name: str):
+    """``text`` as a value of type ``hint`` (module types: scalars, tuples, optional ones)."""
+    options = typing.get_args(hint) if isinstance(hint, types.UnionType) else (hint,)
+    if text.strip().lower() == "none":
+        if type(None) in options:
+            return None
+        raise MetalocoError(f"'{name}' cannot be none")
+    hint = next(a for a in options if a is not type(None))
+    try:
+        if typing.get_origin(hint) is tuple:
+            args = typing.get_args(hint)
+            items = [t.strip() for t in text.split(",") if t.strip()]
+            kinds = [args[0]] * len(items) if args[-1] is Ellipsis else list(args)
+            if len(kinds) != len(items):
+                raise MetalocoError(f"'{name}' takes {len(kinds)} comma-separated values, got {len(items)}")
+            return tuple(_parse_scalar(k, t) for k, t in zip(kinds, items))
+        return _parse_scalar(hint, text.strip())
+    except ValueError:
+        raise MetalocoError(f"'{name}': {text!r} is not of type {getattr(hint, '__name__', hint)}") from None
+
+
+def _parse_scalar(kind, text: str):
+    if kind is bool:
+        if text.lower() not in ("true", "false"):
+            raise ValueError(text)
+        return text.lower() == "true"
+    return kind(text)
+
+
 def preset(name: str, arch: str = "gru") -> TrainConfig:
     """The named preset for architecture ``arch``."""
     if arch not in ARCHS:

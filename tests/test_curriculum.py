@@ -127,8 +127,8 @@ def test_the_flat_reference_is_unchanged_by_a_ground_of_zeros():
         assert torch.equal(getattr(flat, name), getattr(zeros, name)), name
 
 
-def terrain_env(num_envs: int = 7) -> LocomotionEnv:
-    cfg = EnvConfig(num_envs=num_envs, threads=1, terrain=TerrainConfig(enabled=True))
+def terrain_env(num_envs: int = 7, **terrain) -> LocomotionEnv:
+    cfg = EnvConfig(num_envs=num_envs, threads=1, terrain=TerrainConfig(enabled=True, **terrain))
     return LocomotionEnv([GO1], cfg)
 
 
@@ -149,6 +149,19 @@ def test_a_slot_that_got_there_moves_up_and_its_floor_is_redrawn():
     scene = Terrain("stairs_up", 0.1).heights(GO1.nominal_height, TRAIN_GRID, both_ways=True,
                                               start=env.cfg.terrain.start)
     assert torch.allclose(env.ground.heights[stairs], torch.as_tensor(scene, dtype=torch.float32), atol=1e-5)
+
+
+def test_a_larger_scene_holds_longer_episodes_and_starts_as_the_default_does():
+    env = terrain_env(half_size=(6.0, 4.0))
+    big = env.cfg.terrain.grid
+    assert env.ground.heights.shape[1:] == big.shape == (321, 481)
+    env.reset()
+    stairs = KINDS.index("stairs_up")
+    x = torch.tensor([[[0.0, 0.0], [4.35, 3.5], [-5.5, -3.5]]] * 7)  # the start; 14 steps up; the landing
+    assert env.ground.height(x)[stairs].tolist() == pytest.approx([0.0, 0.05 * GO1.nominal_height * 14,
+                                                                    0.05 * GO1.nominal_height * 15], abs=1e-5)
+    with pytest.raises(ValueError, match="half_size must reach past the start"):
+        TerrainConfig(half_size=(0.2, 2.0))
 
 
 def test_terrain_slots_walk_fast_enough_to_reach_their_feature():

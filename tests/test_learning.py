@@ -249,25 +249,51 @@ def test_cli_train_sets_the_discount_and_advantage_groups_of_a_new_run_only(tmp_
         assert result.exit_code == 2 and message in result.output
 
 
-def test_cli_train_sets_reward_widths_of_a_new_run_only(tmp_path):
+def test_a_setting_by_its_path_is_parsed_by_its_type_and_checked_by_its_config():
+    from metaloco import MetalocoError
+    from metaloco.config import preset, with_setting
+
+    cfg = preset("laptop_terrain")
+    out = with_setting(cfg, "env.sigmas.swing_clearance", "0.05")
+    out = with_setting(out, "env.episode_length", "256")
+    out = with_setting(out, "env.sigmas.base_vel", "0.2, 0.1,0.2")
+    out = with_setting(out, "env.terrain.kinds", "flat,stairs_up")
+    out = with_setting(out, "ppo.advantage_by_gait", "true")
+    out = with_setting(out, "init_std", "none")
+    assert (out.env.sigmas.swing_clearance, out.env.episode_length, out.env.sigmas.base_vel) == (0.05, 256,
+                                                                                               (0.2, 0.1, 0.2))
+    assert out.env.terrain.kinds == ("flat", "stairs_up") and out.ppo.advantage_by_gait and out.init_std is None
+    assert cfg.env.sigmas.swing_clearance is None and cfg.env.episode_length == 128  # the preset is untouched
+    for path, text, message in (("env.wobble", "1", "no setting 'wobble' in EnvConfig"),
+                                ("env", "1", "'env' is a group of settings"),
+                                ("env.episode_length", "x", "'x' is not of type int"),
+                                ("env.sigmas.base_vel", "1,2", "takes 3 comma-separated values, got 2"),
+                                ("env.sigmas.feet_slip", "none", "'feet_slip' cannot be none"),
+                                ("env.sigmas.feet_slip", "-1", "feet_slip must be positive"),
+                                ("env.terrain.kinds", "flat,lava", "unknown terrain kinds: lava"),
+                                ("ppo.advantage_by_gait", "yes", "'yes' is not of type bool")):
+        with pytest.raises(MetalocoError, match=message):
+            with_setting(cfg, path, text)
+
+
+def test_cli_train_takes_settings_by_path_for_a_new_run_only(tmp_path):
     from typer.testing import CliRunner
 
     from metaloco.cli import app
 
     run = tmp_path / "run"
-    result = CliRunner().invoke(app, ["train", "--preset", "smoke", "--sigma", "swing_clearance=0.05", "--sigma",
-                                      "base_vel=0.2,0.1,0.2", "--samples", "2048", "--no-progress", "--out", str(run)])
+    result = CliRunner().invoke(app, ["train", "--preset", "smoke", "--set", "env.sigmas.swing_clearance=0.05",
+                                      "--set", "env.episode_length=64", "--samples", "2048", "--no-progress",
+                                      "--out", str(run)])
     assert result.exit_code == 0, result.output
-    sigmas = json.loads((run / "config.json").read_text())["env"]["sigmas"]
-    assert sigmas["swing_clearance"] == 0.05 and sigmas["base_vel"] == [0.2, 0.1, 0.2]
-    for args, message in ((["--sigma", "swing_clearance"], "expected NAME=VALUE"),
-                          (["--sigma", "wobble=1"], "expected NAME=VALUE with NAME one of base_height"),
-                          (["--sigma", "feet_slip=fast"], "'fast' is not a number"),
-                          (["--sigma", "feet_slip=-1"], "feet_slip must be positive"),
-                          (["--sigma", "stand_height=0.01"], "set stand_hold too"),
-                          (["--sigma", "feet_slip=0.2", "--resume"], "a resumed run keeps its own")):
+    env = json.loads((run / "config.json").read_text())["env"]
+    assert env["sigmas"]["swing_clearance"] == 0.05 and env["episode_length"] == 64
+    for args, message in ((["--set", "env.episode_length"], "expected PATH=VALUE"),
+                          (["--set", "env.sigmas.stand_height=0.01"], "set stand_hold too"),
+                          (["--set", "env.episode_length=64", "--resume"], "a resumed run keeps its own")):
         result = CliRunner().invoke(app, ["train", "--preset", "smoke", "--out", str(tmp_path / "other"), *args])
         assert result.exit_code == 2 and message in result.output, (args, result.output)
+    assert not (tmp_path / "other").exists()
 
 
 def test_advantages_standardized_within_each_gait():

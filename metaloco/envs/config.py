@@ -6,7 +6,7 @@ import dataclasses
 from dataclasses import dataclass, field
 
 from metaloco.motion.gait import GAITS
-from metaloco.terrain.scenes import HEIGHT_LEVELS, KINDS, SLOPE_LEVELS
+from metaloco.terrain.scenes import HEIGHT_LEVELS, KINDS, SLOPE_LEVELS, TRAIN_GRID, train_grid
 
 _FORWARD_LAYOUT: tuple[tuple[str, int], ...] = (
     ("joint_pos", 12),
@@ -145,7 +145,8 @@ class RandomizationConfig:
 class TerrainConfig:
     """The terrain curriculum of training (``metaloco.terrain.curriculum``; off by default, on in the
     ``laptop_terrain`` preset). Scenes are the field test's kinds and levels, mirrored both ways from a flat
-    landing of ``2 * start`` m around the start (``scenes.TRAIN_GRID``)."""
+    landing of ``2 * start`` m around the start, on a scene of ``half_size`` m each way (``scenes.train_grid``; the
+    default, ``scenes.TRAIN_GRID``, holds 2.56 s episodes at up to 1 m/s; longer episodes need a larger one)."""
 
     enabled: bool = False
     kinds: tuple[str, ...] = KINDS  # slots take them in turn
@@ -156,12 +157,21 @@ class TerrainConfig:
     min_speed: float = 0.3  # m/s: terrain slots' |forward command| at least this, so they reach the feature
     height_levels: tuple[float, ...] = HEIGHT_LEVELS  # the ladder of stairs, rough ground and boxes (h0 fractions)
     slope_levels: tuple[float, ...] = SLOPE_LEVELS  # the ladder of slopes (degrees)
+    half_size: tuple[float, float] = (TRAIN_GRID.x1, TRAIN_GRID.y1)  # m of scene each way from the start, x and y
+
+    @property
+    def grid(self):
+        """The training scene's grid (``scenes.Grid``)."""
+        return train_grid(*self.half_size)
 
     def __post_init__(self) -> None:
         unknown = set(self.kinds) - set(KINDS)
         if unknown or not self.kinds:
             raise ValueError(f"unknown terrain kinds: {', '.join(sorted(unknown)) or 'none given'}; "
                              f"known: {', '.join(KINDS)}")
+        if not (self.half_size[0] > self.start and self.half_size[1] > 0):
+            raise ValueError(f"terrain half_size must reach past the start ({self.start:g} m) along x and be positive "
+                             f"along y, got {self.half_size}")
         # up to the field's hardest rows, which the training scenes are sized for
         for name, ladder, top in (("height_levels", self.height_levels, HEIGHT_LEVELS[-1]),
                                   ("slope_levels", self.slope_levels, SLOPE_LEVELS[-1])):

@@ -56,7 +56,6 @@ from metaloco.sim.backend import PhysicsBackend, make_backend
 from metaloco.terrain.curriculum import TerrainCurriculum, progress_along
 from metaloco.terrain.floor import set_heights, with_field
 from metaloco.terrain.ground import Ground
-from metaloco.terrain.scenes import TRAIN_GRID
 
 _FOOT_POS = slice(*SENSOR_LAYOUT["foot_pos"])
 _FOOT_VEL = slice(*SENSOR_LAYOUT["foot_vel"])
@@ -115,7 +114,7 @@ class LocomotionEnv:
                 raise ValueError("the terrain curriculum and randomized bumps both draw the floor; switch one off")
             self.curriculum = TerrainCurriculum(cfg.terrain.kinds, n, cfg.terrain.start_level, dev,
                                                 cfg.terrain.height_levels, cfg.terrain.slope_levels)
-            models = models or [with_field(mujoco.MjSpec.from_string(robot_xml(r)), TRAIN_GRID) for r in robots]
+            models = models or [with_field(mujoco.MjSpec.from_string(robot_xml(r)), cfg.terrain.grid) for r in robots]
         self.base_models = models or [build_model(r, terrain) for r in robots]
         if terrain > 0 and not all(m.nhfield for m in self.base_models):
             raise ValueError("terrain randomization needs models built with a height-field floor "
@@ -267,8 +266,9 @@ class LocomotionEnv:
 
     def _scene(self, slot: int, robot: int):
         """The heights of slot ``slot``'s terrain at its level, for ``robot``'s height (curriculum)."""
-        return self.curriculum.terrain(slot).heights(self.robots[robot].nominal_height, TRAIN_GRID, self.np_rng,
-                                                     both_ways=True, start=self.cfg.terrain.start)
+        t = self.cfg.terrain
+        return self.curriculum.terrain(slot).heights(self.robots[robot].nominal_height, t.grid, self.np_rng,
+                                                     both_ways=True, start=t.start)
 
     def _advance_curriculum(self, ids: torch.Tensor, switch: torch.Tensor, fell: torch.Tensor, qpos: torch.Tensor,
                             ref: Reference) -> None:

@@ -69,8 +69,14 @@ class Grid:
 
 FIELD_GRID = Grid(-1.5, 6.5, -2.0, 2.0, 0.025)
 """The field protocol's scene: 8 x 4 m at 2.5 cm, room for a 4 m walk from the origin and its drift sideways."""
-TRAIN_GRID = Grid(-3.5, 3.5, -2.0, 2.0, 0.025)
-"""A training episode's scene (``both_ways``): 2.56 s at up to 1 m/s either way, turning, at the field's resolution."""
+def train_grid(half_x: float, half_y: float) -> Grid:
+    """A training episode's scene (``both_ways``), ``half_x`` m each way along x and ``half_y`` along y from the start,
+    at the field's resolution."""
+    return Grid(-half_x, half_x, -half_y, half_y, FIELD_GRID.cell)
+
+
+TRAIN_GRID = train_grid(3.5, 2.0)
+"""The default training scene: 2.56 s at up to 1 m/s either way, turning (``TerrainConfig.half_size``)."""
 
 
 @dataclass(frozen=True)
