@@ -41,6 +41,20 @@ rhythm. Measured on the terrain curriculum (laptop_terrain, 2.6 M samples): rewa
 flat-ground layouts run's 0.367, most of it lost in the slip (mean kernel 0.23 against 0.61; it also charges a
 foot the reference has down and the robot still carries in the air), the base velocity (0.36 against 0.73) and
 the feet (0.57 against 0.90). Blind terrain policies reward clearance and contact slip rather than vertical tracking.
+
+With ``RewardSigmas.swing_clearance`` set, rows on uneven ground have one more kernel, a one-sided clearance:
+``exp(-mean_feet (max(0, bump - clearance) / sigma)^2)``, ``bump`` the reference swing's height above its ground line
+at this phase (``swing_height * lift``; feet the reference has in stance count 0) and ``clearance`` the foot's
+height above the highest ground under it and where its horizontal velocity takes it within
+``envs.locomotion.CLEARANCE_LOOK_AHEAD_S``. A foot higher than its reference's bump costs nothing; one that swings
+into a riser costs the riser's height. It reads the robot's own foot, not the reference's footholds, because a
+blind robot meets a step early or late: widened for that reason (``uneven_vertical``), the feet kernel charged a
+foot 6.6 cm low (a 0.2 h0 riser of a Go1) only exp(-(0.066 / 0.15)^2) = 0.82, and the terrain policy v5 stubbed
+its front feet on the first riser in 15 of its 39 falls on stairs up of 0.2 h0. Flat rows get 1 (SPEC 7's reward
+unchanged). Off in every preset: at 0.05 m, v5 continued for 3 M samples with it climbed less than v5 continued
+without it (field success on 40 unseen robots: slopes up 15 degrees 0.600 against 0.950, stairs up 0.1 h0 0.675
+against 0.925, 0.2 h0 0.025 against 0.125; 11 of its 16 falls on the 15-degree slope with the base sunk below
+0.4 h0).
 """
 
 from __future__ import annotations
