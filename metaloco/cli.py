@@ -289,8 +289,9 @@ def train(
         if any(m <= 0 for m in cfg.snapshot_minutes):
             fail("--snapshot-minutes must be positive")
     # last, so a setting given by its path wins over the options above
-    for item in setting or ():
+    if setting:
         _new_run_setting("--set", 0.0, resume)
+    for item in setting or ():
         path, _, text = item.partition("=")
         if not text:
             fail(f"--set {item!r}: expected PATH=VALUE (env.episode_length=256)")

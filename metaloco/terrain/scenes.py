@@ -69,6 +69,8 @@ class Grid:
 
 FIELD_GRID = Grid(-1.5, 6.5, -2.0, 2.0, 0.025)
 """The field protocol's scene: 8 x 4 m at 2.5 cm, room for a 4 m walk from the origin and its drift sideways."""
+
+
 def train_grid(half_x: float, half_y: float) -> Grid:
     """A training episode's scene (``both_ways``), ``half_x`` m each way along x and ``half_y`` along y from the start,
     at the field's resolution."""
