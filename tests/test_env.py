@@ -201,6 +201,25 @@ def test_trunk_on_the_floor_terminates_and_normal_stance_does_not(train_robots):
     assert not info["fell"][1:].any()
 
 
+def test_fall_penalty_charges_the_falling_step_only(train_robots):
+    env = _env(train_robots, seed=2, fall_penalty=0.7)
+    env.set_commands(torch.zeros(8), torch.zeros(8))
+    env.reset()
+    for _ in range(5):
+        _, reward, _, info = env.step(_reference_action(env))
+    assert torch.allclose(reward, total_reward(info["terms"]))  # nobody fell: the kernels' product
+    low = env.qpos.clone()
+    low[0, 2] = 0.03
+    env.backend.set_state(np.arange(8), low.double().numpy(), env.qvel.double().numpy())
+    _, reward, _, info = env.step(_reference_action(env))
+    assert bool(info["fell"][0]) and not info["fell"][1:].any()
+    kernels = total_reward(info["terms"])
+    assert float(reward[0]) == pytest.approx(float(kernels[0]) - 0.7, abs=1e-6)
+    assert torch.equal(reward[1:], kernels[1:])
+    with pytest.raises(ValueError, match="fall_penalty"):
+        EnvConfig(fall_penalty=-1.0)
+
+
 def test_time_out_after_episode_length(train_robots):
     env = _env(train_robots, episode_length=5)
     env.set_commands(torch.zeros(8), torch.zeros(8))

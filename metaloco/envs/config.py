@@ -233,6 +233,8 @@ class EnvConfig:
     observation: str = "forward"  # OBS_LAYOUTS key
     privileged: tuple[str, ...] = ()  # PRIVILEGED keys: the critic's extra inputs (an asymmetric critic)
     divergence_velocity: float = 100.0  # |qvel| above this counts as a physics divergence
+    # Subtracted from the reward of the step a robot falls on (envs/rewards.py); 0: SPEC 7's reward.
+    fall_penalty: float = 0.0
     # Share of the robot draws weighted by each robot's recent fall rate (envs.robot_curriculum); 0: uniform.
     hard_robot_share: float = 0.0
     seed: int = 0
@@ -240,6 +242,8 @@ class EnvConfig:
 
     def __post_init__(self) -> None:
         obs_layout(self.observation)
+        if not self.fall_penalty >= 0.0:
+            raise ValueError(f"fall_penalty must be at least 0, got {self.fall_penalty}")
         if not 0.0 <= self.hard_robot_share <= 1.0:
             raise ValueError(f"hard_robot_share must be a share in [0, 1], got {self.hard_robot_share}")
         unknown = sorted(set(self.privileged) - set(PRIVILEGED))

@@ -522,7 +522,7 @@ class LocomotionEnv:
 
         inputs = self._reward_inputs(qpos, qvel, sensors[:, -1], action, ref)
         terms = reward_terms(inputs, cfg.sigmas)
-        reward = torch.where(diverged, 0.0, total_reward(terms))
+        reward = torch.where(diverged, 0.0, total_reward(terms) - cfg.fall_penalty * fell.float())
         self.prev_action.copy_(action)
         self.action_phase.copy_(self.phase)
         self.phase.copy_(ref.phase)
