@@ -294,7 +294,6 @@ class ReferenceGenerator:
         rate = -half_width * (weights * torch.sin(angle)).sum(-1) * 2 * math.pi / period[:, 0]
         return sway, rate
 
-
     def _flight(self, cmd: Command, cycle: torch.Tensor, period: torch.Tensor,
                 duty: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Height (B,) of the base above its nominal one and its vertical speed, for the rows whose gait flies
