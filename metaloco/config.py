@@ -225,10 +225,17 @@ def preset(name: str, arch: str = "gru") -> TrainConfig:
         # A settled stand's base height has a width of 1.5 cm (RewardSigmas.stand_height): every one of the 40 unseen
         # robots stood low (by 1.19 cm on average, v11), where SPEC 7's 5 cm charged it 6%; v11's recipe with it
         # (v12) stood within 0.86 cm and 1.9 cm of drift, stand success 0.125 -> 0.550, the gaits as they were.
+        # The base velocity has widths of 0.15 m/s forward and sideways (SPEC 7: 0.3): commanded 0.5 m/s, v12 walked,
+        # paced, bounded and pronked at 0.25, 0.05, -0.01 and 0.10 m/s, stepping in place, where a 0.3 m/s width
+        # still paid 0.64 of the kernel for standing still at 0.2 m/s (the feet kernel's 0.3 m horizontal width
+        # hardly sees a stride of 5-12 cm, so the base velocity is what asks for progress). v12 at 10 M samples with
+        # it for 5 M more (v13), field survival at 0.2 m/s: walk 0.750 -> 0.875, pace 0.550 -> 0.625, pronk 0.775 ->
+        # 0.825, bound 0.675 -> 0.700; trot success 0.750 -> 0.975, stand 0.400 -> 0.600 (v12 from 5 to 10 M samples
+        # without it had moved these by -0.15 to +0.13).
         env = EnvConfig(v_cmd_range=(-1.0, 1.5), w_cmd_range=(-1.2, 1.2), observation="joystick",
                         joystick=joystick, randomization=RandomizationConfig(enabled=True), episode_length=500,
-                        sigmas=RewardSigmas(swing_contact=1.0, stand_hold=0.05, stand_height=0.015,
-                                            flight_vertical_vel=0.5),
+                        sigmas=RewardSigmas(base_vel=(0.15, 0.1, 0.15), swing_contact=1.0, stand_hold=0.05,
+                                            stand_height=0.015, flight_vertical_vel=0.5),
                         swing_offset=(0.0, 0.24, -0.52))
         return TrainConfig(preset=name, total_samples=40_000_000, env=env, policy=PolicyConfig(arch=arch),
                            ppo=PPOConfig(desired_kl=0.01), init_std=0.12)
