@@ -4,8 +4,8 @@
 feet term averages the squared, sigma-scaled error over the four feet before the exponential. Every
 term is 1 at zero error, so the per-step reward lies in (0, 1] and an episode of N steps collects at most N.
 
-With ``EnvConfig.fall_penalty`` set, the step a robot falls on has that subtracted from its reward (the
-environment's, as the fall is). A product of kernels makes a fall cheap where the kernels earn little: with the
+With ``EnvConfig.fall_penalty`` set, the environment subtracts it from the reward of the step a robot falls on
+(the fall is the environment's to judge, not a kernel's). A product of kernels makes a fall cheap where the kernels earn little: with the
 discount of SPEC 8 (0.95, a horizon of about 20 steps) a fall costs about 20 steps of reward, and the joystick
 line's walk, pace, bound and pronk earned 0.01-0.07 a step (its trot 0.2) while their falls per 1000 steps stayed
 where they were through 5 M samples of training (v12: walk 1.6-2.3, pace 1.4-2.8; trot 0.5-0.7). Off in every
