@@ -5,15 +5,15 @@ feet term averages the squared, sigma-scaled error over the four feet before the
 term is 1 at zero error, so the per-step reward lies in (0, 1] and an episode of N steps collects at most N.
 
 With ``EnvConfig.fall_penalty`` set, the environment subtracts it from the reward of the step a robot falls on
-(the fall is the environment's to judge, not a kernel's). A product of kernels makes a fall cheap where the kernels earn little: with the
-discount of SPEC 8 (0.95, a horizon of about 20 steps) a fall costs about 20 steps of reward, and the joystick
-line's walk, pace, bound and pronk earned 0.01-0.07 a step (its trot 0.2) while their falls per 1000 steps stayed
-where they were through 5 M samples of training (v12: walk 1.6-2.3, pace 1.4-2.8; trot 0.5-0.7). Off in every
-preset: a penalty of 1 (v12 at 5 M samples, 5 M more) changed neither those falls (over its last 2 M samples walk
-1.36, pace 1.86, bound 1.02, pronk 0.61 per 1000 steps; v12 resumed for as many: 1.41, 1.99, 1.01, 0.70) nor the
-field's gait rows, and the stand drifted more (3.7 against 2.6 cm). What the gaits lack is not a reason to stay up:
-commanded 0.5 m/s, v12 at 10 M samples walked, paced, bounded and pronked at 0.25, 0.05, -0.01 and 0.10 m/s (40
-unseen robots, 5 s): stepping in place.
+(the fall is the environment's to judge, not a kernel's). A product of kernels makes a fall cheap where the
+kernels earn little: with the discount of SPEC 8 (0.95, a horizon of about 20 steps) a fall costs about 20 steps
+of reward, and the joystick line's walk, pace, bound and pronk earned 0.01-0.07 a step (its trot 0.2) while their
+falls per 1000 steps stayed where they were through 5 M samples of training (v12: walk 1.3-2.3, pace 1.4-2.8;
+trot 0.5-0.7). Off in every preset: a penalty of 1 (v12 at 5 M samples, 5 M more) changed neither those falls
+(over its last 2 M samples walk 1.36, pace 1.86, bound 1.02, pronk 0.61 per 1000 steps; v12 resumed for as many:
+1.41, 1.99, 1.01, 0.70) nor the field's gait rows, and the stand drifted more (3.7 against 2.6 cm). What the gaits
+lack is not a reason to stay up: commanded 0.5 m/s, v12 at 10 M samples walked, paced, bounded and pronked at 0.25,
+0.05, -0.01 and 0.10 m/s (40 unseen robots, 5 s): stepping in place.
 
 With ``RewardSigmas.swing_contact`` set, one more kernel follows the contact schedule, as walk-these-ways' gait
 rewards do: ``exp(-sum_feet lift * contact / sigma)``, ``lift`` the reference swing's height as a fraction of
