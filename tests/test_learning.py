@@ -102,13 +102,12 @@ def test_gru_solves_a_memory_task_the_mlp_cannot():
     assert gru > mlp + 0.2
 
 
-def _adapted_ppo(desired_kl: float, iterations: int = 3,
-                 critic_learning_rate: float | None = None) -> tuple[PPO, list[float]]:
+def _adapted_rates(desired_kl: float, iterations: int = 3) -> list[float]:
     torch.manual_seed(0)
     env = CueTask(32)
     policy = ActorCritic(PolicyConfig(arch="gru", hidden_sizes=(16,), init_log_std=-0.5), 2, 1)
     ppo = PPO(policy, PPOConfig(learning_rate=3e-4, rollout_steps=16, desired_kl=desired_kl, epochs=2,
-                                learning_rate_bounds=(1e-5, 1e-3), critic_learning_rate=critic_learning_rate))
+                                learning_rate_bounds=(1e-5, 1e-3)))
     storage = RolloutStorage(16, 32, 2, 1, policy.state_size)
     obs, state = env.reset(), policy.initial_state(32)
     starts = torch.ones(32, dtype=torch.bool)
@@ -116,11 +115,7 @@ def _adapted_ppo(desired_kl: float, iterations: int = 3,
     for _ in range(iterations):
         obs, state, starts = collect_rollout(policy, env, storage, obs, state, starts, 0.5, 0.9)
         rates.append(ppo.update(storage)["learning_rate"])
-    return ppo, rates
-
-
-def _adapted_rates(desired_kl: float, iterations: int = 3) -> list[float]:
-    return _adapted_ppo(desired_kl, iterations)[1]
+    return rates
 
 
 def test_adaptive_learning_rate_follows_the_kl_to_its_bounds():
@@ -134,21 +129,6 @@ def test_adaptive_learning_rate_follows_the_kl_to_its_bounds():
     torch.manual_seed(0)
     fixed = PPO(ActorCritic(PolicyConfig(arch="gru", hidden_sizes=(16,)), 2, 1), PPOConfig(learning_rate=3e-4))
     assert fixed.optimizer.param_groups[0]["lr"] == 3e-4 and fixed.cfg.desired_kl is None
-
-
-def test_critic_keeps_its_own_rate_while_the_actors_adapts():
-    """With ``critic_learning_rate`` the critic's parameters (and only they) form a second group whose rate the
-    schedule leaves alone; the actor's follows the KL exactly as when one rate serves both."""
-    ppo, rates = _adapted_ppo(1e-12, 1, critic_learning_rate=2e-4)
-    actor_group, critic_group = ppo.optimizer.param_groups
-    assert rates == _adapted_rates(1e-12, 1) and actor_group["lr"] == pytest.approx(3e-4 * 1.5 / 1.5**7)
-    assert critic_group["lr"] == 2e-4
-    critic = {id(p) for p in ppo.policy.critic.parameters()}
-    assert {id(p) for p in critic_group["params"]} == critic
-    assert not critic & {id(p) for p in actor_group["params"]}
-    assert len(actor_group["params"]) + len(critic_group["params"]) == len(list(ppo.policy.parameters()))
-    with pytest.raises(ValueError, match="critic_learning_rate must be above 0"):
-        PPOConfig(critic_learning_rate=0.0)
 
 
 def _smoke_cfg(samples_iterations: int) -> TrainConfig:

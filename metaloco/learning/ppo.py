@@ -10,12 +10,6 @@ divided by 1.5 when the minibatch's KL from the collecting policy exceeds twice 
 when it is below half of it. A fixed rate lets the update outrun a small action std (the KL grows as the std
 shrinks, and most samples end up clipped); the adapted one keeps each step's size in distribution space.
 
-With ``critic_learning_rate`` set, the critic has that rate, fixed, in its own parameter group, and the schedule
-moves the actor's alone. rsl_rl's schedule moves one rate for both; its policies keep an action std of 0.2-1, where
-the rate sits at 1e-4-1e-3. The joystick line's std is 0.09, and at a KL of 0.01 its rate sat at 3e-6 through
-10 M samples (v13): the critic learned at that rate too, and its loss rose from 0.35 to 0.55 while the walk's,
-pace's and bound's reward per step stayed at 0.01-0.05.
-
 With ``reference_coef`` set, reference cloning's loss (``learning.cloning``) stays beside PPO's after cloning ends:
 the mean squared distance of the actor's mean from the reference's action, over the rows of the cloned gaits,
 as DeepMimic-style work keeps a demonstration as a regularizer. Cloning alone gave the joystick line's walk,
@@ -57,15 +51,10 @@ class PPOConfig:
     rollout_steps: int = 32  # per environment and iteration; a multiple of sequence_length
     desired_kl: float | None = None  # adapt the learning rate toward this KL per minibatch (None: fixed rate)
     learning_rate_bounds: tuple[float, float] = (1e-6, 1e-3)  # where the adapted rate stays
-    critic_learning_rate: float | None = None  # the critic's own fixed rate (module docstring); None: the actor's
     # Weight of reference cloning's loss kept beside PPO's (module docstring): the actor's mean pulled toward the
     # reference's action on the rows of the cloned gaits (``CloningConfig.gaits``). 0: PPO's loss alone.
     reference_coef: float = 0.0
     advantage_by_gait: bool = False  # standardize advantages within each gait's rows (module docstring)
-
-    def __post_init__(self) -> None:
-        if self.critic_learning_rate is not None and not self.critic_learning_rate > 0.0:
-            raise ValueError(f"critic_learning_rate must be above 0, got {self.critic_learning_rate}")
 
 
 class PPO:
@@ -78,16 +67,8 @@ class PPO:
         self.reset_optimizer()
 
     def reset_optimizer(self) -> None:
-        """A fresh Adam at the configured learning rate (the start of PPO after reference cloning); with
-        ``critic_learning_rate`` set, the critic's parameters form a second group at that rate."""
-        cfg = self.cfg
-        if cfg.critic_learning_rate is None:
-            groups = [{"params": list(self.policy.parameters())}]
-        else:
-            critic = {id(p) for p in self.policy.critic.parameters()}
-            groups = [{"params": [p for p in self.policy.parameters() if id(p) not in critic]},
-                      {"params": list(self.policy.critic.parameters()), "lr": cfg.critic_learning_rate}]
-        self.optimizer = torch.optim.Adam(groups, lr=cfg.learning_rate)
+        """A fresh Adam at the configured learning rate (the start of PPO after reference cloning)."""
+        self.optimizer = torch.optim.Adam(self.policy.parameters(), lr=self.cfg.learning_rate)
 
     def update(self, storage: RolloutStorage) -> dict[str, float]:
         cfg = self.cfg
@@ -149,8 +130,8 @@ class PPO:
         return out
 
     def _adapt_learning_rate(self, kl: torch.Tensor) -> None:
-        """One step of the adaptive schedule (module docstring) on the first parameter group's rate (every parameter's,
-        or the actor's where the critic has its own); every rank sees the pooled KL, so all keep one rate."""
+        """One step of the adaptive schedule (module docstring); every rank sees the pooled KL, so all keep one
+        rate."""
         kl = float(mean_and_var(kl.reshape(1), self.world)[0])
         low, high = self.cfg.learning_rate_bounds
         lr = self.optimizer.param_groups[0]["lr"]
@@ -158,7 +139,8 @@ class PPO:
             lr = max(low, lr / 1.5)
         elif kl < 0.5 * self.cfg.desired_kl:
             lr = min(high, lr * 1.5)
-        self.optimizer.param_groups[0]["lr"] = lr
+        for group in self.optimizer.param_groups:
+            group["lr"] = lr
 
 
 def standardized(x: torch.Tensor, world: World) -> torch.Tensor:
