@@ -17,7 +17,7 @@ pace, bound and pronk 0.60-0.73 survival at 0.2 m/s; 6.2 M samples of PPO after 
 its reward finding the trot-like motions the warm start knew. The term also holds them to references that step in
 place (played back, the references do not propel): commanded 0.5 m/s, the joystick line's walk, pace, bound and
 pronk went 0.26, 0.06, 0.00 and 0.15 m/s at a weight of 5 (v13), 0.33, 0.18, 0.03 and 0.28 at 1 (v14) and 0.34-0.36,
-0.24, 0.13-0.16 and 0.36-0.37 without it, where they fell two to eight times as often in training.
+0.24, 0.13-0.16 and 0.36-0.37 without it, where they fell up to eight times as often in training.
 
 With ``advantage_by_gait`` set, advantages are standardized within each gait's rows rather than over the whole
 batch, as multi-task RL normalizes per task. The imitation reward is a product of kernels, and gaits far from
