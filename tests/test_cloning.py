@@ -17,8 +17,9 @@ from metaloco.config import TrainConfig, preset
 from metaloco.envs.config import EnvConfig, JoystickConfig
 from metaloco.envs.locomotion import LocomotionEnv
 from metaloco.learning.checkpoint import load_checkpoint, save_checkpoint
-from metaloco.learning.cloning import CloningConfig, ReferenceCloning, Teacher, cloned_gaits
+from metaloco.learning.cloning import CloningConfig, ReferenceCloning, Teacher, cloned_gaits, reference_weights
 from metaloco.learning.policies import ActorCritic
+from metaloco.learning.ppo import PPOConfig
 from metaloco.learning.runner import Trainer, collect_rollout
 from metaloco.learning.storage import RolloutStorage
 from metaloco.motion.gait import GAIT_NAMES, swing_lift
@@ -270,11 +271,35 @@ def test_a_rollout_for_the_reference_term_keeps_each_steps_reference_action_on_t
     env.close()
 
 
-def _labelled_storage(seed: int) -> RolloutStorage:
+def test_the_reference_terms_weight_per_gait_scales_the_cloned_gaits_rows_and_checks_its_factors():
+    scale = (5.0, 1.0, 1.0, 2.0, 0.5, 0.25)
+    weights = reference_weights(CloningConfig(), PPOConfig(reference_gait_scale=scale), warm_started=True)
+    assert weights.tolist() == [0.0, 1.0, 1.0, 2.0, 0.5, 0.25]  # the trot, not cloned, learns no reference
+    assert reference_weights(CloningConfig(), PPOConfig(), warm_started=True).tolist() == [0.0] + [1.0] * 5
+    from metaloco.learning.policies import PolicyConfig
+    from metaloco.learning.ppo import PPO
+
+    def first_reference_loss(row_weight: float) -> float:
+        storage = _labelled_storage(0, row_weight)
+        torch.manual_seed(5)
+        policy = ActorCritic(PolicyConfig(arch="mlp"), 5, 3)
+        cfg = PPOConfig(reference_coef=1.0, learning_rate=0.0, epochs=1, minibatches=1, rollout_steps=16,
+                        sequence_length=16)
+        return PPO(policy, cfg).update(storage)["reference_loss"]
+
+    # a row's weight multiplies its squared distance; the mean is over the rows that learn a label
+    assert first_reference_loss(2.0) == pytest.approx(2 * first_reference_loss(1.0), rel=1e-6)
+    with pytest.raises(ValueError, match="reference_gait_scale takes 6 factors >= 0, one per gait in the order trot"):
+        PPOConfig(reference_gait_scale=(1.0, 2.0))
+    with pytest.raises(ValueError, match="got 1.0, 1.0, 1.0, -1.0, 1.0, 1.0"):
+        PPOConfig(reference_gait_scale=(1.0, 1.0, 1.0, -1.0, 1.0, 1.0))
+
+
+def _labelled_storage(seed: int, row_weight: float = 1.0) -> RolloutStorage:
     torch.manual_seed(seed)
     storage = RolloutStorage(16, 8, 5, 3, 0, labelled=True)
     for _ in range(16):
-        storage.add_labels(torch.ones(8, 3), torch.tensor([1, 0] * 4))
+        storage.add_labels(torch.ones(8, 3), torch.tensor([row_weight, 0.0] * 4))
         storage.add(torch.randn(8, 5), torch.zeros(8, 0), torch.zeros(8, dtype=torch.bool), torch.randn(8, 3),
                     torch.randn(8), torch.randn(8), torch.randn(8), torch.zeros(8, dtype=torch.bool))
     storage.compute_returns(torch.zeros(8), 0.95, 0.95)

@@ -59,6 +59,13 @@ def cloned_gaits(cfg: CloningConfig, warm_started: bool) -> torch.Tensor:
     return torch.tensor([not warm_started or name in cfg.gaits for name in GAIT_NAMES])
 
 
+def reference_weights(cloning: CloningConfig, ppo: PPOConfig, warm_started: bool) -> torch.Tensor:
+    """(number of gaits,) float: the weight of PPO's reference term on each gait's rows, relative to
+    ``PPOConfig.reference_coef`` (``PPOConfig.reference_gait_scale`` on the cloned gaits, 0 on the others)."""
+    scale = torch.tensor(ppo.reference_gait_scale or (1.0,) * len(GAIT_NAMES))
+    return cloned_gaits(cloning, warm_started).float() * scale
+
+
 @dataclass
 class Teacher:
     """The warm start's policy as the teacher of the gaits not cloned, with the environment config it was trained

@@ -57,7 +57,16 @@ class PPOConfig:
     # Weight of reference cloning's loss kept beside PPO's (module docstring): the actor's mean pulled toward the
     # reference's action on the rows of the cloned gaits (``CloningConfig.gaits``). 0: PPO's loss alone.
     reference_coef: float = 0.0
+    # The term's weight per gait, as a factor of ``reference_coef``, one per gait in ``GAIT_NAMES`` order (trot,
+    # stand, walk, pace, bound, pronk); empty: 1 for every cloned gait.
+    reference_gait_scale: tuple[float, ...] = ()
     advantage_by_gait: bool = False  # standardize advantages within each gait's rows (module docstring)
+
+    def __post_init__(self):
+        scale = self.reference_gait_scale
+        if scale and (len(scale) != len(GAIT_NAMES) or min(scale) < 0):
+            raise ValueError(f"reference_gait_scale takes {len(GAIT_NAMES)} factors >= 0, one per gait in the "
+                             f"order {', '.join(GAIT_NAMES)}; got {', '.join(map(str, scale))}")
 
 
 class PPO:
@@ -109,7 +118,8 @@ class PPO:
                 loss = policy_loss + cfg.value_coef * value_loss - cfg.entropy_coef * entropy
                 if referenced:
                     weights = mb.label_weights
-                    reference_loss = ((mean - mb.labels) ** 2).mean(-1).mul(weights).sum() / weights.sum().clamp(min=1)
+                    labelled = (weights > 0).sum().clamp(min=1)
+                    reference_loss = ((mean - mb.labels) ** 2).mean(-1).mul(weights).sum() / labelled
                     loss = loss + cfg.reference_coef * reference_loss
                 self.optimizer.zero_grad(set_to_none=True)
                 loss.backward()

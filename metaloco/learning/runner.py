@@ -24,7 +24,7 @@ from metaloco.config import TrainConfig
 from metaloco.envs.config import ACTION_DIM
 from metaloco.envs.locomotion import LocomotionEnv
 from metaloco.learning.checkpoint import load_checkpoint, save_checkpoint
-from metaloco.learning.cloning import ReferenceCloning, Teacher, cloned_gaits
+from metaloco.learning.cloning import ReferenceCloning, Teacher, reference_weights
 from metaloco.learning.distributed import PeerLostError, World, close_world, init_world
 from metaloco.learning.policies import ActorCritic, grow_observation
 from metaloco.learning.ppo import PPO
@@ -58,8 +58,8 @@ def collect_rollout(policy: ActorCritic, env, storage: RolloutStorage, obs: torc
     cleared where ``starts`` marks a new meta-episode, and stored as it goes into each step, so the update
     replays every sequence from exactly the state the actions were taken with. A time-out adds the
     discounted value of its terminal observation to its last reward (bootstrapping); a fall does not.
-    With ``referenced_gaits`` (bool by gait index) each step also stores the reference's action and whether the
-    row's gait learns it, for PPO's reference term; a grouped storage also keeps each row's gait.
+    With ``referenced_gaits`` (a weight by gait index, ``reference_weights``) each step also stores the reference's
+    action and the weight of the row's gait, for PPO's reference term; a grouped storage also keeps each row's gait.
     """
     split = policy.actor_state_size
     std = torch.exp(policy.log_std)
@@ -128,7 +128,7 @@ class Trainer:
         self.storage = RolloutStorage(cfg.ppo.rollout_steps, cfg.env.num_envs, cfg.env.critic_obs_dim, ACTION_DIM,
                                       self.policy.state_size, self.device, labelled=cfg.ppo.reference_coef > 0,
                                       grouped=cfg.ppo.advantage_by_gait)
-        self.referenced_gaits = (cloned_gaits(cfg.cloning, cfg.init_from is not None).to(self.device)
+        self.referenced_gaits = (reference_weights(cfg.cloning, cfg.ppo, cfg.init_from is not None).to(self.device)
                                  if cfg.ppo.reference_coef > 0 else None)
         if cfg.init_from is not None and not resume:
             self._warm_start(Path(cfg.init_from))

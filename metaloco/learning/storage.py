@@ -20,7 +20,7 @@ class SequenceBatch:
     starts: torch.Tensor
     state0: torch.Tensor
     labels: torch.Tensor | None = None  # (L, N, A) the reference's actions, where the storage keeps them
-    label_weights: torch.Tensor | None = None  # (L, N) 1 where a row learns its label, else 0
+    label_weights: torch.Tensor | None = None  # (L, N) the weight of a row's label, 0 where it learns none
     groups: torch.Tensor | None = None  # (L, N) each step's gait index, where the storage keeps them
 
     def select(self, idx: torch.Tensor) -> SequenceBatch:
@@ -60,7 +60,7 @@ class RolloutStorage:
         self.t += 1
 
     def add_labels(self, labels: torch.Tensor, weights: torch.Tensor) -> None:
-        """The reference's actions for the step ``add`` stores next, and which rows learn them."""
+        """The reference's actions for the step ``add`` stores next, and how much each row learns them (0: not)."""
         self.labels[self.t], self.label_weights[self.t] = labels, weights.float()
 
     def add_groups(self, groups: torch.Tensor) -> None:
