@@ -293,6 +293,9 @@ def test_the_reference_terms_weight_per_gait_scales_the_cloned_gaits_rows_and_ch
         PPOConfig(reference_gait_scale=(1.0, 2.0))
     with pytest.raises(ValueError, match="got 1.0, 1.0, 1.0, -1.0, 1.0, 1.0"):
         PPOConfig(reference_gait_scale=(1.0, 1.0, 1.0, -1.0, 1.0, 1.0))
+    result = CliRunner().invoke(app, ["train", "--preset", "smoke", "--out", "unused", "--set",
+                                      "ppo.reference_gait_scale=1,2"])
+    assert result.exit_code != 0 and "reference_gait_scale takes 6 factors" in result.output
 
 
 def _labelled_storage(seed: int, row_weight: float = 1.0) -> RolloutStorage:
