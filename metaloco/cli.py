@@ -194,7 +194,8 @@ def train(
                                                      "for --preset laptop_terrain and laptop_joystick: the "
                                                      "shipped default)."),
     init_std: float | None = typer.Option(None, help="With a warm start: reset the action std to this (default: "
-                                                     "keep the source policy's)."),
+                                                     "the preset's: 0.12 for laptop_joystick, 0.15 for "
+                                                     "laptop_layouts; the source policy's for the others)."),
     clone_samples: int | None = typer.Option(None, help="Samples of reference cloning before PPO, counted in "
                                                         "--samples: the actor learns each gait's reference joint "
                                                         "angles, and the warm start's actions for the trot "
