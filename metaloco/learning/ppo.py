@@ -18,6 +18,9 @@ its reward finding the trot-like motions the warm start knew. The term also hold
 place (played back, the references do not propel): commanded 0.5 m/s, the joystick line's walk, pace, bound and
 pronk went 0.26, 0.06, 0.00 and 0.15 m/s at a weight of 5 (v13), 0.33, 0.18, 0.03 and 0.28 at 1 (v14) and 0.34-0.36,
 0.24, 0.13-0.16 and 0.36-0.37 without it, where they fell up to eight times as often in training.
+``reference_gait_scale`` weighs the term per gait. Every gait needs it to stay up: from v14 at 15 M samples, a
+quarter of it on the pronk (and half on the bound, twice on the pace) for 5 M samples left the pronk surviving 0.625
+and 0.550 of the field's episodes at 0.2 and 0.5 m/s, where v14 continued as long reached 0.900 and 0.800.
 
 With ``advantage_by_gait`` set, advantages are standardized within each gait's rows rather than over the whole
 batch, as multi-task RL normalizes per task. The imitation reward is a product of kernels, and gaits far from
