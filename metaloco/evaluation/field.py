@@ -31,6 +31,11 @@ Each step's state is recorded and the rows are scored from those traces by the p
 
 The success thresholds of the yaw, stand and sequence rows are the joystick issue's targets.
 
+Reproducibility: the same policy, robots and row selection (``--field-rows``) give the same numbers to the last digit.
+The episodes' seeds (phases, layouts, rough scenes) follow their place in the selection and their batch's, so a row
+run with others can differ from the same row alone by a few episodes (the joystick line's stand at 15 M samples:
+survival 1.000 among the gait rows, 0.975 alone).
+
 Settling: speeds are smoothed by a centred mean over one gait period (the trot's own oscillation cancels and no
 lag is added); a change has settled at the first moment after which, to the end of its segment, the smoothed
 forward speed stays within ``SETTLE_TOLERANCE[0]`` of the command and the yaw rate within ``SETTLE_TOLERANCE[1]``.
