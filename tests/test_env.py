@@ -124,19 +124,6 @@ def test_a_held_stand_has_its_own_height_width():
         RewardSigmas(stand_height=0.01)
 
 
-def test_a_held_stand_has_its_own_horizontal_velocity_width():
-    x = _inputs(2, base_vel_heading=torch.tensor([0.01, 0.01, 0.01]))  # both bases creep 1 cm/s every way
-    x.hold_error, x.held = torch.zeros(2), torch.tensor([True, False])
-    terms = reward_terms(x, RewardSigmas(stand_hold=0.05, stand_vel=0.01))
-    vertical = (0.01 / 0.1) ** 2
-    assert terms["base_vel"].tolist() == pytest.approx(
-        [math.exp(-(2.0 + vertical)), math.exp(-(2 * (0.01 / 0.3) ** 2 + vertical))], rel=1e-5)
-    assert float(reward_terms(x, RewardSigmas(stand_hold=0.05))["base_vel"][0]) == pytest.approx(
-        float(terms["base_vel"][1]), rel=1e-6)  # off: SPEC 7's widths for every row
-    with pytest.raises(ValueError, match="stand_vel applies to a held stand: set stand_hold too"):
-        RewardSigmas(stand_vel=0.01)
-
-
 def test_a_flying_gait_has_its_own_vertical_velocity_width():
     x = _inputs(2, base_vel_heading=torch.tensor([0.0, 0.5, 0.0]))
     x.flight = torch.tensor([True, False])

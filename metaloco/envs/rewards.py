@@ -37,12 +37,6 @@ has that width for its height instead of SPEC 7's 5 cm. The stand must hold its 
 the kernel hardly sees it: the joystick policy stood 1.2 cm off its nominal height (v9, field test), which cost
 it 6% of the kernel, exp(-(1.2 / 5)^2) = 0.94.
 
-With ``RewardSigmas.stand_vel`` set (beside ``stand_hold``), a settled standing base has that width for its forward
-and sideways velocity. The hold kernel charges where the base is, and a creep pays for it only once it has added
-up; the joystick line's stands crept 2-4 cm over the field's 10 s (v14 at 20 M samples, median 3.2 cm), with no
-foot lifted above 3 mm, while its mean action moved by 0.05 a joint from the first to the last second. At the SPEC's 0.3
-m/s a creep of 5 mm/s costs nothing; at 0.01 m/s it costs a fifth of the kernel on every step it lasts.
-
 With ``RewardSigmas.flight_vertical_vel`` set, a gait that flies (the pronk) has that width for the vertical base
 velocity instead of 0.1 m/s. Its reference takes off at about 1 m/s and lands at as much (``motion/reference.py``),
 so at 0.1 m/s the kernel is near zero wherever the robot's vertical speed misses the reference's by 0.2 m/s or
@@ -115,9 +109,6 @@ def reward_terms(x: RewardInputs, s: RewardSigmas) -> dict[str, torch.Tensor]:
     if s.flight_vertical_vel is not None:
         vertical = torch.where(x.flight, s.flight_vertical_vel, s.base_vel[1])
         vel_sigma = torch.stack((vel_sigma[0].expand_as(vertical), vertical, vel_sigma[2].expand_as(vertical)), -1)
-    if s.stand_vel is not None:
-        horizontal = x.held[:, None] & vel_sigma.new_tensor((True, False, True), dtype=torch.bool)
-        vel_sigma = torch.where(horizontal, s.stand_vel, vel_sigma)
     feet_sigma = x.feet_heading.new_tensor(s.feet_pos)
     stance = x.ref_contact
     if s.uneven_vertical is not None:
