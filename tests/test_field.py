@@ -28,7 +28,8 @@ def traces(steps: int, episodes: int = 1, **arrays) -> Traces:
             "v_cmd": np.zeros((episodes, steps)), "w_cmd": np.zeros((episodes, steps)),
             "vy": np.zeros((episodes, steps)), "vy_cmd": np.zeros((episodes, steps)),
             "contact": np.ones((episodes, steps, 4)), "ref_contact": np.ones((episodes, steps, 4)),
-            "alive": np.ones((episodes, steps), dtype=bool), "fall_code": np.zeros(episodes, dtype=np.int64)}
+            "alive": np.ones((episodes, steps), dtype=bool), "fall_code": np.zeros(episodes, dtype=np.int64),
+            "robot": np.array([f"robot_{e}" for e in range(episodes)])}
     base.update(arrays)
     return Traces(DT, **base)
 
@@ -138,6 +139,11 @@ def test_field_rows_on_the_shipped_policy(shipped_on_two_robots):
     assert rows["lateral/+0.2"]["supported"] is False and rows["lateral/+0.2"]["episodes"] == 0
     assert rows["stand"]["lift_offs"] > 0  # the shipped policy trots in place at a zero command
     assert len(rows["sequence"]["segments"]) == len(field.SEQUENCE)
+    fallen = {r["robot"]: r for r in result["fallen_robots"]}
+    assert set(fallen) == {r.name for r in robots}
+    assert all(r["rows"]["terrain/stairs_up/0.5"] == 1 for r in fallen.values())
+    assert sum(r["falls"] for r in fallen.values()) == sum(sum(row["falls"].values()) for row in rows.values())
+    assert result["proportions"][robots[0].name] == pytest.approx(robots[0].support_ratios, abs=1e-4)
     json.dumps(result)  # JSON-able
 
     from metaloco.evaluation.field_report import field_summary_lines, field_tables
@@ -187,6 +193,36 @@ def test_tracking_and_contact_schedule_scores_on_constructed_traces():
     contact[0, 60:70, 0] = 0.0  # foot 0 off the ground for 10 of the 51 samples counted
     schedule = traces(steps, contact=contact)
     assert field.contact_match(schedule) == pytest.approx([1 - 10 / (51 * 4)])
+
+
+def test_fallen_robots_count_the_episodes_a_row_counts(tmp_path):
+    from metaloco.evaluation.field_report import field_fallen_table, plot_gait_falls
+    from metaloco.robots.spec import load_template
+
+    go1, aliengo = load_template("go1"), load_template("aliengo")
+    tasks = [Task("gait/pace/0.5", "gait", constant(0.5, 0.0, gait="pace"), 2.0),
+             Task("stand", "stand", constant(0.0, 0.0), 2.0)]
+    jobs = [field.Job(0, 0, 0), field.Job(0, 1, 1), field.Job(1, 0, 2), field.Job(1, 1, 3), field.Job(0, 0, 4)]
+
+    def episode(robot, code: int, v_cmd: float) -> Traces:
+        return traces(10, fall_code=np.array([code]), v_cmd=np.full((1, 10), v_cmd), robot=np.array([robot.name]))
+
+    # go1 falls in the pace twice and stands; aliengo's pace was limited to its reach (0.3 m/s), so its fall there
+    # is no pace fall, and it falls standing
+    parts = [episode(go1, 1, 0.5), episode(aliengo, 1, 0.3), episode(go1, 0, 0.0), episode(aliengo, 2, 0.0),
+             episode(go1, 1, 0.5)]
+    fallen = field.fallen_robots(tasks, jobs, parts, [go1, aliengo])
+    assert [(r["robot"], r["falls"], r["episodes"], r["rows"]) for r in fallen] == [
+        (go1.name, 2, 3, {"gait/pace/0.5": 2}), (aliengo.name, 1, 1, {"stand": 1})]
+    assert fallen[0]["height_over_half_wheelbase"] == pytest.approx(go1.nominal_height / 0.1881, abs=1e-4)
+    assert fallen[0]["height_over_half_track"] == pytest.approx(go1.nominal_height / (0.04675 + 0.08), abs=1e-4)
+    table = {"rows": [{"name": "gait/pace/0.5", "group": "gait", "gait": "pace", "supported": True, "episodes": 2}],
+             "fallen_robots": fallen, "proportions": {r.name: list(r.support_ratios) for r in (go1, aliengo)}}
+    md = field_fallen_table(table)
+    assert f"| {go1.name} | go1 |" in md and "gait/pace/0.5 x2" in md and "| 2 / 3 |" in md
+    assert plot_gait_falls(table, tmp_path / "falls.png") and (tmp_path / "falls.png").stat().st_size > 5_000
+    assert not plot_gait_falls({**table, "proportions": None}, tmp_path / "none.png")
+    assert field_fallen_table({"rows": []}) == ""
 
 
 def test_the_field_plot(tmp_path):
@@ -256,6 +292,7 @@ def test_cli_field_test_of_one_robot_file(tmp_path):
     assert all(r["episodes"] == 1 for r in supported) and len(supported) == len(rows) - unsupported
     assert rows[0]["name"] == "terrain/flat" and rows[0]["success"] == 1.0
     assert (out / "field_terrain.png").exists() and "field_terrain.png" in (out / "eval.md").read_text()
+    assert (out / "field_gait_falls.png").exists() and "field_gait_falls.png" in (out / "eval.md").read_text()
     assert json.loads(result.stdout)["protocols"]["field"]["rows"] == rows
 
 

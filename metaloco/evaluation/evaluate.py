@@ -8,7 +8,7 @@ from pathlib import Path
 import mujoco
 
 from metaloco import MetalocoError, __version__
-from metaloco.evaluation.field_report import FIELD_PLOT, plot_field_terrain
+from metaloco.evaluation.field_report import FALLS_PLOT, FIELD_PLOT, plot_field_terrain, plot_gait_falls
 from metaloco.evaluation.protocols import (
     BATCH_SIZE,
     DEFAULT_EPISODES,
@@ -126,8 +126,9 @@ def evaluate_checkpoint(policy_path: Path, protocols: tuple[str, ...] = DEFAULT_
 
 
 def write_eval(results: dict, out: Path) -> tuple[Path, Path]:
-    """``out/eval.json`` and ``out/eval.md``, each written whole or not at all; with the field test also its plot
-    ``out/field_terrain.png`` (success against terrain level), which eval.md shows."""
+    """``out/eval.json`` and ``out/eval.md``, each written whole or not at all; with the field test also its plots
+    ``out/field_terrain.png`` (success against terrain level, with terrain rows) and ``out/field_gait_falls.png``
+    (each gait's falls by the robots' proportions, with gait rows), which eval.md shows."""
     out = Path(out)
     if not out.parent.exists():
         raise MetalocoError(f"the parent folder of {out} does not exist")
@@ -135,9 +136,12 @@ def write_eval(results: dict, out: Path) -> tuple[Path, Path]:
     json_path, md_path = out / "eval.json", out / "eval.md"
     write_text_atomic(json_path, json.dumps(results, indent=2) + "\n")
     label = ARCH_LABELS.get(results["arch"], results["arch"])
-    plot = FIELD in results["protocols"] and plot_field_terrain({label: [results]}, out / FIELD_PLOT)
-    write_text_atomic(md_path, eval_markdown(results) + (f"\n![success against terrain level]({FIELD_PLOT})\n"
-                                                         if plot else ""))
+    field = results["protocols"].get(FIELD)
+    plots = [] if field is None else [
+        f"![{alt}]({name})" for name, alt, drawn in
+        ((FIELD_PLOT, "success against terrain level", lambda p: plot_field_terrain({label: [results]}, p)),
+         (FALLS_PLOT, "falls by the robots' proportions", lambda p: plot_gait_falls(field, p))) if drawn(out / name)]
+    write_text_atomic(md_path, eval_markdown(results) + "".join(f"\n{p}\n" for p in plots))
     return json_path, md_path
 
 

@@ -192,6 +192,7 @@ above the ground under it).
     ref_contact: np.ndarray  # (E, T, 4) 1 where its phase says stance
     alive: np.ndarray
     fall_code: np.ndarray
+    robot: np.ndarray  # (E,) the robot's name
 
     @property
     def times(self) -> np.ndarray:
@@ -360,9 +361,17 @@ def forward_row(task: Task, tr: Traces, h0: np.ndarray, period: float) -> dict:
                 vx=task.timeline[0].vx, commanded=_mean(np.abs(tr.v_cmd[:, 0])))
 
 
+def within_reach(task: Task, tr: Traces) -> np.ndarray:
+    """Per episode: whether its robot was commanded the row's speed (a gait row's other episodes were limited to
+    their robot's reach and do not count); every episode of the other rows."""
+    if task.group != "gait":
+        return np.ones(len(tr.fall_code), dtype=bool)
+    return np.abs(tr.v_cmd[:, 0]) >= abs(task.timeline[0].vx) - 1e-6
+
+
 def gait_row(task: Task, tr: Traces, h0: np.ndarray, period: float) -> dict:
     entry = task.timeline[0]
-    reach = np.abs(tr.v_cmd[:, 0]) >= abs(entry.vx) - 1e-6  # the others were limited to their reach
+    reach = within_reach(task, tr)
     beyond = int((~reach).sum())
     if not reach.any():
         return {**unsupported_row(task, f"every robot's reach at {entry.gait} is below {entry.vx:g} m/s"),
@@ -497,7 +506,28 @@ def run_field(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec], 
         h0 = np.array([robots[jobs[k].robot].nominal_height for k in index])
         rows.append(ROWS[task.group](task, tr, h0, period))
     return {"speed": FIELD_SPEED, "distance": TERRAIN_DISTANCE, "terrain_seconds": TERRAIN_SECONDS,
-            "episodes_per_row": max(per_row, len(robots)), "sequence": [list(e) for e in SEQUENCE], "rows": rows}
+            "episodes_per_row": max(per_row, len(robots)), "sequence": [list(e) for e in SEQUENCE], "rows": rows,
+            "fallen_robots": fallen_robots(tasks, jobs, traces, robots),
+            "proportions": {r.name: [round(x, 4) for x in r.support_ratios] for r in robots}}
+
+
+def fallen_robots(tasks: list[Task], jobs: list[Job], traces: list[Traces], robots: list[RobotSpec]) -> list[dict]:
+    """The robots that fell in any counted episode, most falls first, with the rows they fell in and their support
+    ratios (``RobotSpec.support_ratios``): which shapes a gait or a ground fails on."""
+    out = []
+    for i, robot in enumerate(robots):
+        mine = [(tasks[j.task], tr) for j, tr in zip(jobs, traces) if j.robot == i]
+        counted = [(task, tr) for task, tr in mine if within_reach(task, tr)[0]]
+        fallen: dict[str, int] = {}
+        for task, tr in counted:
+            if tr.fell[0]:
+                fallen[task.name] = fallen.get(task.name, 0) + 1
+        if fallen:
+            wheelbase, track = robot.support_ratios
+            out.append({"robot": robot.name, "template": robot.template, "layout": robot.layout,
+                        "height_over_half_wheelbase": round(wheelbase, 4), "height_over_half_track": round(track, 4),
+                        "episodes": len(counted), "falls": sum(fallen.values()), "rows": fallen})
+    return sorted(out, key=lambda r: -r["falls"])
 
 
 def _slot_model(task: Task, job: Job, robots, models, field_models) -> mujoco.MjModel:
@@ -561,7 +591,8 @@ def _run_batch(policy: ActorCritic, env_cfg: EnvConfig, robots, models, tasks: l
     finally:
         env.close()
     arrays = {k: v.numpy().astype(np.float64) for k, v in rec.items()}
-    batch = Traces(cfg.policy_dt, **arrays, alive=alive_rec.numpy(), fall_code=code.numpy())
+    batch = Traces(cfg.policy_dt, **arrays, alive=alive_rec.numpy(), fall_code=code.numpy(),
+                   robot=np.array([robots[j.robot].name for j in jobs]))
     return [batch.episode(i) for i in range(n)]
 
 

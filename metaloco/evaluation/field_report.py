@@ -12,6 +12,7 @@ from metaloco.terrain.scenes import KINDS, SLOPE_KINDS
 
 Groups = dict[str, list[dict]]  # label -> evaluations (eval.json contents)
 FIELD_PLOT = "field_terrain.png"
+FALLS_PLOT = "field_gait_falls.png"
 
 
 def _cell(values: list, digits: int) -> str:
@@ -198,6 +199,56 @@ def plot_field_terrain(groups: Groups, path: Path) -> bool:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     fig.suptitle("Field test: success against terrain level")
+    fig.tight_layout()
+    _save(fig, path)
+    plt.close(fig)
+    return True
+
+
+def field_fallen_table(table: dict) -> str:
+    """The test robots that fell in the field rows (``field.fallen_robots``), most falls first, with the rows they
+    fell in and their support ratios; "" when none fell or the evaluation predates the list."""
+    fallen = table.get("fallen_robots")
+    if not fallen:
+        return ""
+    lines = [[r["robot"], r["template"], r["layout"], f"{r['height_over_half_wheelbase']:.2f}",
+              f"{r['height_over_half_track']:.2f}", f"{r['falls']} / {r['episodes']}",
+              ", ".join(name + (f" x{n}" if n > 1 else "") for name, n in r["rows"].items())] for r in fallen]
+    return _table("Field test: the robots that fell (support ratios: stance height over half the wheelbase and over "
+                  "half the track)", ["robot", "template", "leg layout", "h0 / half wheelbase", "h0 / half track",
+                                      "falls / episodes", "rows fallen in"], lines)
+
+
+def plot_gait_falls(table: dict, path: Path) -> bool:
+    """Each gait's falls against the robots' support ratios: a panel per gait, every test robot a dot at its stance
+    height over half the wheelbase (a bound stands on a front or hind pair) and over half the track (a pace on one
+    side), the ones that fell in the gait's rows in red, sized by their falls. False (no plot) without gait rows
+    or robot proportions."""
+    proportions = table.get("proportions")
+    rows = [r for r in table["rows"] if r["group"] == "gait" and r["supported"]]
+    if not proportions or not rows or "fallen_robots" not in table:
+        return False
+    from metaloco.evaluation.report import _figure, _save
+
+    gaits = list(dict.fromkeys(r["gait"] for r in rows))
+    names = list(proportions)
+    xy = np.array([proportions[n] for n in names])
+    plt = _figure()
+    fig, axes = plt.subplots(1, len(gaits), figsize=(3.2 * len(gaits), 3.4), squeeze=False, sharex=True, sharey=True)
+    for ax, gait in zip(axes[0], gaits):
+        mine = [r["name"] for r in rows if r["gait"] == gait]
+        falls = {f["robot"]: sum(n for row, n in f["rows"].items() if row in mine) for f in table["fallen_robots"]}
+        count = np.array([falls.get(n, 0) for n in names])
+        ax.scatter(xy[count == 0, 0], xy[count == 0, 1], s=14, c="tab:green", alpha=0.6, label="no fall")
+        ax.scatter(xy[count > 0, 0], xy[count > 0, 1], s=18 + 18 * count[count > 0], c="tab:red", alpha=0.7,
+                   label="fell (size: falls)")
+        episodes = sum(r["episodes"] for r in rows if r["gait"] == gait)
+        ax.set_title(f"{gait}: {int(count.sum())} falls / {episodes} episodes", fontsize=10)
+        ax.set_xlabel("h0 / half wheelbase")
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("h0 / half track")
+    axes[0][0].legend(fontsize=7)
+    fig.suptitle("Field test: where each gait falls, by the robots' proportions")
     fig.tight_layout()
     _save(fig, path)
     plt.close(fig)

@@ -149,6 +149,17 @@ class RobotSpec:
         z = -(self.nominal_height - self.foot_radius)
         return [(hx, hy + sy * self.hip_offset, z) for (hx, hy, _), (_, sy) in zip(self.hip_positions(), leg_signs())]
 
+    @property
+    def support_ratios(self) -> tuple[float, float]:
+        """Stance height over half the wheelbase and over half the track (feet at the stance pose): how tall the
+        robot stands over the line of two feet that a bound (the front or hind pair) and a pace (one side) leave
+        under it. The templates: Go1 1.78 / 2.64, Aliengo 1.64 / 2.93; Spot's and ANYmal-C's public descriptions
+        about 1.5-1.6 / 2.8-2.9 (``robot_facts``' stance heights and hip offsets)."""
+        feet = self.foot_stance_positions()
+        half_wheelbase = sum(abs(x) for x, _, _ in feet) / len(feet)
+        half_track = sum(abs(y) for _, y, _ in feet) / len(feet)
+        return self.nominal_height / half_wheelbase, self.nominal_height / half_track
+
     # ---- serialization ----------------------------------------------------------------------------
     def to_dict(self) -> dict:
         d = asdict(self)
