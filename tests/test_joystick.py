@@ -317,6 +317,19 @@ def test_drawn_commands_follow_the_shares_and_the_old_draws_are_unchanged():
     assert vy[other].abs().max() <= 0.24 and vx[other].max() > 0.55 and wz[other].abs().max() > 0.45
     trot = gait == gait_index("trot")
     assert vx[trot].max() > 1.4 and vx[trot].min() < -0.9 and wz[trot].abs().max() > 1.1
+    # inside episodes a stop_share replaces the stand share, with the same random numbers otherwise
+    stops = replace(cfg, joystick=replace(cfg.joystick, stop_share=0.4))
+    gen.manual_seed(2)
+    at_start = draw_commands(stops, 20000, uniform)
+    gen.manual_seed(2)
+    changed = draw_commands(stops, 20000, uniform, change=True)
+    gen.manual_seed(2)
+    assert all(torch.equal(a, b) for a, b in zip(at_start, draw_commands(cfg, 20000, uniform, change=True)))
+    assert 0.10 < (at_start[3] == STAND).float().mean() < 0.16 and 0.40 < (changed[3] == STAND).float().mean() < 0.46
+    moved = changed[3] != STAND
+    assert torch.equal(changed[0][moved], at_start[0][moved])  # a move drawn at a change is the one drawn at a start
+    with pytest.raises(ValueError, match="stop_share must be a share"):
+        replace(cfg.joystick, stop_share=1.5)
     old, fresh = EnvConfig(), torch.Generator().manual_seed(1)
     gen.manual_seed(1)
     vx, vy, wz, gait = draw_commands(old, 100, uniform)
@@ -336,6 +349,14 @@ def test_training_commands_change_inside_episodes():
     changed = env.anchor_step > 0
     assert changed.any() and not torch.equal(env.cmd.vx[changed], first[changed])
     env.close()
+    stops = _joystick_env(num_envs=8, change_share=1.0, stop_share=1.0)
+    stops.reset()
+    for _ in range(int(stops.change_step.max()) + 1):
+        stops.step(torch.zeros(8, 12))
+    changed = stops.step_count > stops.change_step  # not restarted by a fall since the change
+    stopping = (stops.cmd.gait == STAND) | (stops.pending_gait == STAND)  # a trot stops at its next switch point
+    assert changed.sum() >= 4 and stopping[changed].all() and (stops.cmd.vx[changed] == 0).all()
+    stops.close()
 
 
 def test_training_statistics_split_reward_steps_and_falls_by_the_commanded_gait():

@@ -193,15 +193,16 @@ class JoystickConfig:
     gait_share: float = 0.0
     gait_command_scale: float = 1.0  # the other gaits' drawn vx, vy and wz, times this
     change_share: float = 0.0  # episodes whose command is drawn anew once, at a uniform step inside them
+    stop_share: float | None = None  # those changes drawn as zero this often (None: stand_share, as at a start)
 
     def __post_init__(self) -> None:
         unknown = [g for g in self.gaits if g not in GAITS or g == "stand"]
         if unknown:
             moving = ", ".join(g for g in GAITS if g != "stand")
             raise ValueError(f"gaits to draw must be moving gaits of the planner ({moving}), not {', '.join(unknown)}")
-        for name in ("stand_share", "gait_share", "change_share"):
+        for name in ("stand_share", "gait_share", "change_share", "stop_share"):
             value = getattr(self, name)
-            if not 0.0 <= value <= 1.0:
+            if value is not None and not 0.0 <= value <= 1.0:
                 raise ValueError(f"{name} must be a share in [0, 1], got {value}")
         if not 0.0 < self.gait_command_scale <= 1.0:
             raise ValueError(f"gait_command_scale must be in (0, 1], got {self.gait_command_scale}")

@@ -5,7 +5,11 @@ ranges, the lateral speed from ``JoystickConfig.vy_range``; each axis is zeroed 
 draws (as MuJoCo Playground does: commands along one axis at a time are what a joystick mostly sends), and
 ``stand_share`` of them are zero altogether. The gait is ``EnvConfig.gait`` or, in ``gait_share`` of the draws,
 one of ``JoystickConfig.gaits``, its speeds and turning rate scaled by ``gait_command_scale`` (the other gaits are
-asked for at the walking speeds they are used at, not at the trot's sprint).
+asked for at the walking speeds they are used at, not at the trot's sprint). A command drawn anew inside an
+episode (``change_share``) is zero in ``stop_share`` of the draws instead: stopping from a walk is where a
+standing robot drifts (the joystick line's v14 at 25 M samples, 40 unseen robots: 0.9 cm over the field's 10 s
+stand when it stood from the start, 3.4-3.7 cm after 2 s at 0.2-0.4 m/s, a creep along the walk's direction), and
+with ``stand_share`` 0.1 about one episode in sixteen stops once.
 
 Standing is a gait: below ``stand_below`` (speed and turning rate both) the command's gait is ``stand`` (every
 foot in stance, the base still), so a zero command asks for a robot that stands rather than one that marches in
@@ -31,16 +35,18 @@ Uniform = Callable[[int, float, float], torch.Tensor]
 STAND = gait_index("stand")
 
 
-def draw_commands(cfg: EnvConfig, k: int, uniform: Uniform) -> tuple[torch.Tensor, ...]:
-    """``k`` commands ``(vx, vy, wz, gait)`` (gait: long indices into ``GAIT_NAMES``), before the reach rule."""
+def draw_commands(cfg: EnvConfig, k: int, uniform: Uniform, change: bool = False) -> tuple[torch.Tensor, ...]:
+    """``k`` commands ``(vx, vy, wz, gait)`` (gait: long indices into ``GAIT_NAMES``), before the reach rule;
+    ``change``: drawn inside episodes (``JoystickConfig.stop_share``)."""
     j = cfg.joystick
+    stand_share = j.stop_share if change and j.stop_share is not None else j.stand_share
     vx, wz = uniform(k, *cfg.v_cmd_range), uniform(k, *cfg.w_cmd_range)
     vy = uniform(k, *j.vy_range) if j.vy_range != (0.0, 0.0) else torch.zeros_like(vx)
     if any(j.zero_share):
         vx, vy, wz = (torch.where(uniform(k, 0.0, 1.0) < share, 0.0, axis) if share > 0 else axis
                       for axis, share in zip((vx, vy, wz), j.zero_share))
-    if j.stand_share > 0:
-        still = uniform(k, 0.0, 1.0) < j.stand_share
+    if stand_share > 0:
+        still = uniform(k, 0.0, 1.0) < stand_share
         vx, vy, wz = (torch.where(still, 0.0, axis) for axis in (vx, vy, wz))
     gait = torch.full((k,), gait_index(cfg.gait), dtype=torch.long, device=vx.device)
     if j.gait_share > 0:

@@ -231,7 +231,7 @@ class LocomotionEnv:
         cfg = self.cfg
         due = (self.step_count == self.change_step).nonzero().squeeze(-1)
         if len(due):
-            vx, vy, wz, gait = draw_commands(cfg, len(due), self._uniform)
+            vx, vy, wz, gait = draw_commands(cfg, len(due), self._uniform, change=True)
             self.change_commands(due, vx, wz, vy, self._reachable_gait(due, vx, vy, gait))
         waiting = (self.pending_gait >= 0).nonzero().squeeze(-1)
         switched = waiting[:0]
