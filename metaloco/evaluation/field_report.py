@@ -239,14 +239,15 @@ def plot_gait_falls(table: dict, path: Path) -> bool:
         mine = [r["name"] for r in rows if r["gait"] == gait]
         falls = {f["robot"]: sum(n for row, n in f["rows"].items() if row in mine) for f in table["fallen_robots"]}
         count = np.array([falls.get(n, 0) for n in names])
-        ax.scatter(xy[count == 0, 0], xy[count == 0, 1], s=14, c="tab:green", alpha=0.6, label="no fall")
-        ax.scatter(xy[count > 0, 0], xy[count > 0, 1], s=18 + 18 * count[count > 0], c="tab:red", alpha=0.7,
-                   label="fell (size: falls)")
+        ax.scatter(xy[count == 0, 0], xy[count == 0, 1], s=14, c="tab:green", alpha=0.6)
+        ax.scatter(xy[count > 0, 0], xy[count > 0, 1], s=18 + 18 * count[count > 0], c="tab:red", alpha=0.7)
         episodes = sum(r["episodes"] for r in rows if r["gait"] == gait)
         ax.set_title(f"{gait}: {int(count.sum())} falls / {episodes} episodes", fontsize=10)
         ax.set_xlabel("h0 / half wheelbase")
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("h0 / half track")
+    for colour, size, label in (("tab:green", 14, "no fall"), ("tab:red", 36, "fell (size: falls)")):
+        axes[0][0].scatter([], [], s=size, c=colour, label=label)  # the legend's markers, whatever the first panel has
     axes[0][0].legend(fontsize=7)
     fig.suptitle("Field test: where each gait falls, by the robots' proportions")
     fig.tight_layout()
