@@ -15,7 +15,7 @@ from metaloco import MetalocoError
 from metaloco.config import preset
 from metaloco.deploy.controller import Controller, state_from_qpos_qvel
 from metaloco.deploy.export import export_onnx
-from metaloco.envs.config import EnvConfig, JoystickConfig, RandomizationConfig, obs_dim
+from metaloco.envs.config import EnvConfig, JoystickConfig, RandomizationConfig, RewardSigmas, obs_dim
 from metaloco.envs.joystick import STAND, draw_commands
 from metaloco.envs.locomotion import LocomotionEnv
 from metaloco.learning.checkpoint import save_checkpoint
@@ -254,7 +254,7 @@ def test_a_standing_robot_is_held_where_it_stood_after_settling_and_is_not_pushe
     moved = float(torch.linalg.vector_norm(env.qpos[0, :2] - settled))
     assert float(info["terms"]["stand_hold"][0]) == pytest.approx(math.exp(-((moved / 0.05) ** 2)), rel=1e-4)
     assert float(info["terms"]["stand_hold"][1]) == 1.0  # walking: not held
-    assert env._stand_hold(env.qpos)["held"].tolist() == [True, False]
+    assert env._stand_hold(env.qpos, env.feet_pos)["held"].tolist() == [True, False]
     env.close()
     pushed = LocomotionEnv([GO1], replace(env.cfg, randomization=RandomizationConfig(
         enabled=True, families=("pushes",), push_velocity=(1.0, 1.0), push_interval_s=(0.02, 0.02))))
@@ -264,6 +264,26 @@ def test_a_standing_robot_is_held_where_it_stood_after_settling_and_is_not_pushe
     vel = torch.linalg.vector_norm(pushed.qvel[:, :2], dim=-1)
     assert float(vel[0]) < 0.2 < float(vel[1])  # the trotting slot took its 1 m/s push, the standing one none
     pushed.close()
+
+
+def test_a_held_stand_is_asked_to_stand_over_the_centre_of_its_feet():
+    env = _joystick_env()
+    env.cfg.sigmas = replace(env.cfg.sigmas, stand_hold=0.05, stand_centre=0.01)
+    env.set_commands(torch.tensor([0.0, 0.4]), torch.zeros(2))  # slot 0 stands, slot 1 trots
+    env.reset()
+    for _ in range(60):
+        _, _, _, info = env.step(torch.zeros(2, 12))
+    feet = env.feet_pos.clone()
+    centre = torch.linalg.vector_norm(feet[0, :, :2].mean(0) - env.qpos[0, :2])
+    assert float(info["terms"]["stand_centre"][0]) == pytest.approx(math.exp(-((float(centre) / 0.01) ** 2)), rel=1e-4)
+    assert float(info["terms"]["stand_centre"][1]) == 1.0  # walking: not asked
+    shifted = feet.clone()
+    shifted[0, :, 0] += 0.03  # every foot 3 cm ahead of where it is
+    error = env._stand_hold(env.qpos, shifted)["centre_error"][0]
+    assert float(error) == pytest.approx(float(torch.linalg.vector_norm(shifted[0, :, :2].mean(0) - env.qpos[0, :2])))
+    env.close()
+    with pytest.raises(ValueError, match="set stand_hold too"):
+        RewardSigmas(stand_centre=0.01)
 
 
 def test_a_gait_change_waits_for_a_switch_point_and_keeps_the_base_and_clock():

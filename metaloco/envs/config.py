@@ -70,13 +70,15 @@ class RewardSigmas:
     swing_contact: float | None = None  # the contact-schedule kernel (envs/rewards.py); None: SPEC 7's reward
     stand_hold: float | None = None  # m: a standing base held where it settled (envs/rewards.py); None: off
     stand_height: float | None = None  # m: base_height's width for a settled standing base (needs stand_hold)
+    stand_centre: float | None = None  # m: a settled standing base off the centre of its feet (needs stand_hold)
     flight_vertical_vel: float | None = None  # m/s: base_vel's vertical width for a gait that flies; None: base_vel's
     uneven_vertical: float | None = None  # on uneven ground: vertical widths times this, slip of touching feet only
     swing_clearance: float | None = None  # m: on uneven ground, a swing foot short of its bump's clearance (rewards.py)
 
     def __post_init__(self) -> None:
-        if self.stand_height is not None and self.stand_hold is None:
-            raise ValueError("RewardSigmas.stand_height applies to a held stand: set stand_hold too")
+        for name in ("stand_height", "stand_centre"):
+            if getattr(self, name) is not None and self.stand_hold is None:
+                raise ValueError(f"RewardSigmas.{name} applies to a held stand: set stand_hold too")
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
             widths = value if isinstance(value, (tuple, list)) else (value,)

@@ -563,7 +563,7 @@ class LocomotionEnv:
             ref_feet_heading=to_heading(ref.feet_pos - ref.base_pos[:, None, :], ref.base_yaw),
             action=action, prev_action=self.prev_action, feet_vel=feet_vel[..., :2], ref_contact=ref.contact,
             roll=roll, pitch=pitch, **self._feet_contact(sensors, ref), **self._clearance(feet, feet_vel),
-            **self._stand_hold(qpos),
+            **self._stand_hold(qpos, feet),
             flight=None if self.cfg.sigmas.flight_vertical_vel is None else self.reference.gaits.flight[self.cmd.gait],
         )
 
@@ -592,10 +592,12 @@ class LocomotionEnv:
         ground = self.ground.height(points).amax(-1)
         return {"feet_clearance": feet[..., 2] - self.params.foot_radius[:, None] - ground}
 
-    def _stand_hold(self, qpos: torch.Tensor) -> dict[str, torch.Tensor]:
+    def _stand_hold(self, qpos: torch.Tensor, feet: torch.Tensor) -> dict[str, torch.Tensor]:
         """The stand-hold kernel's inputs, where the reward has one (``RewardSigmas.stand_hold``): a standing base's
         distance from where it stood ``STAND_SETTLE_S`` after its stand began (the field test's settling time; the
-        place is taken here, when that time comes), and which bases are past that time."""
+        place is taken here, when that time comes), which bases are past that time and, with
+        ``RewardSigmas.stand_centre``, each base's horizontal distance from the centre of its feet (``feet``, (B, 4,
+        3), world; the stance feet of every robot are centred under its base)."""
         if self.cfg.sigmas.stand_hold is None:
             return {}
         standing = self.cmd.gait == STAND
@@ -605,7 +607,11 @@ class LocomotionEnv:
         self.hold_xy[arrived] = qpos[arrived, :2]
         moved = torch.linalg.vector_norm(qpos[:, :2] - self.hold_xy, dim=-1)
         held = standing & (since >= settle)
-        return {"hold_error": torch.where(held, moved, 0.0), "held": held}
+        out = {"hold_error": torch.where(held, moved, 0.0), "held": held}
+        if self.cfg.sigmas.stand_centre is not None:
+            off = torch.linalg.vector_norm(feet[..., :2].mean(1) - qpos[:, :2], dim=-1)
+            out["centre_error"] = torch.where(held, off, 0.0)
+        return out
 
     @staticmethod
     def world_yaw_rate(quat: torch.Tensor, qvel: torch.Tensor) -> torch.Tensor:

@@ -37,6 +37,15 @@ has that width for its height instead of SPEC 7's 5 cm. The stand must hold its 
 the kernel hardly sees it: the joystick policy stood 1.2 cm off its nominal height (v9, field test), which cost
 it 6% of the kernel, exp(-(1.2 / 5)^2) = 0.94.
 
+With ``RewardSigmas.stand_centre`` set (beside ``stand_hold``), a settled standing base is asked to stand over the
+centre of its feet: ``exp(-(c / sigma)^2)``, ``c`` the horizontal distance of the base from the mean of its four
+feet (every robot's stance feet are centred under its base). A robot that stops from a walk brakes with its feet
+ahead of it and then moves its base over them: the joystick line's v14 at 25 M samples, stopped from 0.4 m/s on
+the 40 unseen robots, had its feet 3.2 cm (median) ahead of its base 1 s into the stand and 0.5-1.0 cm at 11 s,
+and its base crept 2.9 cm forward in those 10 s; standing from the start, its feet were centred (-0.07 cm) and it
+crept 0.8 cm. The hold kernel charges the creep once it has added up; this one charges the posture it comes
+from, from the first settled step. SPEC 7's feet kernel sees neither: its horizontal width is 0.3 m.
+
 With ``RewardSigmas.flight_vertical_vel`` set, a gait that flies (the pronk) has that width for the vertical base
 velocity instead of 0.1 m/s. Its reference takes off at about 1 m/s and lands at as much (``motion/reference.py``),
 so at 0.1 m/s the kernel is near zero wherever the robot's vertical speed misses the reference's by 0.2 m/s or
@@ -97,6 +106,7 @@ class RewardInputs:
     uneven: torch.Tensor | None = None  # (B,) bool: the row's ground has relief
     ref_lift: torch.Tensor | None = None  # (B, 4) the reference swing's height over its apex, in [0, 1]
     hold_error: torch.Tensor | None = None  # (B,) m: a standing base's distance from where it stood; 0 if moving
+    centre_error: torch.Tensor | None = None  # (B,) m: a held base's distance from the centre of its feet; 0 if not
     held: torch.Tensor | None = None  # (B,) bool: a standing base past its settling time (the hold applies)
     flight: torch.Tensor | None = None  # (B,) bool: the row's gait flies (Gait.flight)
     feet_clearance: torch.Tensor | None = None  # (B, 4) m: each foot's height above the ground under and ahead of it
@@ -136,6 +146,8 @@ def reward_terms(x: RewardInputs, s: RewardSigmas) -> dict[str, torch.Tensor]:
         terms["swing_clearance"] = torch.where(x.uneven, torch.exp(-(short**2).mean(-1)), 1.0)
     if s.stand_hold is not None:
         terms["stand_hold"] = torch.exp(-((x.hold_error / s.stand_hold) ** 2))
+    if s.stand_centre is not None:
+        terms["stand_centre"] = torch.exp(-((x.centre_error / s.stand_centre) ** 2))
     return terms
 
 
