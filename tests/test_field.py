@@ -28,8 +28,7 @@ def traces(steps: int, episodes: int = 1, **arrays) -> Traces:
             "v_cmd": np.zeros((episodes, steps)), "w_cmd": np.zeros((episodes, steps)),
             "vy": np.zeros((episodes, steps)), "vy_cmd": np.zeros((episodes, steps)),
             "contact": np.ones((episodes, steps, 4)), "ref_contact": np.ones((episodes, steps, 4)),
-            "alive": np.ones((episodes, steps), dtype=bool), "fall_code": np.zeros(episodes, dtype=np.int64),
-            "robot": np.array([f"robot_{e}" for e in range(episodes)])}
+            "alive": np.ones((episodes, steps), dtype=bool), "fall_code": np.zeros(episodes, dtype=np.int64)}
     base.update(arrays)
     return Traces(DT, **base)
 
@@ -204,13 +203,12 @@ def test_fallen_robots_count_the_episodes_a_row_counts(tmp_path):
              Task("stand", "stand", constant(0.0, 0.0), 2.0)]
     jobs = [field.Job(0, 0, 0), field.Job(0, 1, 1), field.Job(1, 0, 2), field.Job(1, 1, 3), field.Job(0, 0, 4)]
 
-    def episode(robot, code: int, v_cmd: float) -> Traces:
-        return traces(10, fall_code=np.array([code]), v_cmd=np.full((1, 10), v_cmd), robot=np.array([robot.name]))
+    def episode(code: int, v_cmd: float) -> Traces:
+        return traces(10, fall_code=np.array([code]), v_cmd=np.full((1, 10), v_cmd))
 
     # go1 falls in the pace twice and stands; aliengo's pace was limited to its reach (0.3 m/s), so its fall there
     # is no pace fall, and it falls standing
-    parts = [episode(go1, 1, 0.5), episode(aliengo, 1, 0.3), episode(go1, 0, 0.0), episode(aliengo, 2, 0.0),
-             episode(go1, 1, 0.5)]
+    parts = [episode(1, 0.5), episode(1, 0.3), episode(0, 0.0), episode(2, 0.0), episode(1, 0.5)]
     fallen = field.fallen_robots(tasks, jobs, parts, [go1, aliengo])
     assert [(r["robot"], r["falls"], r["episodes"], r["rows"]) for r in fallen] == [
         (go1.name, 2, 3, {"gait/pace/0.5": 2}), (aliengo.name, 1, 1, {"stand": 1})]

@@ -67,7 +67,7 @@ def deployed_terrain_rows(policy_path: Path | str, robots: list[RobotSpec], mode
                                                             np.random.default_rng(episode_seed)))
                 setup = EpisodeSetup(sensors=sensors, seed=episode_seed,
                                      estimator=EstimatorConfig(flat_ground=task.terrain.kind == "flat"))
-                parts.append(_walk(model, onnx_path, setup, robots[r]))
+                parts.append(_walk(model, onnx_path, setup, robots[r].nominal_height))
                 heights.append(robots[r].nominal_height)
                 if advance is not None:
                     advance(1)
@@ -75,9 +75,8 @@ def deployed_terrain_rows(policy_path: Path | str, robots: list[RobotSpec], mode
     return {"sensors": sensors, "rows": rows}
 
 
-def _walk(model: mujoco.MjModel, onnx_path: Path, setup: EpisodeSetup, spec: RobotSpec) -> Traces:
+def _walk(model: mujoco.MjModel, onnx_path: Path, setup: EpisodeSetup, h0: float) -> Traces:
     """One terrain walk's traces (one episode, a sample per policy step until it ended)."""
-    h0 = spec.nominal_height
     steps = round(TERRAIN_SECONDS / POLICY_DT)
     xy, vx, wz = np.zeros((1, steps, 2)), np.zeros((1, steps)), np.zeros((1, steps))
     alive = np.zeros((1, steps), dtype=bool)
@@ -107,4 +106,4 @@ def _walk(model: mujoco.MjModel, onnx_path: Path, setup: EpisodeSetup, spec: Rob
     return Traces(POLICY_DT, xy=xy, vx=vx, wz=wz, height=zeros, feet_clearance=np.zeros((1, steps, 4)),
                   v_cmd=np.full((1, steps), FIELD_SPEED), w_cmd=zeros, vy=zeros, vy_cmd=zeros,
                   contact=np.zeros((1, steps, 4)), ref_contact=np.zeros((1, steps, 4)), alive=alive,
-                  fall_code=np.array([code]), robot=np.array([spec.name]))
+                  fall_code=np.array([code]))

@@ -192,7 +192,6 @@ above the ground under it).
     ref_contact: np.ndarray  # (E, T, 4) 1 where its phase says stance
     alive: np.ndarray
     fall_code: np.ndarray
-    robot: np.ndarray  # (E,) the robot's name
 
     @property
     def times(self) -> np.ndarray:
@@ -591,8 +590,7 @@ def _run_batch(policy: ActorCritic, env_cfg: EnvConfig, robots, models, tasks: l
     finally:
         env.close()
     arrays = {k: v.numpy().astype(np.float64) for k, v in rec.items()}
-    batch = Traces(cfg.policy_dt, **arrays, alive=alive_rec.numpy(), fall_code=code.numpy(),
-                   robot=np.array([robots[j.robot].name for j in jobs]))
+    batch = Traces(cfg.policy_dt, **arrays, alive=alive_rec.numpy(), fall_code=code.numpy())
     return [batch.episode(i) for i in range(n)]
 
 
