@@ -321,3 +321,13 @@ def test_gymnasium_wrapper_passes_check_env():
     obs2, reward, terminated, truncated, info = env.step(np.zeros(12, dtype=np.float32))
     assert obs.shape == (56,) and 0.0 <= reward <= 1.0 and set(info["terms"]) >= {"base_height"}
     env.close()
+
+
+def test_the_roll_may_have_its_own_width():
+    x = _inputs(2)
+    x.roll, x.pitch = torch.tensor([0.1, 0.0]), torch.tensor([0.0, 0.1])
+    terms = reward_terms(x, RewardSigmas(roll=0.2))
+    assert terms["roll_pitch"].tolist() == pytest.approx([math.exp(-0.25), math.exp(-0.04)], rel=1e-6)
+    assert reward_terms(x, RewardSigmas())["roll_pitch"].tolist() == pytest.approx([math.exp(-0.04)] * 2, rel=1e-6)
+    with pytest.raises(ValueError, match="roll must be positive"):
+        RewardSigmas(roll=0.0)

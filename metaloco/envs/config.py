@@ -67,6 +67,7 @@ class RewardSigmas:
     action_rate: float = 1.5
     feet_slip: float = 0.1
     roll_pitch: float = 0.5
+    roll: float | None = None  # rad: the roll's own width in roll_pitch's kernel (pitch keeps roll_pitch's); None: one
     swing_contact: float | None = None  # the contact-schedule kernel (envs/rewards.py); None: SPEC 7's reward
     stand_hold: float | None = None  # m: a standing base held where it settled (envs/rewards.py); None: off
     stand_height: float | None = None  # m: base_height's width for a settled standing base (needs stand_hold)

@@ -75,6 +75,16 @@ unchanged). Off in every preset: at 0.05 m, v5 continued for 3 M samples with it
 without it (field success on 40 unseen robots: slopes up 15 degrees 0.600 against 0.950, stairs up 0.1 h0 0.675
 against 0.925, 0.2 h0 0.025 against 0.125; 11 of its 16 falls on the 15-degree slope with the base sunk below
 0.4 h0).
+
+With ``RewardSigmas.roll`` set, the roll has that width in the roll-pitch kernel (the pitch keeps ``roll_pitch``).
+The pace is where the joystick line falls (v22, 5 M samples from v14 at 25 M: survival 0.425 at 0.2 m/s on the 40
+unseen robots, each of its 23 falls a tilt), on robots tall for their track (stance height over half the track above
+3.15: survival 0.0-0.22 in every arm, 0.77-1.0 below). Their roll ratchets: within a few degrees for half a second
+to a second, then a few degrees more each cycle, the same way, to 50 degrees 1.4-1.9 s in (3 such robots played at
+0.2 m/s), with no joint near its torque limit (mean |torque| 5-20% of it on 8 robots, no step at it).
+The discount's horizon is 0.4 s (SPEC 8's 0.95), so the fall's cost reaches back only once the roll is past 10-20
+degrees, and at SPEC 7's 0.5 rad a roll of 5 degrees costs 3% of the kernel, of 10 degrees 11%: nothing asks for
+the correction while it is small.
 """
 
 from __future__ import annotations
@@ -128,6 +138,7 @@ def reward_terms(x: RewardInputs, s: RewardSigmas) -> dict[str, torch.Tensor]:
         stance = stance * torch.where(x.uneven[:, None], x.feet_contact, 1.0)
     feet_err = (((x.feet_heading - x.ref_feet_heading) / feet_sigma) ** 2).sum(-1).mean(-1)
     slip = ((x.feet_vel**2).sum(-1) * stance).sum(-1) / s.feet_slip**2
+    roll_sigma = s.roll_pitch if s.roll is None else s.roll
     height_sigma = s.base_height if s.stand_height is None else torch.where(x.held, s.stand_height, s.base_height)
     terms = {
         "base_height": torch.exp(-(((x.base_height - x.ref_height) / height_sigma) ** 2)),
@@ -136,7 +147,7 @@ def reward_terms(x: RewardInputs, s: RewardSigmas) -> dict[str, torch.Tensor]:
         "yaw_rate": torch.exp(-(((x.yaw_rate - x.ref_yaw_rate) / s.yaw_rate) ** 2)),
         "action_rate": torch.exp(-(((x.action - x.prev_action) / s.action_rate) ** 2).sum(-1)),
         "feet_slip": torch.exp(-slip),
-        "roll_pitch": torch.exp(-(x.roll**2 + x.pitch**2) / s.roll_pitch**2),
+        "roll_pitch": torch.exp(-(x.roll / roll_sigma) ** 2 - (x.pitch / s.roll_pitch) ** 2),
     }
     if s.swing_contact is not None:
         terms["swing_contact"] = torch.exp(-(x.ref_lift * x.feet_contact).sum(-1) / s.swing_contact)
