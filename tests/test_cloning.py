@@ -15,9 +15,16 @@ from metaloco import MetalocoError
 from metaloco.cli import app
 from metaloco.config import TrainConfig, preset
 from metaloco.envs.config import EnvConfig, JoystickConfig
-from metaloco.envs.locomotion import LocomotionEnv
+from metaloco.envs.locomotion import LAYOUT_NAMES, LocomotionEnv
 from metaloco.learning.checkpoint import load_checkpoint, save_checkpoint
-from metaloco.learning.cloning import CloningConfig, ReferenceCloning, Teacher, cloned_gaits, reference_weights
+from metaloco.learning.cloning import (
+    CloningConfig,
+    ReferenceCloning,
+    Teacher,
+    cloned_gaits,
+    reference_weights,
+    teacher_knowledge,
+)
 from metaloco.learning.policies import ActorCritic
 from metaloco.learning.ppo import PPOConfig
 from metaloco.learning.runner import Trainer, collect_rollout
@@ -93,8 +100,8 @@ def test_a_teacher_of_another_convention_sees_its_own_previous_action_through_re
     obs = env.reset()
     source = EnvConfig(action_offset=(0.0, 0.9, -1.8), action_scale=0.25)  # no swing offset
     zero_there = env.params.joint_mirror * torch.tensor((0.0, 0.9, -1.8) * 4)
-    cloning = ReferenceCloning(ActorCritic(preset("smoke").policy, env.cfg.obs_dim, 12), CloningConfig(),
-                               Teacher(ActorCritic(preset("smoke").policy, env.cfg.obs_dim, 12), source))
+    teacher = Teacher(ActorCritic(preset("smoke").policy, env.cfg.obs_dim, 12), source)
+    cloning = ReferenceCloning(ActorCritic(preset("smoke").policy, env.cfg.obs_dim, 12), CloningConfig(), (teacher,))
     torch.manual_seed(1)
     restarted = lifted = 0
     for _ in range(7):
@@ -107,7 +114,7 @@ def test_a_teacher_of_another_convention_sees_its_own_previous_action_through_re
             assert not torch.allclose(env.prev_action[~done], taught[~done], atol=1e-2)  # ... not the run's input
         restarted += int(done.sum())
         lifted += int((swing_lift(env.action_phase) > 0.1).sum())
-        teacher_obs = cloning._teacher_observation(env, obs)
+        teacher_obs = cloning._teacher_observation(env, obs, teacher)
         changed = (teacher_obs != obs).any(0).nonzero().squeeze(-1)
         assert torch.equal(teacher_obs[:, cloning.prev_action_at], seen)
         assert changed.min() >= cloning.prev_action_at.start and changed.max() < cloning.prev_action_at.stop
@@ -133,7 +140,7 @@ def test_rows_learn_the_reference_where_cloned_and_the_teacher_elsewhere_across_
     env.reference_action = lambda: played.append(reference_action()) or played[-1]
     for teacher_env, lateral_cloned in ((env.cfg, False), (EnvConfig(), True)):  # EnvConfig(): no vy_cmd input
         played.clear()
-        cloning = ReferenceCloning(policy, CloningConfig(), Teacher(teacher, teacher_env))
+        cloning = ReferenceCloning(policy, CloningConfig(), (Teacher(teacher, teacher_env),))
         storage = RolloutStorage(9, 5, env.cfg.critic_obs_dim, 12, policy.state_size)
         state, starts = policy.initial_state(5), torch.ones(5, dtype=torch.bool)
         obs, *_ = cloning.collect(env, storage, obs, state, starts, 0.95, 0.95)
@@ -153,6 +160,65 @@ def test_rows_learn_the_reference_where_cloned_and_the_teacher_elsewhere_across_
     assert cloned_gaits(CloningConfig(), warm_started=True).tolist() == [g != "trot" for g in GAIT_NAMES]
     with pytest.raises(MetalocoError, match="unknown gait gallop to clone"):
         cloned_gaits(CloningConfig(gaits=("gallop",)), warm_started=True)
+
+
+def test_a_layout_teacher_labels_the_layouts_the_warm_start_never_trained_on():
+    rows = ("trot", "trot", "pace", "pace")  # robots Go1, ANYmal-C, Go1, ANYmal-C
+    env = _env(4)
+    env.set_commands(torch.full((4,), 0.3), torch.zeros(4), gait=torch.tensor([gait_index(g) for g in rows]))
+    obs = env.reset()
+    torch.manual_seed(0)
+    policy = ActorCritic(preset("smoke").policy, env.cfg.obs_dim, 12)
+    warm, other = copy.deepcopy(policy), copy.deepcopy(policy)
+    with torch.no_grad():
+        for p, q in zip(warm.actor.parameters(), other.actor.parameters()):
+            p.add_(0.3 * torch.randn_like(p))
+            q.add_(0.3 * torch.randn_like(q))
+    gaits_env = replace(env.cfg, joystick=replace(JOYSTICK, gait_share=0.5, stand_share=0.1))
+    knees_back = teacher_knowledge(gaits_env, {"back"})  # a joystick policy of knees-back robots
+    every_layout = teacher_knowledge(EnvConfig(), {"back", "facing"})  # a trot on both layouts
+    assert knees_back.sum() == len(GAIT_NAMES) and knees_back[LAYOUT_NAMES.index("back")].all()
+    assert every_layout.sum() == 2 and every_layout[:, gait_index("trot")].sum() == 2
+    played = []
+    reference_action = env.reference_action
+    env.reference_action = lambda: played.append(reference_action()) or played[-1]
+    teachers = (Teacher(warm, gaits_env, knees_back), Teacher(other, EnvConfig(), every_layout))
+    # nothing cloned: Go1's rows learn the warm start, ANYmal-C's trot the layout teacher, its pace the reference;
+    # the planner's gaits cloned (the default): the pace rows learn the reference on both robots
+    for cloning_cfg, expected in ((CloningConfig(gaits=()), ("warm", "other", "warm", "reference")),
+                                  (CloningConfig(), ("warm", "other", "reference", "reference"))):
+        played.clear()
+        cloning = ReferenceCloning(policy, cloning_cfg, teachers)
+        storage = RolloutStorage(6, 4, env.cfg.critic_obs_dim, 12, policy.state_size)
+        state, starts = policy.initial_state(4), torch.ones(4, dtype=torch.bool)
+        obs, *_ = cloning.collect(env, storage, obs, state, starts, 0.95, 0.95)
+        with torch.no_grad():
+            taught = {name: t.sequence(storage.obs, t.initial_state(4), storage.starts)[0]
+                      for name, t in (("warm", warm), ("other", other))}
+        taught["reference"] = torch.stack(played)
+        for row, name in enumerate(expected):
+            scale = float(taught[name][:, row].abs().max())
+            assert torch.allclose(storage.actions[:, row], taught[name][:, row], atol=1e-6 * scale, rtol=0), (row, name)
+    env.close()
+
+
+def test_a_run_takes_its_layout_teachers_knowledge_from_its_checkpoint(tmp_path):
+    cfg = _cloning_cfg(1, 0)
+    policy = ActorCritic(cfg.policy, cfg.env.obs_dim, 12)
+    for name, robots in (("warm.pt", [GO1]), ("layouts.pt", [GO1, ANYMAL_C])):
+        save_checkpoint(tmp_path / name, policy, None, cfg, robots,
+                        {"iteration": 0, "samples": 0, "wall_time": 0.0})
+    run_cfg = _cloning_cfg(1, 1, tmp_path / "warm.pt")
+    run_cfg.cloning.layout_teacher = str(tmp_path / "layouts.pt")
+    trainer = Trainer(run_cfg, tmp_path / "run", log_tensorboard=False)
+    warm, layouts = trainer.cloning.teachers
+    trot = gait_index("trot")
+    assert warm.knows.nonzero().tolist() == [[LAYOUT_NAMES.index("back"), trot]]
+    assert sorted(layouts.knows.nonzero().tolist()) == [[LAYOUT_NAMES.index(k), trot] for k in ("back", "facing")]
+    trainer.close()
+    run_cfg.init_from = None
+    with pytest.raises(MetalocoError, match="layout_teacher teaches beside a warm start"):
+        Trainer(run_cfg, tmp_path / "run2", log_tensorboard=False)
 
 
 def _cloning_cfg(iterations: int, cloning_iterations: int, init_from=None) -> TrainConfig:
@@ -210,9 +276,9 @@ def test_a_run_resumed_mid_cloning_refuses_a_warm_start_that_changed(tmp_path):
     trainer = Trainer(_cloning_cfg(1, 3, source), run, log_tensorboard=False)
     trainer.train(progress=False)
     digest = load_checkpoint(run / "checkpoint.pt")["progress"]["teacher"]
-    assert digest == trainer.cloning.teacher.digest
+    assert digest == trainer.cloning.digest == trainer.cloning.teachers[0].digest
     again = Trainer(_cloning_cfg(1, 3, source), run, resume=True, log_tensorboard=False)  # the same: resumes
-    assert again.cloning.teacher.digest == digest
+    assert again.cloning.digest == digest
     again.close()
     with torch.no_grad():
         policy.actor.mlp[0].weight.add_(1.0)
@@ -237,7 +303,7 @@ def test_the_student_share_executes_the_students_action_and_labels_it_by_the_tea
     policy = ActorCritic(preset("smoke").policy, env.cfg.obs_dim, 12)
     with torch.no_grad():
         policy.log_std.fill_(-30.0)  # no exploration noise: the executed action is the chosen one
-    cloning = ReferenceCloning(policy, CloningConfig(student_share=share), None)
+    cloning = ReferenceCloning(policy, CloningConfig(student_share=share))
     storage = RolloutStorage(6, 3, env.cfg.critic_obs_dim, 12, policy.state_size)
     cloning.collect(env, storage, obs, policy.initial_state(3), torch.ones(3, dtype=torch.bool), 0.95, 0.95)
     with torch.no_grad():
@@ -247,7 +313,7 @@ def test_the_student_share_executes_the_students_action_and_labels_it_by_the_tea
     assert (student - storage.actions).abs().amax() > 0.1  # the labels stay the reference's
     env.close()
     with pytest.raises(MetalocoError, match="student_share must be a share"):
-        ReferenceCloning(policy, CloningConfig(student_share=2.0), None)
+        ReferenceCloning(policy, CloningConfig(student_share=2.0))
 
 
 def test_a_rollout_for_the_reference_term_keeps_each_steps_reference_action_on_the_cloned_gaits_rows():

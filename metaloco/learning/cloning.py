@@ -16,6 +16,13 @@ cloned, and the warm-start policy where it is not (the trot a default already wa
 plays back: 0.70 of the robots up with no policy, 1.00 with it), its actions converted to the run's action
 convention. A teacher whose observation has no lateral command leaves the rows that have one to the reference.
 PPO then starts with a fresh optimizer.
+
+A second teacher (``CloningConfig.layout_teacher``, a checkpoint) takes the rows of the gaits not cloned whose robot's
+leg layout the warm start never trained on: a teacher labels only the layouts and gaits its own training had
+(``teacher_knowledge``), the warm start first, the rows no teacher knows learn the reference. The joystick line knows
+the planner's gaits on knees-back robots alone, and 5 M samples of PPO on the shipped default's 70 robots of every
+layout (v24: from v14 at 25 M samples) left the others' trot near zero reward (0.0-0.02 a step, the knees-back
+robots' 0.07), where the shipped default walks them all: it teaches them the trot.
 """
 
 from __future__ import annotations
@@ -28,6 +35,7 @@ from torch import nn
 
 from metaloco import MetalocoError
 from metaloco.envs.config import ACTION_DIM, EnvConfig
+from metaloco.envs.locomotion import LAYOUT_NAMES
 from metaloco.learning.distributed import World
 from metaloco.learning.policies import ActorCritic
 from metaloco.learning.ppo import PPOConfig
@@ -49,6 +57,9 @@ class CloningConfig:
     # alone, played back for 5 s: 1.00 and 0.85-0.90). With 0.5 the same 1.5 M samples kept 0.20-0.83 of the four
     # other gaits' walks up (0.60-0.73 at 0.2 m/s) and 0.90 of the stands.
     student_share: float = 0.5
+    # A checkpoint whose policy teaches the gaits not cloned on the leg layouts the warm start never trained on
+    # (module docstring; the shipped default's, metaloco/policies/gru/checkpoint.pt, walks every layout). None: none.
+    layout_teacher: str | None = None
 
 
 def cloned_gaits(cfg: CloningConfig, warm_started: bool) -> torch.Tensor:
@@ -66,6 +77,16 @@ def reference_weights(cloning: CloningConfig, ppo: PPOConfig, warm_started: bool
     return cloned_gaits(cloning, warm_started).float() * scale
 
 
+def teacher_knowledge(env: EnvConfig, layouts: set[str]) -> torch.Tensor:
+    """(layouts, gaits) bool, ``LAYOUT_NAMES`` by ``GAIT_NAMES``: what a policy trained in ``env`` on robots of
+    ``layouts`` knows: its gait, the gaits its joystick drew and the stand where it stood."""
+    joystick = env.joystick
+    gaits = {env.gait, *(joystick.gaits if joystick.gait_share > 0 else ())}
+    if joystick.stand_share > 0 and joystick.stand_below > 0:
+        gaits.add("stand")
+    return torch.tensor([[layout in layouts and gait in gaits for gait in GAIT_NAMES] for layout in LAYOUT_NAMES])
+
+
 @dataclass
 class Teacher:
     """The warm start's policy as the teacher of the gaits not cloned, with the environment config it was trained
@@ -76,6 +97,18 @@ class Teacher:
 
     policy: ActorCritic
     env: EnvConfig
+    knows: torch.Tensor | None = None  # (layouts, gaits) bool (``teacher_knowledge``); None: every layout and gait
+
+    @property
+    def knows_lateral(self) -> bool:
+        return any(name == "vy_cmd" for name, _ in self.env.layout)
+
+    def labels(self, env) -> torch.Tensor:
+        """(B,) bool: the rows of ``env`` whose robot's layout and gait, and lateral command, this teacher knows."""
+        rows = torch.ones_like(env.cmd.gait, dtype=torch.bool)
+        if self.knows is not None:
+            rows = self.knows.to(rows.device)[env.slot_layout, env.cmd.gait]
+        return rows if self.knows_lateral else rows & (env.cmd.vy == 0)
 
     @property
     def digest(self) -> str:
@@ -85,17 +118,23 @@ class Teacher:
 
 
 class ReferenceCloning:
-    """Collection with teachers' actions and the cloning update, for ``policy`` on ``env``."""
+    """Collection with teachers' actions and the cloning update, for ``policy`` on ``env``; ``teachers``: the warm
+    start's first (none without one), then the layout teacher's."""
 
-    def __init__(self, policy: ActorCritic, cfg: CloningConfig, teacher: Teacher | None, world: World = World()):
-        self.policy, self.teacher, self.world = policy, teacher, world
-        self.cloned = cloned_gaits(cfg, teacher is not None).to(policy.log_std.device)
+    def __init__(self, policy: ActorCritic, cfg: CloningConfig, teachers: tuple[Teacher, ...] = (),
+                 world: World = World()):
+        self.policy, self.teachers, self.world = policy, teachers, world
+        self.cloned = cloned_gaits(cfg, bool(teachers)).to(policy.log_std.device)
         if not 0.0 <= cfg.student_share <= 1.0:
             raise MetalocoError(f"cloning's student_share must be a share in [0, 1], got {cfg.student_share}")
         self.student_share = cfg.student_share
-        self.teacher_knows_lateral = teacher is not None and any(name == "vy_cmd" for name, _ in teacher.env.layout)
-        self.teacher_state: torch.Tensor | None = None
+        self.teacher_states: list[torch.Tensor] | None = None
         self.prev_action_at: slice | None = None  # where the observation holds the previous action
+
+    @property
+    def digest(self) -> str | None:
+        """The teachers' digests (``Teacher.digest``): a resumed run checks it learns from the same ones."""
+        return "+".join(t.digest for t in self.teachers) or None
 
     @torch.no_grad()
     def collect(self, env, storage: RolloutStorage, obs: torch.Tensor, state: torch.Tensor, starts: torch.Tensor,
@@ -103,22 +142,22 @@ class ReferenceCloning:
         """Fill ``storage`` with one rollout (its ``actions``: the teachers' clean actions) and its GAE returns;
         returns where the environments now stand, as ``runner.collect_rollout`` does."""
         std = torch.exp(self.policy.log_std)
-        teacher = self.teacher
-        if teacher is not None and self.teacher_state is None:
-            self.teacher_state = torch.zeros(env.num_envs, teacher.policy.actor_state_size, device=obs.device)
+        if self.teacher_states is None:
+            self.teacher_states = [torch.zeros(env.num_envs, t.policy.actor_state_size, device=obs.device)
+                                   for t in self.teachers]
         by_student = (torch.rand(env.num_envs, device=obs.device) < self.student_share)[:, None]
         for _ in range(storage.steps):
             keep = (~starts).float()[:, None]
             state = state * keep
             mean, value, next_state = self.policy.step(obs, state)
             label = env.reference_action()
-            if teacher is not None:
-                taught, self.teacher_state = teacher.policy.actor_step(self._teacher_observation(env, obs),
-                                                                       self.teacher_state * keep)
-                cloned = self.cloned[env.cmd.gait]
-                if not self.teacher_knows_lateral:
-                    cloned = cloned | (env.cmd.vy != 0)
-                label = torch.where(cloned[:, None], label, env.convert_action(taught, teacher.env))
+            free = ~self.cloned[env.cmd.gait]  # rows a teacher may label: the first that knows them does
+            for k, teacher in enumerate(self.teachers):
+                taught, self.teacher_states[k] = teacher.policy.actor_step(
+                    self._teacher_observation(env, obs, teacher), self.teacher_states[k] * keep)
+                mine = free & teacher.labels(env)
+                label = torch.where(mine[:, None], env.convert_action(taught, teacher.env), label)
+                free = free & ~mine
             executed = torch.where(by_student, mean, label)
             next_obs, reward, done, info = env.step(executed + std * torch.randn_like(label))
             timeout = info["timeout"]
@@ -133,14 +172,14 @@ class ReferenceCloning:
         storage.compute_returns(last_value, gamma, lam)
         return obs, state, starts
 
-    def _teacher_observation(self, env, obs: torch.Tensor) -> torch.Tensor:
-        """``obs`` as the teacher's action convention has it: the previous action converted (the rest is the same)."""
+    def _teacher_observation(self, env, obs: torch.Tensor, teacher: Teacher) -> torch.Tensor:
+        """``obs`` as ``teacher``'s action convention has it: the previous action converted (the rest is the same)."""
         if self.prev_action_at is None:
             names = [name for name, _ in env.layout]
             start = sum(size for _, size in env.layout[:names.index("prev_action")])
             self.prev_action_at = slice(start, start + ACTION_DIM)
         obs = obs.clone()
-        obs[:, self.prev_action_at] = env.observed_action(self.teacher.env)
+        obs[:, self.prev_action_at] = env.observed_action(teacher.env)
         return obs
 
     def update(self, storage: RolloutStorage, optimizer: torch.optim.Optimizer, ppo: PPOConfig) -> dict[str, float]:

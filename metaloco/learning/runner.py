@@ -24,7 +24,7 @@ from metaloco.config import TrainConfig
 from metaloco.envs.config import ACTION_DIM
 from metaloco.envs.locomotion import LocomotionEnv
 from metaloco.learning.checkpoint import load_checkpoint, save_checkpoint
-from metaloco.learning.cloning import ReferenceCloning, Teacher, reference_weights
+from metaloco.learning.cloning import ReferenceCloning, Teacher, reference_weights, teacher_knowledge
 from metaloco.learning.distributed import PeerLostError, World, close_world, init_world
 from metaloco.learning.policies import ActorCritic, grow_observation
 from metaloco.learning.ppo import PPO
@@ -153,10 +153,11 @@ class Trainer:
         # checkpoint says whether that happened: samples alone do not, a resume may change the samples per iteration)
         self.cloning = None
         if 0 < cfg.cloning.samples and (not resume or data["progress"].get("cloning", False)):
-            self.cloning = ReferenceCloning(self.policy, cfg.cloning, self._teacher(), self.world)
+            self.cloning = ReferenceCloning(self.policy, cfg.cloning, self._teachers(), self.world)
             saved = data["progress"].get("teacher") if resume else None
-            if saved is not None and self.cloning.teacher is not None and saved != self.cloning.teacher.digest:
-                raise MetalocoError(f"{cfg.init_from} is not the policy this run began cloning from (it changed "
+            if saved is not None and self.cloning.digest is not None and saved != self.cloning.digest:
+                teachers = " or ".join(filter(None, (cfg.init_from, cfg.cloning.layout_teacher)))
+                raise MetalocoError(f"{teachers} is not the policy this run began cloning from (it changed "
                                     "since); restore it to resume, or start a new run")
         self.writer = None
         if log_tensorboard and self.world.main:
@@ -238,14 +239,22 @@ class Trainer:
             with torch.no_grad():
                 self.policy.log_std.fill_(math.log(self.cfg.init_std))
 
-    def _teacher(self) -> Teacher | None:
-        """Reference cloning's teacher for the gaits it does not clone: the warm start's policy as it was (read
-        again from ``init_from`` on a resume; its digest is checked); None without a warm start."""
+    def _teachers(self) -> tuple[Teacher, ...]:
+        """Reference cloning's teachers for the gaits it does not clone: the warm start's policy as it was (read
+        again from ``init_from`` on a resume; their digests are checked), then ``CloningConfig.layout_teacher``'s;
+        each knows the layouts of its checkpoint's robots and the gaits of its config (``teacher_knowledge``)."""
+        layout_teacher = self.cfg.cloning.layout_teacher
         if self.cfg.init_from is None:
-            return None
-        teacher = copy.deepcopy(self.policy)
-        source = self._load_policy(teacher, Path(self.cfg.init_from))
-        return Teacher(teacher.requires_grad_(False), source.env)
+            if layout_teacher is not None:
+                raise MetalocoError("cloning's layout_teacher teaches beside a warm start: give --init-from too")
+            return ()
+        teachers = []
+        for path in filter(None, (self.cfg.init_from, layout_teacher)):
+            teacher = copy.deepcopy(self.policy)
+            source = self._load_policy(teacher, Path(path))
+            layouts = {RobotSpec.from_dict(r).layout for r in load_checkpoint(path)["robots"]}
+            teachers.append(Teacher(teacher.requires_grad_(False), source.env, teacher_knowledge(source.env, layouts)))
+        return tuple(teachers)
 
     def _load_policy(self, policy: ActorCritic, path: Path) -> TrainConfig:
         """Load the policy of checkpoint ``path`` into ``policy`` (same architecture; an observation that grew, the
@@ -272,8 +281,8 @@ class Trainer:
         progress = {"iteration": self.iteration, "samples": self.samples, "wall_time": self.wall_time}
         if self.cloning is not None:  # PPO has not started
             progress["cloning"] = True
-            if self.cloning.teacher is not None:
-                progress["teacher"] = self.cloning.teacher.digest
+            if self.cloning.digest is not None:
+                progress["teacher"] = self.cloning.digest
         save_checkpoint(path or self.checkpoint_path, self.policy, self.ppo.optimizer, self.cfg, self.robots, progress)
 
     def close(self) -> None:
