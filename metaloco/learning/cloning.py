@@ -21,8 +21,8 @@ A second teacher (``CloningConfig.layout_teacher``, a checkpoint) takes the rows
 leg layout the warm start never trained on: a teacher labels only the layouts and gaits its own training had
 (``teacher_knowledge``), the warm start first, the rows no teacher knows learn the reference. The joystick line knows
 the planner's gaits on knees-back robots alone, and 5 M samples of PPO on the shipped default's 70 robots of every
-layout (v24: from v14 at 25 M samples) left the others' trot near zero reward (0.0-0.02 a step, the knees-back
-robots' 0.07), where the shipped default walks them all: it teaches them the trot.
+layout (v24: from v14 at 25 M samples) left the other layouts near zero reward (0.002-0.017 a step over their last
+40 iterations, the knees-back robots' 0.077), where the shipped default walks them all: it teaches them the trot.
 """
 
 from __future__ import annotations
