@@ -184,9 +184,11 @@ def test_a_layout_teacher_labels_the_layouts_the_warm_start_never_trained_on():
     env.reference_action = lambda: played.append(reference_action()) or played[-1]
     teachers = (Teacher(warm, gaits_env, knees_back), Teacher(other, EnvConfig(), every_layout))
     # nothing cloned: Go1's rows learn the warm start, ANYmal-C's trot the layout teacher, its pace the reference;
-    # the planner's gaits cloned (the default): the pace rows learn the reference on both robots
+    # the planner's gaits cloned (the default): the pace rows learn the reference on both robots, unless the teachers
+    # come first: then Go1's pace learns the warm start, which knows it
     for cloning_cfg, expected in ((CloningConfig(gaits=()), ("warm", "other", "warm", "reference")),
-                                  (CloningConfig(), ("warm", "other", "reference", "reference"))):
+                                  (CloningConfig(), ("warm", "other", "reference", "reference")),
+                                  (CloningConfig(teachers_first=True), ("warm", "other", "warm", "reference"))):
         played.clear()
         cloning = ReferenceCloning(policy, cloning_cfg, teachers)
         storage = RolloutStorage(6, 4, env.cfg.critic_obs_dim, 12, policy.state_size)

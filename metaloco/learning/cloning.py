@@ -23,6 +23,10 @@ leg layout the warm start never trained on: a teacher labels only the layouts an
 the planner's gaits on knees-back robots alone, and 5 M samples of PPO on the shipped default's 70 robots of every
 layout (v24: from v14 at 25 M samples) left the other layouts near zero reward (0.002-0.017 a step over their last
 40 iterations, the knees-back robots' 0.077), where the shipped default walks them all: it teaches them the trot.
+With the cloned gaits' rule the knees-back robots' gaits learn the reference for the cloning's samples too, and
+after 1 M samples of it and 4 M of PPO (v27) the knees-back walk at 0.5 m/s survived 0.333 of the field's episodes
+(v22, the same warm start without the layouts: 0.821). ``CloningConfig.teachers_first`` lets a teacher keep the
+cloned gaits it knows (not yet trained with).
 """
 
 from __future__ import annotations
@@ -60,6 +64,9 @@ class CloningConfig:
     # A checkpoint whose policy teaches the gaits not cloned on the leg layouts the warm start never trained on
     # (module docstring; the shipped default's, metaloco/policies/gru/checkpoint.pt, walks every layout). None: none.
     layout_teacher: str | None = None
+    # A teacher that knows a cloned gait on a row's layout labels it too, so that the reference teaches only the rows
+    # no teacher knows (module docstring). False: cloned gaits learn the reference on every row.
+    teachers_first: bool = False
 
 
 def cloned_gaits(cfg: CloningConfig, warm_started: bool) -> torch.Tensor:
@@ -128,6 +135,7 @@ class ReferenceCloning:
         if not 0.0 <= cfg.student_share <= 1.0:
             raise MetalocoError(f"cloning's student_share must be a share in [0, 1], got {cfg.student_share}")
         self.student_share = cfg.student_share
+        self.teachers_first = cfg.teachers_first
         self.teacher_states: list[torch.Tensor] | None = None
         self.prev_action_at: slice | None = None  # where the observation holds the previous action
 
@@ -151,7 +159,8 @@ class ReferenceCloning:
             state = state * keep
             mean, value, next_state = self.policy.step(obs, state)
             label = env.reference_action()
-            free = ~self.cloned[env.cmd.gait]  # rows a teacher may label: the first that knows them does
+            # rows a teacher may label: the first that knows them does
+            free = torch.ones_like(env.cmd.vy, dtype=torch.bool) if self.teachers_first else ~self.cloned[env.cmd.gait]
             for k, teacher in enumerate(self.teachers):
                 taught, self.teacher_states[k] = teacher.policy.actor_step(
                     self._teacher_observation(env, obs, teacher), self.teacher_states[k] * keep)
