@@ -26,7 +26,8 @@ layout (v24: from v14 at 25 M samples) left the other layouts near zero reward (
 With the cloned gaits' rule the knees-back robots' gaits learn the reference for the cloning's samples too, and
 after 1 M samples of it and 4 M of PPO (v27) the knees-back walk at 0.5 m/s survived 0.333 of the field's episodes
 (v22, the same warm start without the layouts: 0.821). ``CloningConfig.teachers_first`` lets a teacher keep the
-cloned gaits it knows (not yet trained with).
+cloned gaits it knows; off by default: with it (v28) the knees-back walk at 0.5 m/s came back to 0.564 and the bound
+rose, but the pace and pronk fell and the other layouts' trot survived 0.400 / 0.400 (v27: 0.575 / 0.500).
 """
 
 from __future__ import annotations
@@ -104,7 +105,7 @@ class Teacher:
 
     policy: ActorCritic
     env: EnvConfig
-    knows: torch.Tensor | None = None  # (layouts, gaits) bool (``teacher_knowledge``); None: every layout and gait
+    knows: torch.Tensor | None = None  # (layouts, gaits) bool on the env's device (``teacher_knowledge``); None: all
 
     @property
     def knows_lateral(self) -> bool:
@@ -114,7 +115,7 @@ class Teacher:
         """(B,) bool: the rows of ``env`` whose robot's layout and gait, and lateral command, this teacher knows."""
         rows = torch.ones_like(env.cmd.gait, dtype=torch.bool)
         if self.knows is not None:
-            rows = self.knows.to(rows.device)[env.slot_layout, env.cmd.gait]
+            rows = self.knows[env.slot_layout, env.cmd.gait]
         return rows if self.knows_lateral else rows & (env.cmd.vy == 0)
 
     @property

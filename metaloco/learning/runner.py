@@ -249,21 +249,26 @@ class Trainer:
                 raise MetalocoError("cloning's layout_teacher teaches beside a warm start: give --init-from too")
             return ()
         teachers = []
-        for path in filter(None, (self.cfg.init_from, layout_teacher)):
+        sources = [("--init-from", self.cfg.init_from)]
+        if layout_teacher is not None:
+            sources.append(("cloning.layout_teacher", layout_teacher))
+        for option, path in sources:
             teacher = copy.deepcopy(self.policy)
-            source = self._load_policy(teacher, Path(path))
-            layouts = {RobotSpec.from_dict(r).layout for r in load_checkpoint(path)["robots"]}
-            teachers.append(Teacher(teacher.requires_grad_(False), source.env, teacher_knowledge(source.env, layouts)))
+            source, layouts = self._load_policy(teacher, Path(path), option)
+            knows = teacher_knowledge(source.env, layouts).to(self.device)
+            teachers.append(Teacher(teacher.requires_grad_(False), source.env, knows))
         return tuple(teachers)
 
-    def _load_policy(self, policy: ActorCritic, path: Path) -> TrainConfig:
+    def _load_policy(self, policy: ActorCritic, path: Path,
+                     option: str = "--init-from") -> tuple[TrainConfig, set[str]]:
         """Load the policy of checkpoint ``path`` into ``policy`` (same architecture; an observation that grew, the
-        actor's or the critic's, gets the new inputs at zero weight, ``grow_observation``); returns its config."""
+        actor's or the critic's, gets the new inputs at zero weight, ``grow_observation``); returns its config and its
+        robots' leg layouts. ``option``: what the user gave the path as, for the errors."""
         source = load_checkpoint(path)
         source_cfg = TrainConfig.from_dict(source["config"])
         arch = source_cfg.policy.arch
         if arch != self.cfg.policy.arch:
-            raise MetalocoError(f"--init-from {path}: a {arch} policy cannot start a {self.cfg.policy.arch} run")
+            raise MetalocoError(f"{option} {path}: a {arch} policy cannot start a {self.cfg.policy.arch} run")
         weights = source["policy"]
         old, new = source_cfg.env, self.cfg.env
         if old.critic_layout != new.critic_layout:
@@ -272,8 +277,8 @@ class Trainer:
         try:
             policy.load_state_dict(weights)
         except RuntimeError as err:
-            raise MetalocoError(f"--init-from {path}: its policy does not fit this run's ({err})") from None
-        return source_cfg
+            raise MetalocoError(f"{option} {path}: its policy does not fit this run's ({err})") from None
+        return source_cfg, {RobotSpec.from_dict(r).layout for r in source["robots"]}
 
     def save(self, path: Path | None = None) -> None:
         if not self.world.main:
