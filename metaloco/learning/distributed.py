@@ -109,6 +109,11 @@ def init_world(device: torch.device) -> tuple[World, torch.device]:
     return World(rank=dist.get_rank(), size=dist.get_world_size()), device
 
 
-def close_world(world: World) -> None:
+def close_world(world: World, peers_alive: bool = True) -> None:
+    """Leave the process group together: a rank that destroys its group while a peer still holds the connection
+    (rank 0 writing the last checkpoint) can abort in gloo's teardown ("terminate called without an active
+    exception"), so every rank first waits for the others, unless a peer is already gone."""
     if world.distributed and dist.is_initialized():
+        if peers_alive:
+            _collective(dist.barrier)
         dist.destroy_process_group()

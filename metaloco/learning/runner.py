@@ -218,7 +218,9 @@ class Trainer:
             signal.signal(signal.SIGTERM, signal.SIG_IGN)  # a SIGTERM now would tear the checkpoint being written
             self.save()
             bar.close()
-            self.close()  # the physics thread pool and the TensorBoard writer would keep the process alive
+            # the physics thread pool and the TensorBoard writer would keep the process alive; a launcher's SIGTERM
+            # arrives as KeyboardInterrupt too, so no rank waits here for peers that may be gone
+            self.close(peers_alive=False)
             if isinstance(stop, KeyboardInterrupt):
                 raise
             saved = "checkpoint saved in" if self.world.main else "the last checkpoint is in"
@@ -290,11 +292,11 @@ class Trainer:
                 progress["teacher"] = self.cloning.digest
         save_checkpoint(path or self.checkpoint_path, self.policy, self.ppo.optimizer, self.cfg, self.robots, progress)
 
-    def close(self) -> None:
+    def close(self, peers_alive: bool = True) -> None:
         self.env.close()
         if self.writer is not None:
             self.writer.close()
-        close_world(self.world)
+        close_world(self.world, peers_alive)
 
     def _log(self, losses: dict, times: IterationTimes) -> dict:
         totals = self._pooled_totals(self.env.pop_stats(), losses)
