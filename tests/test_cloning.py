@@ -20,7 +20,9 @@ from metaloco.learning.checkpoint import load_checkpoint, save_checkpoint
 from metaloco.learning.cloning import (
     CloningConfig,
     ReferenceCloning,
+    ReferenceTerm,
     Teacher,
+    TeacherLabels,
     cloned_gaits,
     reference_weights,
     teacher_knowledge,
@@ -114,10 +116,11 @@ def test_a_teacher_of_another_convention_sees_its_own_previous_action_through_re
             assert not torch.allclose(env.prev_action[~done], taught[~done], atol=1e-2)  # ... not the run's input
         restarted += int(done.sum())
         lifted += int((swing_lift(env.action_phase) > 0.1).sum())
-        teacher_obs = cloning._teacher_observation(env, obs, teacher)
+        teacher_obs = cloning.labels.teacher_observation(env, obs, teacher)
         changed = (teacher_obs != obs).any(0).nonzero().squeeze(-1)
-        assert torch.equal(teacher_obs[:, cloning.prev_action_at], seen)
-        assert changed.min() >= cloning.prev_action_at.start and changed.max() < cloning.prev_action_at.stop
+        at = cloning.labels.prev_action_at
+        assert torch.equal(teacher_obs[:, at], seen)
+        assert changed.min() >= at.start and changed.max() < at.stop
     assert restarted == 2 and lifted > 0  # restarts and the swing offset are both exercised
     assert env.observed_action(env.cfg) is env.prev_action  # one convention: the input itself
     env.close()
@@ -285,7 +288,7 @@ def test_a_run_resumed_mid_cloning_refuses_a_warm_start_that_changed(tmp_path):
     with torch.no_grad():
         policy.actor.mlp[0].weight.add_(1.0)
     save_checkpoint(source, policy, None, cfg, [], {"iteration": 0, "samples": 0, "wall_time": 0.0})
-    with pytest.raises(MetalocoError, match="is not the policy this run began cloning from"):
+    with pytest.raises(MetalocoError, match="is not the policy this run began learning from"):
         Trainer(_cloning_cfg(1, 3, source), run, resume=True, log_tensorboard=False)
 
 
@@ -329,14 +332,72 @@ def test_a_rollout_for_the_reference_term_keeps_each_steps_reference_action_on_t
     reference_action = env.reference_action
     env.reference_action = lambda: played.append(reference_action()) or played[-1]
     storage = RolloutStorage(8, 4, env.cfg.critic_obs_dim, 12, policy.state_size, labelled=True)
-    referenced = cloned_gaits(CloningConfig(), warm_started=True)
+    referenced = cloned_gaits(CloningConfig(), warm_started=True).float()
     collect_rollout(policy, env, storage, obs, policy.initial_state(4), torch.ones(4, dtype=torch.bool), 0.95, 0.95,
-                    referenced_gaits=referenced)
+                    reference_term=ReferenceTerm(referenced))
     assert len(played) == 8 and storage.starts[1:].any()  # through restarts, which keep each row's gait
     assert torch.equal(storage.labels, torch.stack(played))
     assert storage.label_weights.tolist() == [[0.0, 1.0, 1.0, 0.0]] * 8
     assert (storage.labels - storage.actions).abs().amax() > 0.1  # the executed actions are the policy's
     env.close()
+
+
+def test_the_teachers_kept_beside_ppo_label_the_rows_they_know_at_their_weight():
+    """The reference term with the teachers (``CloningConfig.teacher_weight``): Go1's and ANYmal-C's trot rows learn
+    the layout teacher's action (replayed over the sequence, its memory cleared at meta-episode starts) at the
+    teachers' weight, the pace rows the reference at their gait's."""
+    rows = ("trot", "trot", "pace", "pace")  # robots Go1, ANYmal-C, Go1, ANYmal-C
+    env = _env(4, episode_length=3, meta_episode_length=1)
+    env.set_commands(torch.full((4,), 0.3), torch.zeros(4), gait=torch.tensor([gait_index(g) for g in rows]))
+    obs = env.reset()
+    torch.manual_seed(4)
+    policy = ActorCritic(preset("smoke").policy, env.cfg.obs_dim, 12)
+    teacher = copy.deepcopy(policy)
+    with torch.no_grad():
+        for p in teacher.actor.parameters():
+            p.add_(0.3 * torch.randn_like(p))
+    played = []
+    reference_action = env.reference_action
+    env.reference_action = lambda: played.append(reference_action()) or played[-1]
+    gait_weights = torch.tensor([2.0 if g == "pace" else float(g != "trot") for g in GAIT_NAMES])  # the pace's twice
+    teachers = (Teacher(teacher, env.cfg, teacher_knowledge(EnvConfig(), {"back", "facing"})),)
+    labels = TeacherLabels(teachers, cloned_gaits(CloningConfig(), warm_started=True))
+    storage = RolloutStorage(8, 4, env.cfg.critic_obs_dim, 12, policy.state_size, labelled=True)
+    collect_rollout(policy, env, storage, obs, policy.initial_state(4), torch.ones(4, dtype=torch.bool), 0.95, 0.95,
+                    reference_term=ReferenceTerm(gait_weights, labels, 0.5))
+    assert storage.starts[1:].any()
+    with torch.no_grad():
+        taught, _ = teacher.sequence(storage.obs, teacher.initial_state(4), storage.starts)
+    scale = float(taught.abs().max())
+    assert torch.allclose(storage.labels[:, :2], taught[:, :2], atol=1e-6 * scale, rtol=0)
+    assert torch.equal(storage.labels[:, 2:], torch.stack(played)[:, 2:])
+    assert storage.label_weights.tolist() == [[0.5, 0.5, 2.0, 2.0]] * 8
+    env.close()
+
+
+def test_a_run_keeps_its_teachers_beside_ppo_checks_them_on_resume_and_refuses_them_without_a_term(tmp_path):
+    source = tmp_path / "source.pt"
+    cfg = _cloning_cfg(1, 0)
+    policy = ActorCritic(cfg.policy, cfg.env.obs_dim, 12)
+    save_checkpoint(source, policy, None, cfg, [GO1], {"iteration": 0, "samples": 0, "wall_time": 0.0})
+    run_cfg = _cloning_cfg(2, 0, source)
+    run_cfg.ppo.reference_coef, run_cfg.cloning.teacher_weight = 1.0, 0.5
+    trainer = Trainer(run_cfg, tmp_path / "run", log_tensorboard=False)
+    assert trainer.cloning is None and trainer.reference_term.teacher_weight == 0.5
+    trainer.train(progress=False)
+    assert (trainer.storage.label_weights == 0.5).all()  # every row a knees-back trot, which the warm start knows
+    assert load_checkpoint(tmp_path / "run" / "checkpoint.pt")["progress"]["teacher"] == trainer.teachers_digest
+    with torch.no_grad():
+        policy.actor.mlp[0].weight.add_(1.0)
+    save_checkpoint(source, policy, None, cfg, [GO1], {"iteration": 0, "samples": 0, "wall_time": 0.0})
+    with pytest.raises(MetalocoError, match="is not the policy this run began learning from"):
+        Trainer(run_cfg, tmp_path / "run", resume=True, log_tensorboard=False, total_samples=run_cfg.total_samples * 2)
+    for reference_coef, init_from, message in ((0.0, str(source), "give --reference-coef > 0 too"),
+                                               (1.0, None, "needs a teacher: give --init-from")):
+        bad = _cloning_cfg(1, 0)
+        bad.ppo.reference_coef, bad.cloning.teacher_weight, bad.init_from = reference_coef, 0.5, init_from
+        with pytest.raises(MetalocoError, match=message):
+            Trainer(bad, tmp_path / "bad", log_tensorboard=False)
 
 
 def test_the_reference_terms_weight_per_gait_scales_the_cloned_gaits_rows_and_checks_its_factors():

@@ -28,6 +28,9 @@ after 1 M samples of it and 4 M of PPO (v27) the knees-back walk at 0.5 m/s surv
 (v22, the same warm start without the layouts: 0.821). ``CloningConfig.teachers_first`` lets a teacher keep the
 cloned gaits it knows; off by default: with it (v28) the knees-back walk at 0.5 m/s came back to 0.564 and the bound
 rose, but the pace and pronk fell and the other layouts' trot survived 0.400 / 0.400 (v27: 0.575 / 0.500).
+In PPO after the cloning v27 lost part of the trot it had cloned; ``CloningConfig.teacher_weight`` keeps the teachers
+beside PPO as the reference term keeps the reference (``ReferenceTerm``): the rows they label in cloning go on
+learning their actions, at that weight.
 """
 
 from __future__ import annotations
@@ -68,6 +71,10 @@ class CloningConfig:
     # A teacher that knows a cloned gait on a row's layout labels it too, so that the reference teaches only the rows
     # no teacher knows (module docstring). False: cloned gaits learn the reference on every row.
     teachers_first: bool = False
+    # Weight of the teachers' labels in PPO's reference term, relative to ``PPOConfig.reference_coef``, on the rows
+    # they label in cloning (module docstring): the teachers kept beside PPO, as the reference is. 0: they teach in
+    # cloning only.
+    teacher_weight: float = 0.0
 
 
 def cloned_gaits(cfg: CloningConfig, warm_started: bool) -> torch.Tensor:
@@ -125,6 +132,68 @@ class Teacher:
         return hashlib.sha256(b"".join(state[k].cpu().numpy().tobytes() for k in sorted(state))).hexdigest()[:16]
 
 
+def teachers_digest(teachers: tuple[Teacher, ...]) -> str | None:
+    """The teachers' digests (``Teacher.digest``): a resumed run checks it learns from the same ones."""
+    return "+".join(t.digest for t in teachers) or None
+
+
+class TeacherLabels:
+    """Each step's labels: the first teacher that knows a free row's layout and gait (``Teacher.labels``) labels it
+    with its clean action, the reference the others; free rows are those of the gaits not cloned (``cloned``, by gait
+    index), every row with ``teachers_first``. Each teacher keeps its recurrent state from step to step, cleared
+    where a meta-episode starts, as the policy's is."""
+
+    def __init__(self, teachers: tuple[Teacher, ...], cloned: torch.Tensor, teachers_first: bool = False):
+        self.teachers, self.cloned, self.teachers_first = teachers, cloned, teachers_first
+        self.states: list[torch.Tensor] | None = None
+        self.prev_action_at: slice | None = None  # where the observation holds the previous action
+
+    @torch.no_grad()
+    def __call__(self, env, obs: torch.Tensor, starts: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(B, A) the step's labels and (B,) bool, the rows a teacher labelled."""
+        if self.states is None:
+            self.states = [torch.zeros(env.num_envs, t.policy.actor_state_size, device=obs.device)
+                           for t in self.teachers]
+        keep = (~starts).float()[:, None]
+        label = env.reference_action()
+        free = torch.ones_like(starts) if self.teachers_first else ~self.cloned[env.cmd.gait]
+        taught = torch.zeros_like(starts)
+        for k, teacher in enumerate(self.teachers):
+            action, self.states[k] = teacher.policy.actor_step(self.teacher_observation(env, obs, teacher),
+                                                               self.states[k] * keep)
+            mine = free & ~taught & teacher.labels(env)
+            label = torch.where(mine[:, None], env.convert_action(action, teacher.env), label)
+            taught = taught | mine
+        return label, taught
+
+    def teacher_observation(self, env, obs: torch.Tensor, teacher: Teacher) -> torch.Tensor:
+        """``obs`` as ``teacher``'s action convention has it: the previous action converted (the rest is the same)."""
+        if self.prev_action_at is None:
+            names = [name for name, _ in env.layout]
+            start = sum(size for _, size in env.layout[:names.index("prev_action")])
+            self.prev_action_at = slice(start, start + ACTION_DIM)
+        obs = obs.clone()
+        obs[:, self.prev_action_at] = env.observed_action(teacher.env)
+        return obs
+
+
+class ReferenceTerm:
+    """The labels of PPO's reference term (``ppo`` module docstring), step by step: the reference's action with its
+    gait's weight (``reference_weights``), and, given ``teachers`` (a ``TeacherLabels``), the teachers' actions on
+    the rows they label, at ``teacher_weight`` (``CloningConfig.teacher_weight``)."""
+
+    def __init__(self, gait_weights: torch.Tensor, teachers: TeacherLabels | None = None, teacher_weight: float = 0.0):
+        self.gait_weights, self.teachers, self.teacher_weight = gait_weights, teachers, teacher_weight
+
+    def __call__(self, env, obs: torch.Tensor, starts: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(B, A) labels and (B,) their weights."""
+        weights = self.gait_weights[env.cmd.gait]
+        if self.teachers is None:
+            return env.reference_action(), weights
+        label, taught = self.teachers(env, obs, starts)
+        return label, torch.where(taught, torch.full_like(weights, self.teacher_weight), weights)
+
+
 class ReferenceCloning:
     """Collection with teachers' actions and the cloning update, for ``policy`` on ``env``; ``teachers``: the warm
     start's first (none without one), then the layout teacher's."""
@@ -132,18 +201,15 @@ class ReferenceCloning:
     def __init__(self, policy: ActorCritic, cfg: CloningConfig, teachers: tuple[Teacher, ...] = (),
                  world: World = World()):
         self.policy, self.teachers, self.world = policy, teachers, world
-        self.cloned = cloned_gaits(cfg, bool(teachers)).to(policy.log_std.device)
         if not 0.0 <= cfg.student_share <= 1.0:
             raise MetalocoError(f"cloning's student_share must be a share in [0, 1], got {cfg.student_share}")
         self.student_share = cfg.student_share
-        self.teachers_first = cfg.teachers_first
-        self.teacher_states: list[torch.Tensor] | None = None
-        self.prev_action_at: slice | None = None  # where the observation holds the previous action
+        cloned = cloned_gaits(cfg, bool(teachers)).to(policy.log_std.device)
+        self.labels = TeacherLabels(teachers, cloned, cfg.teachers_first)
 
     @property
     def digest(self) -> str | None:
-        """The teachers' digests (``Teacher.digest``): a resumed run checks it learns from the same ones."""
-        return "+".join(t.digest for t in self.teachers) or None
+        return teachers_digest(self.teachers)
 
     @torch.no_grad()
     def collect(self, env, storage: RolloutStorage, obs: torch.Tensor, state: torch.Tensor, starts: torch.Tensor,
@@ -151,23 +217,11 @@ class ReferenceCloning:
         """Fill ``storage`` with one rollout (its ``actions``: the teachers' clean actions) and its GAE returns;
         returns where the environments now stand, as ``runner.collect_rollout`` does."""
         std = torch.exp(self.policy.log_std)
-        if self.teacher_states is None:
-            self.teacher_states = [torch.zeros(env.num_envs, t.policy.actor_state_size, device=obs.device)
-                                   for t in self.teachers]
         by_student = (torch.rand(env.num_envs, device=obs.device) < self.student_share)[:, None]
         for _ in range(storage.steps):
-            keep = (~starts).float()[:, None]
-            state = state * keep
+            state = state * (~starts).float()[:, None]
             mean, value, next_state = self.policy.step(obs, state)
-            label = env.reference_action()
-            # rows a teacher may label: the first that knows them does
-            free = torch.ones_like(env.cmd.vy, dtype=torch.bool) if self.teachers_first else ~self.cloned[env.cmd.gait]
-            for k, teacher in enumerate(self.teachers):
-                taught, self.teacher_states[k] = teacher.policy.actor_step(
-                    self._teacher_observation(env, obs, teacher), self.teacher_states[k] * keep)
-                mine = free & teacher.labels(env)
-                label = torch.where(mine[:, None], env.convert_action(taught, teacher.env), label)
-                free = free & ~mine
+            label, _ = self.labels(env, obs, starts)
             executed = torch.where(by_student, mean, label)
             next_obs, reward, done, info = env.step(executed + std * torch.randn_like(label))
             timeout = info["timeout"]
@@ -181,16 +235,6 @@ class ReferenceCloning:
         last_value = self.policy.step(obs, state * (~starts).float()[:, None])[1]
         storage.compute_returns(last_value, gamma, lam)
         return obs, state, starts
-
-    def _teacher_observation(self, env, obs: torch.Tensor, teacher: Teacher) -> torch.Tensor:
-        """``obs`` as ``teacher``'s action convention has it: the previous action converted (the rest is the same)."""
-        if self.prev_action_at is None:
-            names = [name for name, _ in env.layout]
-            start = sum(size for _, size in env.layout[:names.index("prev_action")])
-            self.prev_action_at = slice(start, start + ACTION_DIM)
-        obs = obs.clone()
-        obs[:, self.prev_action_at] = env.observed_action(teacher.env)
-        return obs
 
     def update(self, storage: RolloutStorage, optimizer: torch.optim.Optimizer, ppo: PPOConfig) -> dict[str, float]:
         """Fit the actor's mean to the stored labels and the critic to the returns (mean squared errors), with the

@@ -24,7 +24,16 @@ from metaloco.config import TrainConfig
 from metaloco.envs.config import ACTION_DIM
 from metaloco.envs.locomotion import LocomotionEnv
 from metaloco.learning.checkpoint import load_checkpoint, save_checkpoint
-from metaloco.learning.cloning import ReferenceCloning, Teacher, reference_weights, teacher_knowledge
+from metaloco.learning.cloning import (
+    ReferenceCloning,
+    ReferenceTerm,
+    Teacher,
+    TeacherLabels,
+    cloned_gaits,
+    reference_weights,
+    teacher_knowledge,
+    teachers_digest,
+)
 from metaloco.learning.distributed import PeerLostError, World, close_world, init_world
 from metaloco.learning.policies import ActorCritic, grow_observation
 from metaloco.learning.ppo import PPO
@@ -51,15 +60,15 @@ def rank_robots(robots: list[RobotSpec], world: World) -> list[RobotSpec]:
 
 @torch.no_grad()
 def collect_rollout(policy: ActorCritic, env, storage: RolloutStorage, obs: torch.Tensor, state: torch.Tensor,
-                    starts: torch.Tensor, gamma: float, lam: float, referenced_gaits: torch.Tensor | None = None):
+                    starts: torch.Tensor, gamma: float, lam: float, reference_term: ReferenceTerm | None = None):
     """Fill ``storage`` with one rollout and its GAE returns; returns where the environments now stand.
 
     ``env`` is any batched environment with the LocomotionEnv step interface. The recurrent state is
     cleared where ``starts`` marks a new meta-episode, and stored as it goes into each step, so the update
     replays every sequence from exactly the state the actions were taken with. A time-out adds the
     discounted value of its terminal observation to its last reward (bootstrapping); a fall does not.
-    With ``referenced_gaits`` (a weight by gait index, ``reference_weights``) each step also stores the reference's
-    action and the weight of the row's gait, for PPO's reference term; a grouped storage also keeps each row's gait.
+    With ``reference_term`` each step also stores its labels and their weights, for PPO's reference term; a grouped
+    storage also keeps each row's gait.
     """
     split = policy.actor_state_size
     std = torch.exp(policy.log_std)
@@ -68,8 +77,8 @@ def collect_rollout(policy: ActorCritic, env, storage: RolloutStorage, obs: torc
         mean, value, next_state = policy.step(obs, state)
         action = mean + std * torch.randn_like(mean)
         log_prob = policy.distribution(mean).log_prob(action).sum(-1)
-        if referenced_gaits is not None:
-            storage.add_labels(env.reference_action(), referenced_gaits[env.cmd.gait])
+        if reference_term is not None:
+            storage.add_labels(*reference_term(env, obs, starts))
         if storage.groups is not None:
             storage.add_groups(env.cmd.gait)
         next_obs, reward, done, info = env.step(action)
@@ -128,8 +137,6 @@ class Trainer:
         self.storage = RolloutStorage(cfg.ppo.rollout_steps, cfg.env.num_envs, cfg.env.critic_obs_dim, ACTION_DIM,
                                       self.policy.state_size, self.device, labelled=cfg.ppo.reference_coef > 0,
                                       grouped=cfg.ppo.advantage_by_gait)
-        self.referenced_gaits = (reference_weights(cfg.cloning, cfg.ppo, cfg.init_from is not None).to(self.device)
-                                 if cfg.ppo.reference_coef > 0 else None)
         if cfg.init_from is not None and not resume:
             self._warm_start(Path(cfg.init_from))
         if resume:
@@ -151,14 +158,30 @@ class Trainer:
         self.samples_per_iteration = cfg.samples_per_iteration * self.world.size
         # Reference cloning, until its samples are spent and PPO's first iteration has reset the optimizer (a
         # checkpoint says whether that happened: samples alone do not, a resume may change the samples per iteration)
-        self.cloning = None
-        if 0 < cfg.cloning.samples and (not resume or data["progress"].get("cloning", False)):
-            self.cloning = ReferenceCloning(self.policy, cfg.cloning, self._teachers(), self.world)
-            saved = data["progress"].get("teacher") if resume else None
-            if saved is not None and self.cloning.digest is not None and saved != self.cloning.digest:
-                teachers = " or ".join(filter(None, (cfg.init_from, cfg.cloning.layout_teacher)))
-                raise MetalocoError(f"{teachers} is not the policy this run began cloning from (it changed "
-                                    "since); restore it to resume, or start a new run")
+        cloning = 0 < cfg.cloning.samples and (not resume or data["progress"].get("cloning", False))
+        if cfg.cloning.teacher_weight < 0:
+            raise MetalocoError(f"cloning's teacher_weight must be >= 0, got {cfg.cloning.teacher_weight}")
+        teacher_term = cfg.cloning.teacher_weight > 0
+        if teacher_term and cfg.ppo.reference_coef <= 0:
+            raise MetalocoError("cloning's teacher_weight weighs the teachers in PPO's reference term: give "
+                                "--reference-coef > 0 too")
+        teachers = self._teachers() if cloning or teacher_term else ()
+        if teacher_term and not teachers:
+            raise MetalocoError("cloning's teacher_weight needs a teacher: give --init-from")
+        self.teachers_digest = teachers_digest(teachers)
+        saved = data["progress"].get("teacher") if resume else None
+        if saved is not None and self.teachers_digest is not None and saved != self.teachers_digest:
+            sources = " or ".join(filter(None, (cfg.init_from, cfg.cloning.layout_teacher)))
+            raise MetalocoError(f"{sources} is not the policy this run began learning from (it changed since); "
+                                "restore it to resume, or start a new run")
+        self.cloning = ReferenceCloning(self.policy, cfg.cloning, teachers, self.world) if cloning else None
+        self.reference_term = None
+        if cfg.ppo.reference_coef > 0:
+            warm_started = cfg.init_from is not None
+            labels = (TeacherLabels(teachers, cloned_gaits(cfg.cloning, warm_started).to(self.device),
+                                    cfg.cloning.teachers_first) if teacher_term else None)
+            self.reference_term = ReferenceTerm(reference_weights(cfg.cloning, cfg.ppo, warm_started).to(self.device),
+                                                labels, cfg.cloning.teacher_weight)
         self.writer = None
         if log_tensorboard and self.world.main:
             from torch.utils.tensorboard import SummaryWriter
@@ -192,7 +215,7 @@ class Trainer:
                     self.ppo.reset_optimizer()
                     self.cloning = None
                 collect = self.cloning.collect if cloning else partial(collect_rollout, self.policy,
-                                                                          referenced_gaits=self.referenced_gaits)
+                                                                          reference_term=self.reference_term)
                 obs, state, starts = collect(self.env, self.storage, obs, state, starts, cfg.ppo.gamma, cfg.ppo.lam)
                 torch.set_num_threads(cfg.torch_threads)
                 t1 = time.monotonic()
@@ -288,8 +311,8 @@ class Trainer:
         progress = {"iteration": self.iteration, "samples": self.samples, "wall_time": self.wall_time}
         if self.cloning is not None:  # PPO has not started
             progress["cloning"] = True
-            if self.cloning.digest is not None:
-                progress["teacher"] = self.cloning.digest
+        if self.teachers_digest is not None:
+            progress["teacher"] = self.teachers_digest
         save_checkpoint(path or self.checkpoint_path, self.policy, self.ppo.optimizer, self.cfg, self.robots, progress)
 
     def close(self, peers_alive: bool = True) -> None:
