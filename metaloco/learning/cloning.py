@@ -30,7 +30,9 @@ cloned gaits it knows; off by default: with it (v28) the knees-back walk at 0.5 
 rose, but the pace and pronk fell and the other layouts' trot survived 0.400 / 0.400 (v27: 0.575 / 0.500).
 In PPO after the cloning v27 lost part of the trot it had cloned; ``CloningConfig.teacher_weight`` keeps the teachers
 beside PPO as the reference term keeps the reference (``ReferenceTerm``): the rows they label in cloning go on
-learning their actions, at that weight.
+learning their actions, at that weight. At 1 (v30, from v23) the other layouts' trot tracked closer but survived no
+more (0.450 of the field's episodes at 0.2 and 0.5 m/s), though the shipped default's labels, executed, keep every
+robot of the layouts test set up: the student does not learn them closely enough. Off by default.
 """
 
 from __future__ import annotations
