@@ -95,6 +95,31 @@ def test_an_action_of_another_convention_sets_the_same_joint_targets_on_every_la
     env.close()
 
 
+def _walking(rows: tuple[str, ...], **cfg) -> tuple[LocomotionEnv, torch.Tensor]:
+    """``_env`` of one slot per gait of ``rows``, each at 0.3 m/s, reset; and its first observation."""
+    env = _env(len(rows), **cfg)
+    env.set_commands(torch.full((len(rows),), 0.3), torch.zeros(len(rows)),
+                     gait=torch.tensor([gait_index(g) for g in rows]))
+    return env, env.reset()
+
+
+def _record_references(env: LocomotionEnv) -> list[torch.Tensor]:
+    """The list that every ``env.reference_action()`` from now on is appended to."""
+    played = []
+    reference_action = env.reference_action
+    env.reference_action = lambda: played.append(reference_action()) or played[-1]
+    return played
+
+
+def _unlike(policy: ActorCritic) -> ActorCritic:
+    """A copy of ``policy`` whose actor is perturbed: it acts unlike the student, and depends on its memory."""
+    teacher = copy.deepcopy(policy)
+    with torch.no_grad():
+        for p in teacher.actor.parameters():
+            p.add_(0.3 * torch.randn_like(p))
+    return teacher
+
+
 def test_a_teacher_of_another_convention_sees_its_own_previous_action_through_restarts():
     """A policy of another action convention driving the environment (its actions converted) reads back in its
     previous-action input the actions it took, not the converted ones; after a restart, the stance's in its terms."""
@@ -134,13 +159,8 @@ def test_rows_learn_the_reference_where_cloned_and_the_teacher_elsewhere_across_
     obs = env.reset()
     torch.manual_seed(0)
     policy = ActorCritic(preset("smoke").policy, env.cfg.obs_dim, 12)
-    teacher = copy.deepcopy(policy)
-    with torch.no_grad():
-        for p in teacher.actor.parameters():
-            p.add_(0.3 * torch.randn_like(p))  # acts unlike the student, and depends on its memory
-    played = []
-    reference_action = env.reference_action
-    env.reference_action = lambda: played.append(reference_action()) or played[-1]
+    teacher = _unlike(policy)
+    played = _record_references(env)
     for teacher_env, lateral_cloned in ((env.cfg, False), (EnvConfig(), True)):  # EnvConfig(): no vy_cmd input
         played.clear()
         cloning = ReferenceCloning(policy, CloningConfig(), (Teacher(teacher, teacher_env),))
@@ -167,24 +187,16 @@ def test_rows_learn_the_reference_where_cloned_and_the_teacher_elsewhere_across_
 
 def test_a_layout_teacher_labels_the_layouts_the_warm_start_never_trained_on():
     rows = ("trot", "trot", "pace", "pace")  # robots Go1, ANYmal-C, Go1, ANYmal-C
-    env = _env(4)
-    env.set_commands(torch.full((4,), 0.3), torch.zeros(4), gait=torch.tensor([gait_index(g) for g in rows]))
-    obs = env.reset()
+    env, obs = _walking(rows)
     torch.manual_seed(0)
     policy = ActorCritic(preset("smoke").policy, env.cfg.obs_dim, 12)
-    warm, other = copy.deepcopy(policy), copy.deepcopy(policy)
-    with torch.no_grad():
-        for p, q in zip(warm.actor.parameters(), other.actor.parameters()):
-            p.add_(0.3 * torch.randn_like(p))
-            q.add_(0.3 * torch.randn_like(q))
+    warm, other = _unlike(policy), _unlike(policy)
     gaits_env = replace(env.cfg, joystick=replace(JOYSTICK, gait_share=0.5, stand_share=0.1))
     knees_back = teacher_knowledge(gaits_env, {"back"})  # a joystick policy of knees-back robots
     every_layout = teacher_knowledge(EnvConfig(), {"back", "facing"})  # a trot on both layouts
     assert knees_back.sum() == len(GAIT_NAMES) and knees_back[LAYOUT_NAMES.index("back")].all()
     assert every_layout.sum() == 2 and every_layout[:, gait_index("trot")].sum() == 2
-    played = []
-    reference_action = env.reference_action
-    env.reference_action = lambda: played.append(reference_action()) or played[-1]
+    played = _record_references(env)
     teachers = (Teacher(warm, gaits_env, knees_back), Teacher(other, EnvConfig(), every_layout))
     # nothing cloned: Go1's rows learn the warm start, ANYmal-C's trot the layout teacher, its pace the reference;
     # the planner's gaits cloned (the default): the pace rows learn the reference on both robots, unless the teachers
@@ -323,14 +335,10 @@ def test_the_student_share_executes_the_students_action_and_labels_it_by_the_tea
 
 def test_a_rollout_for_the_reference_term_keeps_each_steps_reference_action_on_the_cloned_gaits_rows():
     rows = ("trot", "walk", "pronk", "trot")
-    env = _env(4, episode_length=5, meta_episode_length=1)
-    env.set_commands(torch.full((4,), 0.3), torch.zeros(4), gait=torch.tensor([gait_index(g) for g in rows]))
-    obs = env.reset()
+    env, obs = _walking(rows, episode_length=5, meta_episode_length=1)
     torch.manual_seed(2)
     policy = ActorCritic(preset("smoke").policy, env.cfg.obs_dim, 12)
-    played = []
-    reference_action = env.reference_action
-    env.reference_action = lambda: played.append(reference_action()) or played[-1]
+    played = _record_references(env)
     storage = RolloutStorage(8, 4, env.cfg.critic_obs_dim, 12, policy.state_size, labelled=True)
     referenced = cloned_gaits(CloningConfig(), warm_started=True).float()
     collect_rollout(policy, env, storage, obs, policy.initial_state(4), torch.ones(4, dtype=torch.bool), 0.95, 0.95,
@@ -347,18 +355,11 @@ def test_the_teachers_kept_beside_ppo_label_the_rows_they_know_at_their_weight()
     the layout teacher's action (replayed over the sequence, its memory cleared at meta-episode starts) at the
     teachers' weight, the pace rows the reference at their gait's."""
     rows = ("trot", "trot", "pace", "pace")  # robots Go1, ANYmal-C, Go1, ANYmal-C
-    env = _env(4, episode_length=3, meta_episode_length=1)
-    env.set_commands(torch.full((4,), 0.3), torch.zeros(4), gait=torch.tensor([gait_index(g) for g in rows]))
-    obs = env.reset()
+    env, obs = _walking(rows, episode_length=3, meta_episode_length=1)
     torch.manual_seed(4)
     policy = ActorCritic(preset("smoke").policy, env.cfg.obs_dim, 12)
-    teacher = copy.deepcopy(policy)
-    with torch.no_grad():
-        for p in teacher.actor.parameters():
-            p.add_(0.3 * torch.randn_like(p))
-    played = []
-    reference_action = env.reference_action
-    env.reference_action = lambda: played.append(reference_action()) or played[-1]
+    teacher = _unlike(policy)
+    played = _record_references(env)
     gait_weights = torch.tensor([2.0 if g == "pace" else float(g != "trot") for g in GAIT_NAMES])  # the pace's twice
     teachers = (Teacher(teacher, env.cfg, teacher_knowledge(EnvConfig(), {"back", "facing"})),)
     labels = TeacherLabels(teachers, cloned_gaits(CloningConfig(), warm_started=True))
