@@ -293,9 +293,9 @@ def test_a_run_resumed_mid_cloning_refuses_a_warm_start_that_changed(tmp_path):
     trainer = Trainer(_cloning_cfg(1, 3, source), run, log_tensorboard=False)
     trainer.train(progress=False)
     digest = load_checkpoint(run / "checkpoint.pt")["progress"]["teacher"]
-    assert digest == trainer.cloning.digest == trainer.cloning.teachers[0].digest
+    assert digest == trainer.teachers_digest == trainer.cloning.teachers[0].digest
     again = Trainer(_cloning_cfg(1, 3, source), run, resume=True, log_tensorboard=False)  # the same: resumes
-    assert again.cloning.digest == digest
+    assert again.teachers_digest == digest
     again.close()
     with torch.no_grad():
         policy.actor.mlp[0].weight.add_(1.0)

@@ -209,10 +209,6 @@ class ReferenceCloning:
         cloned = cloned_gaits(cfg, bool(teachers)).to(policy.log_std.device)
         self.labels = TeacherLabels(teachers, cloned, cfg.teachers_first)
 
-    @property
-    def digest(self) -> str | None:
-        return teachers_digest(self.teachers)
-
     @torch.no_grad()
     def collect(self, env, storage: RolloutStorage, obs: torch.Tensor, state: torch.Tensor, starts: torch.Tensor,
                 gamma: float, lam: float):
