@@ -51,6 +51,10 @@ class TrainConfig:
     # The warm start's action std (every joint alike); None keeps the source policy's. A trained policy's std is
     # small (the shipped default's about 0.06), and a new task (terrain) may need it to explore again.
     init_std: float | None = None
+    # Refit the warm start's observation statistics to the run's first rollout, the layers that read them
+    # compensated (``ActorCritic.refit_normalizer``): for a run on robots unlike the warm start's. False: the
+    # statistics go on from the warm start's, at the count of its whole run.
+    refit_normalizer: bool = False
     # Reference cloning before PPO (``learning.cloning``): its samples count in total_samples.
     cloning: CloningConfig = field(default_factory=CloningConfig)
 

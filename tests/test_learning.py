@@ -345,3 +345,62 @@ def test_per_group_records_divide_each_groups_sums_by_its_own_steps():
               "group_sum/layout/steps/facing": 20.0, "group_sum/layout/falls/facing": 0.0, "steps": 60.0}
     assert _per_group(totals) == {"gait/trot/step_reward": 0.5, "gait/trot/falls_per_1k_steps": 50.0,
                                   "layout/facing/step_reward": 0.3, "layout/facing/falls_per_1k_steps": 0.0}
+
+
+@pytest.mark.parametrize("arch", ["gru", "mlp"])
+def test_refitted_statistics_leave_the_policy_unchanged_where_neither_clips_and_unclip_the_rest(arch):
+    torch.manual_seed(0)
+    D, P = 6, 2  # observation and privileged inputs
+    policy = ActorCritic(PolicyConfig(arch=arch, hidden_sizes=(16,)), D, 3, privileged_dim=P)
+    policy.normalizer.update(torch.randn(100_000, D + P) * 0.5)  # the warm start's narrow statistics
+    count = float(policy.normalizer.count)
+    new = torch.randn(4096, D + P) * 2.0 + 3.0  # a new distribution, mostly beyond the old clip of 10 std
+    inside = torch.randn(5, 8, D + P) * 0.3 + 1.0  # within the clip under both statistics
+    state = torch.randn(8, policy.state_size) * 0.5 if arch == "gru" else torch.zeros(8, 0)
+    starts = torch.zeros(5, 8, dtype=torch.bool)
+    with torch.no_grad():
+        before = policy.sequence(inside, state, starts), policy.step(inside[0], state)
+        far = inside[0].clone()
+        far[:, 0] = 12.0  # 24 old std from the old mean: clipped, as 14 is
+        far_2 = far.clone()
+        far_2[:, 0] = 14.0
+        assert torch.equal(policy.actor_step(far, state[:, :policy.actor_state_size])[0],
+                           policy.actor_step(far_2, state[:, :policy.actor_state_size])[0])
+        old_mean, old_var = policy.normalizer.mean.clone(), policy.normalizer.var.clone()
+        policy.refit_normalizer(new)
+        after = policy.sequence(inside, state, starts), policy.step(inside[0], state)
+    for a, b in zip((*before[0], *before[1]), (*after[0], *after[1])):
+        assert torch.allclose(a, b, atol=1e-5)
+    # pooled at equal weight with the batch; the count kept
+    batch_mean, batch_var = new.mean(0), new.var(0, unbiased=False)
+    assert torch.allclose(policy.normalizer.mean, (old_mean + batch_mean) / 2, atol=1e-6)
+    assert torch.allclose(policy.normalizer.var, (old_var + batch_var) / 2 + (old_mean - batch_mean) ** 2 / 4,
+                          atol=1e-5)
+    assert float(policy.normalizer.count) == count
+    with torch.no_grad():  # the input the old statistics clipped now reaches the policy
+        a = policy.actor_step(far, state[:, :policy.actor_state_size])[0]
+        b = policy.actor_step(far_2, state[:, :policy.actor_state_size])[0]
+    assert not torch.allclose(a, b)
+
+
+def test_refitting_needs_a_warm_start_and_a_policy_that_can_absorb_it(tmp_path):
+    with pytest.raises(MetalocoError, match="not supported"):
+        ActorCritic(PolicyConfig(arch="mlp_hist", history_length=2), 4, 2).refit_normalizer(torch.randn(10, 4))
+    cfg = _smoke_cfg(1)
+    cfg.refit_normalizer = True
+    with pytest.raises(MetalocoError, match="give --init-from"):
+        Trainer(cfg, tmp_path / "fresh", log_tensorboard=False)
+    source = Trainer(_smoke_cfg(1), tmp_path / "source", log_tensorboard=False)
+    source.train(progress=False)
+    source_stats = load_checkpoint(tmp_path / "source" / "checkpoint.pt")["policy"]
+    counts = {}
+    for refit in (False, True):
+        cfg = _smoke_cfg(1)
+        cfg.init_from, cfg.refit_normalizer = str(tmp_path / "source" / "checkpoint.pt"), refit
+        run = Trainer(cfg, tmp_path / f"refit_{refit}", log_tensorboard=False)
+        run.train(progress=False)
+        counts[refit] = float(run.policy.normalizer.count)
+        assert not torch.allclose(run.policy.normalizer.mean, source_stats["normalizer.mean"])
+    # refitted: the warm start's count kept; otherwise the first observations and the rollout are counted in
+    assert counts[True] == float(source_stats["normalizer.count"])
+    assert counts[False] == counts[True] + cfg.env.num_envs + cfg.samples_per_iteration

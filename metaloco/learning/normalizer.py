@@ -27,8 +27,22 @@ class ObsNormalizer(nn.Module):
         self.var = (self.var * self.count + batch_var * n + delta**2 * self.count * n / total) / total
         self.count.fill_(total)
 
+    @torch.no_grad()
+    def refit(self, x: torch.Tensor, world: World = World()) -> tuple[torch.Tensor, torch.Tensor]:
+        """Statistics pooled, at equal weight, from the current ones and a batch ``x`` (N, dim) of a new
+        distribution; the count is kept, so later updates move them as slowly as before. Returns the old mean and
+        scale, for a caller that compensates its inputs' weights (``ActorCritic.refit_normalizer``)."""
+        old_mean, old_scale = self.mean.clone(), self.scale()
+        batch_mean, batch_var, _ = mean_and_var(x, world)
+        self.var.copy_((self.var + batch_var) / 2 + (self.mean - batch_mean) ** 2 / 4)
+        self.mean.copy_((self.mean + batch_mean) / 2)
+        return old_mean, old_scale
+
+    def scale(self) -> torch.Tensor:
+        return torch.sqrt(self.var + self.eps)
+
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         """``x`` normalized; an input shorter than the statistics (the actor's observation, when the critic reads
         more) uses their leading entries."""
         d = x.shape[-1]
-        return torch.clamp((x - self.mean[:d]) / torch.sqrt(self.var[:d] + self.eps), -self.clip, self.clip)
+        return torch.clamp((x - self.mean[:d]) / self.scale()[:d], -self.clip, self.clip)

@@ -19,6 +19,7 @@ import torch
 from torch import nn
 
 from metaloco import MetalocoError
+from metaloco.learning.distributed import World
 from metaloco.learning.memory import GRUMemory, HistoryMemory, NoMemory
 from metaloco.learning.normalizer import ObsNormalizer
 
@@ -63,6 +64,21 @@ class Head(nn.Module):
         self.memory = _make_memory(cfg, obs_dim)
         width = self.memory.output_size + (obs_dim if self.memory.concat_obs else 0)
         self.mlp = _mlp(width, cfg.hidden_sizes, out, out_gain)
+
+    @torch.no_grad()
+    def absorb_normalization(self, old_mean: torch.Tensor, old_scale: torch.Tensor, mean: torch.Tensor,
+                             scale: torch.Tensor) -> None:
+        """Rescale the layers that read the normalized observation (the GRU's input weights, the MLP's first layer)
+        so that the head computes from inputs normalized by ``mean`` and ``scale`` what it computed from inputs
+        normalized by ``old_mean`` and ``old_scale``: x_old = (scale x + mean - old_mean) / old_scale."""
+        gain, shift = scale / old_scale, (mean - old_mean) / old_scale
+        layers = [(self.mlp[0].weight, self.mlp[0].bias, self.memory.output_size)]
+        if isinstance(self.memory, GRUMemory):
+            layers.append((self.memory.gru.weight_ih_l0, self.memory.gru.bias_ih_l0, 0))
+        for weight, bias, first in layers:
+            columns = weight[:, first:]
+            bias += columns @ shift
+            columns *= gain
 
     def _features(self, mem: torch.Tensor, x: torch.Tensor) -> torch.Tensor:
         return torch.cat((mem, x), dim=-1) if self.memory.concat_obs else mem
@@ -115,6 +131,22 @@ class ActorCritic(nn.Module):
         x = self.normalizer(obs)
         sa, sc = self._split(state0)
         return self.actor.sequence(x[..., :self.obs_dim], sa, starts), self.critic.sequence(x, sc, starts)[..., 0]
+
+    @torch.no_grad()
+    def refit_normalizer(self, obs: torch.Tensor, world: World = World()) -> None:
+        """Refit the observation statistics to a batch ``obs`` (N, critic's observation) of a new distribution
+        (``ObsNormalizer.refit``) and compensate the layers that read them, so the policy and the critic compute
+        what they did on every input that neither statistics clip. A warm start's statistics carry the count of its
+        whole run and barely move in a new one: on robots the warm start never saw they clip the inputs its
+        robots never reached (a knees-forward robot's knee angle, +1.5 rad, read 10 standard deviations from
+        a knees-back mean of -1.57 rad), so the policy cannot see them."""
+        if self.cfg.arch not in ("gru", "mlp"):
+            raise MetalocoError(f"refitting the observation statistics of a '{self.cfg.arch}' policy is not supported")
+        old_mean, old_scale = self.normalizer.refit(obs, world)
+        mean, scale = self.normalizer.mean, self.normalizer.scale()
+        d = self.obs_dim
+        self.actor.absorb_normalization(old_mean[:d], old_scale[:d], mean[:d], scale[:d])
+        self.critic.absorb_normalization(old_mean, old_scale, mean, scale)
 
     def distribution(self, mean: torch.Tensor) -> torch.distributions.Normal:
         return torch.distributions.Normal(mean, torch.exp(self.log_std).expand_as(mean))

@@ -156,6 +156,8 @@ class Trainer:
             torch.manual_seed(cfg.seed + 1000 * self.world.rank)
             self.world.broadcast_module(self.policy)
         self.samples_per_iteration = cfg.samples_per_iteration * self.world.size
+        if cfg.refit_normalizer and cfg.init_from is None:
+            raise MetalocoError("refit_normalizer refits a warm start's observation statistics: give --init-from")
         # Reference cloning, until its samples are spent and PPO's first iteration has reset the optimizer (a
         # checkpoint says whether that happened: samples alone do not, a resume may change the samples per iteration)
         cloning = 0 < cfg.cloning.samples and (not resume or data["progress"].get("cloning", False))
@@ -192,7 +194,7 @@ class Trainer:
     def train(self, progress: bool = True) -> dict:
         cfg = self.cfg
         obs = self.env.reset()
-        if self.iteration == 0:
+        if self.iteration == 0 and not cfg.refit_normalizer:  # a refit takes the first rollout's instead
             self.policy.normalizer.update(obs, self.world)
         else:  # a fresh run's first falls spread its episodes; a resumed policy may never fall
             self.env.stagger_time_limits()
@@ -221,7 +223,11 @@ class Trainer:
                 t1 = time.monotonic()
                 losses = (self.cloning.update(self.storage, self.ppo.optimizer, cfg.ppo) if cloning
                           else self.ppo.update(self.storage))
-                self.policy.normalizer.update(self.storage.obs.reshape(-1, cfg.env.critic_obs_dim), self.world)
+                rollout_obs = self.storage.obs.reshape(-1, cfg.env.critic_obs_dim)
+                if self.iteration == 0 and cfg.refit_normalizer:
+                    self.policy.refit_normalizer(rollout_obs, self.world)
+                else:
+                    self.policy.normalizer.update(rollout_obs, self.world)
                 t2 = time.monotonic()
                 self.iteration += 1
                 self.samples += self.samples_per_iteration
