@@ -328,6 +328,13 @@ def test_the_student_share_executes_the_students_action_and_labels_it_by_the_tea
     executed = storage.obs[1:, :, -12:]  # each next observation ends with the action just executed
     assert torch.allclose(executed, (student if share else storage.actions)[:-1], atol=1e-5)
     assert (student - storage.actions).abs().amax() > 0.1  # the labels stay the reference's
+    # the update reports the rollout's label error by layout, before it fits: rows 0 and 2 step the Go1 (knees
+    # back), row 1 ANYmal-C (knees facing)
+    losses = cloning.update(storage, torch.optim.Adam(policy.parameters()), PPOConfig(sequence_length=6))
+    assert [k for k in losses if k.startswith("label_error/")] == ["label_error/back", "label_error/facing"]
+    error = ((student - storage.actions) ** 2).mean(-1)
+    assert losses["label_error/back"] == pytest.approx(float(error[:, [0, 2]].mean()), rel=1e-4)
+    assert losses["label_error/facing"] == pytest.approx(float(error[:, 1].mean()), rel=1e-4)
     env.close()
     with pytest.raises(MetalocoError, match="student_share must be a share"):
         ReferenceCloning(policy, CloningConfig(student_share=2.0))

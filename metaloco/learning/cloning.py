@@ -208,6 +208,7 @@ class ReferenceCloning:
         self.student_share = cfg.student_share
         cloned = cloned_gaits(cfg, bool(teachers)).to(policy.log_std.device)
         self.labels = TeacherLabels(teachers, cloned, cfg.teachers_first)
+        self.label_errors = torch.zeros(2, len(LAYOUT_NAMES), device=policy.log_std.device)
 
     @torch.no_grad()
     def collect(self, env, storage: RolloutStorage, obs: torch.Tensor, state: torch.Tensor, starts: torch.Tensor,
@@ -216,10 +217,13 @@ class ReferenceCloning:
         returns where the environments now stand, as ``runner.collect_rollout`` does."""
         std = torch.exp(self.policy.log_std)
         by_student = (torch.rand(env.num_envs, device=obs.device) < self.student_share)[:, None]
+        errors = torch.zeros(2, len(LAYOUT_NAMES), device=obs.device)  # squared error sums and steps, by layout
         for _ in range(storage.steps):
             state = state * (~starts).float()[:, None]
             mean, value, next_state = self.policy.step(obs, state)
             label, _ = self.labels(env, obs, starts)
+            errors[0].index_add_(0, env.slot_layout, ((mean - label) ** 2).mean(-1))
+            errors[1].index_add_(0, env.slot_layout, torch.ones_like(value))
             executed = torch.where(by_student, mean, label)
             next_obs, reward, done, info = env.step(executed + std * torch.randn_like(label))
             timeout = info["timeout"]
@@ -232,11 +236,13 @@ class ReferenceCloning:
             obs, state, starts = next_obs, next_state, info["meta_reset"]
         last_value = self.policy.step(obs, state * (~starts).float()[:, None])[1]
         storage.compute_returns(last_value, gamma, lam)
+        self.label_errors = errors
         return obs, state, starts
 
     def update(self, storage: RolloutStorage, optimizer: torch.optim.Optimizer, ppo: PPOConfig) -> dict[str, float]:
         """Fit the actor's mean to the stored labels and the critic to the returns (mean squared errors), with the
-        PPO update's epochs, minibatches, sequences and gradient clipping."""
+        PPO update's epochs, minibatches, sequences and gradient clipping; returns the losses and, by leg layout,
+        the collected rollout's label error before the fit (``label_error/<layout>``: mean squared, per joint)."""
         batch = storage.sequences(ppo.sequence_length)
         n_seq = batch.state0.shape[0]
         per_mb = max(1, n_seq // ppo.minibatches)
@@ -256,4 +262,9 @@ class ReferenceCloning:
                 totals["cloning_loss"] += float(cloning_loss.detach())
                 totals["value_loss"] += float(value_loss.detach())
                 n_updates += 1
-        return {k: v / max(n_updates, 1) for k, v in totals.items()}
+        losses = {k: v / max(n_updates, 1) for k, v in totals.items()}
+        # the rollout's label error by layout (the student's mean against its label on the states it collected),
+        # pooled over ranks so that every rank reports the same layouts
+        errors, steps = self.world.all_sum(self.label_errors).tolist()
+        losses.update({f"label_error/{name}": error / n for name, error, n in zip(LAYOUT_NAMES, errors, steps) if n})
+        return losses
