@@ -119,13 +119,15 @@ def _adapted_rates(desired_kl: float, iterations: int = 3) -> list[float]:
 
 
 def test_adaptive_learning_rate_follows_the_kl_to_its_bounds():
-    """A target KL no update can stay under divides the rate by 1.5 per minibatch down to the lower bound; one no
-    update reaches multiplies it up to the upper bound; without a target the rate stays as configured. The KL is
-    the one measured in the minibatch's forward pass: the first of an update reads the collecting policy (KL 0,
-    up once), the other 7 of 2 epochs x 4 minibatches read a moved one (down)."""
-    assert _adapted_rates(1e-12, 1)[0] == pytest.approx(3e-4 * 1.5 / 1.5**7)
+    """An adaptive rate starts at its lower bound (1e-5 here, not the configured 3e-4); a target KL no update
+    reaches multiplies it by 1.5 per minibatch up to the upper bound; one no update can stay under keeps it at the
+    lower bound; without a target the rate stays as configured. The KL is the one measured in the minibatch's
+    forward pass: the first of an update reads the collecting policy (KL 0, up once), the other 7 of 2 epochs x 4
+    minibatches read a moved one (down)."""
+    assert _adapted_rates(1e6, 1)[0] == pytest.approx(1e-5 * 1.5**8)
+    assert _adapted_rates(1e6, 2)[-1] == pytest.approx(1e-3)
+    assert _adapted_rates(1e-12, 1)[0] == pytest.approx(1e-5)
     assert _adapted_rates(1e-12)[-1] == pytest.approx(1e-5)
-    assert _adapted_rates(1e6, 1)[0] == pytest.approx(1e-3)
     torch.manual_seed(0)
     fixed = PPO(ActorCritic(PolicyConfig(arch="gru", hidden_sizes=(16,)), 2, 1), PPOConfig(learning_rate=3e-4))
     assert fixed.optimizer.param_groups[0]["lr"] == 3e-4 and fixed.cfg.desired_kl is None

@@ -8,7 +8,11 @@ a zero-sized state.
 With ``desired_kl`` set, the learning rate adapts after each minibatch as rsl_rl's "adaptive" schedule does:
 divided by 1.5 when the minibatch's KL from the collecting policy exceeds twice the target, multiplied by 1.5
 when it is below half of it. A fixed rate lets the update outrun a small action std (the KL grows as the std
-shrinks, and most samples end up clipped); the adapted one keeps each step's size in distribution space.
+shrinks, and most samples end up clipped); the adapted one keeps each step's size in distribution space. It starts
+at its lower bound and climbs (from 1e-6 to 3e-4 in 14 minibatches, the first update of a laptop run): a fresh
+Adam's first steps move every weight by the rate at once, and from the configured 3e-4 the first update of every
+warm-started joystick run reached a mean KL of 0.28-1.3 (v23, v29, v32, v37), 30-130 times the target, on the
+policy it was meant to refine.
 
 With ``reference_coef`` set, reference cloning's loss (``learning.cloning``) stays beside PPO's after cloning ends:
 the mean squared distance of the actor's mean from the reference's action, over the rows of the cloned gaits,
@@ -44,7 +48,7 @@ from metaloco.motion.gait import GAIT_NAMES
 
 @dataclass
 class PPOConfig:
-    learning_rate: float = 3e-4
+    learning_rate: float = 3e-4  # with desired_kl the rate starts at learning_rate_bounds[0] instead and adapts
     epochs: int = 5
     minibatches: int = 4  # per epoch; a minibatch holds (sequences / minibatches) whole sequences
     clip: float = 0.2
@@ -82,8 +86,10 @@ class PPO:
         self.reset_optimizer()
 
     def reset_optimizer(self) -> None:
-        """A fresh Adam at the configured learning rate (the start of PPO after reference cloning)."""
-        self.optimizer = torch.optim.Adam(self.policy.parameters(), lr=self.cfg.learning_rate)
+        """A fresh Adam (also the start of PPO after reference cloning) at the configured learning rate, or, with
+        an adaptive one, at its lower bound (module docstring)."""
+        lr = self.cfg.learning_rate if self.cfg.desired_kl is None else self.cfg.learning_rate_bounds[0]
+        self.optimizer = torch.optim.Adam(self.policy.parameters(), lr=lr)
 
     def update(self, storage: RolloutStorage) -> dict[str, float]:
         cfg = self.cfg
