@@ -33,6 +33,10 @@ beside PPO as the reference term keeps the reference (``ReferenceTerm``): the ro
 learning their actions, at that weight. At 1 (v30, from v23) the other layouts' trot tracked closer but survived no
 more (0.450 of the field's episodes at 0.2 and 0.5 m/s), though the shipped default's labels, executed, keep every
 robot of the layouts test set up: the student does not learn them closely enough. Off by default.
+The update reports each rollout's label error by leg layout (``label_error/<layout>``): with the warm start's
+statistics refitted (``TrainConfig.refit_normalizer``) and a student share of 0.8 (v38, 3 M samples from v23), the
+knees-back rows' stayed at 0.0015-0.0024 and the other layouts' fell to 0.024-0.036, on the training robots: the
+student does not fit them there either.
 """
 
 from __future__ import annotations
