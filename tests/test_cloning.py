@@ -28,7 +28,7 @@ from metaloco.learning.cloning import (
     teacher_knowledge,
 )
 from metaloco.learning.policies import ActorCritic
-from metaloco.learning.ppo import PPOConfig
+from metaloco.learning.ppo import PPO, PPOConfig
 from metaloco.learning.runner import Trainer, collect_rollout
 from metaloco.learning.storage import RolloutStorage
 from metaloco.motion.gait import GAIT_NAMES, swing_lift
@@ -490,3 +490,11 @@ def test_a_run_keeps_the_reference_term_after_cloning(tmp_path):
     result = CliRunner().invoke(app, ["train", "--preset", "smoke", "--out", str(tmp_path / "bad"),
                                       "--reference-coef", "-1"])
     assert result.exit_code == 2 and "--reference-coef must be >= 0, got -1" in result.output
+
+
+def test_cloning_fits_at_the_configured_rate_where_an_adaptive_ppo_would_start_at_its_lower_bound(tmp_path):
+    cfg = _cloning_cfg(3, 2)
+    cfg.ppo.desired_kl = 0.01
+    assert PPO(ActorCritic(cfg.policy, 4, 2), cfg.ppo).optimizer.param_groups[0]["lr"] == 1e-6
+    trainer = Trainer(cfg, tmp_path / "run", log_tensorboard=False)
+    assert trainer.ppo.optimizer.param_groups[0]["lr"] == cfg.ppo.learning_rate == 3e-4

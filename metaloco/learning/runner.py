@@ -177,6 +177,9 @@ class Trainer:
             raise MetalocoError(f"{sources} is not the policy this run began learning from (it changed since); "
                                 "restore it to resume, or start a new run")
         self.cloning = ReferenceCloning(self.policy, cfg.cloning, teachers, self.world) if cloning else None
+        if self.cloning is not None and not resume:  # cloning fits at the configured rate; the adaptive one is PPO's
+            for group in self.ppo.optimizer.param_groups:
+                group["lr"] = cfg.ppo.learning_rate
         self.reference_term = None
         if cfg.ppo.reference_coef > 0:
             warm_started = cfg.init_from is not None
