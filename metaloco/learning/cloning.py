@@ -36,7 +36,8 @@ robot of the layouts test set up: the student does not learn them closely enough
 The update reports each rollout's label error by leg layout (``label_error/<layout>``): with the warm start's
 statistics refitted (``TrainConfig.refit_normalizer``) and a student share of 0.8 (v38, 3 M samples from v23), the
 knees-back rows' stayed at 0.0015-0.0024 and the other layouts' fell to 0.024-0.036, on the training robots: the
-student does not fit them there either.
+student does not fit them there either; twice the samples (v41, 6 M) brought them to 0.016-0.021 and the other
+layouts' trot on the field's test robots from 0.700 / 0.675 to 0.875 / 0.850 of the episodes at 0.2 / 0.5 m/s.
 """
 
 from __future__ import annotations
