@@ -402,6 +402,7 @@ def test_refitting_needs_a_warm_start_and_a_policy_that_can_absorb_it(tmp_path):
         run = Trainer(cfg, tmp_path / f"refit_{refit}", log_tensorboard=False)
         run.train(progress=False)
         counts[refit] = float(run.policy.normalizer.count)
+        assert (run.env.time_limit == cfg.env.episode_length).all()  # a new run, refitted or not: not staggered
         assert not torch.allclose(run.policy.normalizer.mean, source_stats["normalizer.mean"])
     # refitted: the warm start's count kept; otherwise the first observations and the rollout are counted in
     assert counts[True] == float(source_stats["normalizer.count"])

@@ -197,10 +197,10 @@ class Trainer:
     def train(self, progress: bool = True) -> dict:
         cfg = self.cfg
         obs = self.env.reset()
-        if self.iteration == 0 and not cfg.refit_normalizer:  # a refit takes the first rollout's instead
-            self.policy.normalizer.update(obs, self.world)
-        else:  # a fresh run's first falls spread its episodes; a resumed policy may never fall
+        if self.iteration > 0:  # a fresh run's first falls spread its episodes; a resumed policy may never fall
             self.env.stagger_time_limits()
+        elif not cfg.refit_normalizer:  # a refit takes the first rollout's statistics instead
+            self.policy.normalizer.update(obs, self.world)
         state = self.policy.initial_state(cfg.env.num_envs)
         starts = torch.ones(cfg.env.num_envs, dtype=torch.bool, device=self.device)
         last_save = time.monotonic()
