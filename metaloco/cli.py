@@ -199,7 +199,8 @@ def train(
     clone_samples: int | None = typer.Option(None, help="Samples of reference cloning before PPO, counted in "
                                                         "--samples: the actor learns each gait's reference joint "
                                                         "angles, and the warm start's actions for the trot "
-                                                        "(preset: 0)."),
+                                                        "(preset: 0; with --resume, lengthens a cloning that PPO "
+                                                        "has not ended)."),
     reference_coef: float | None = typer.Option(None, help="Weight of reference cloning's loss kept beside PPO's "
                                                            "on the cloned gaits' rows (preset: 0, PPO alone)."),
     gamma: float | None = typer.Option(None, help="Discount of PPO's returns, in (0, 1) (preset: 0.95, the paper's: "
@@ -266,7 +267,9 @@ def train(
             fail("--init-std needs --init-from (or a preset that warm-starts) and a positive std")
         cfg.init_std = init_std
     if clone_samples is not None:
-        cfg.cloning.samples = _new_run_setting("--clone-samples", clone_samples, resume)
+        if clone_samples < 0:
+            fail(f"--clone-samples must be >= 0, got {clone_samples}")
+        cfg.cloning.samples = clone_samples
     if reference_coef is not None:
         cfg.ppo.reference_coef = _new_run_setting("--reference-coef", reference_coef, resume)
     if gamma is not None:
@@ -302,9 +305,9 @@ def train(
             fail(f"--set {item}: {e}")
     run_dir = out or Path("runs") / f"{arch}_{preset_name}_s{seed}"
     _check_out_dir(run_dir)
-    # a resumed run keeps its config; --samples then extends its budget
+    # a resumed run keeps its config; --samples then extends its budget, --clone-samples its cloning
     trainer = Trainer(cfg, run_dir, resume=resume, backend=backend, device=device,
-                      total_samples=samples if resume else None)
+                      total_samples=samples if resume else None, clone_samples=clone_samples if resume else None)
     try:
         last = trainer.train(progress=progress and not as_json)
     except KeyboardInterrupt:

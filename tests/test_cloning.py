@@ -304,11 +304,35 @@ def test_a_run_resumed_mid_cloning_refuses_a_warm_start_that_changed(tmp_path):
         Trainer(_cloning_cfg(1, 3, source), run, resume=True, log_tensorboard=False)
 
 
-def test_train_refuses_a_negative_cloning_budget_and_one_for_a_resumed_run(tmp_path):
-    for args, message in ((["--clone-samples", "-1"], "--clone-samples must be >= 0, got -1"),
-                          (["--clone-samples", "5", "--resume"], "a resumed run keeps its own")):
-        result = CliRunner().invoke(app, ["train", "--preset", "smoke", "--out", str(tmp_path / "run"), *args])
-        assert result.exit_code == 2 and message in result.output
+def test_a_resumed_run_clones_longer_while_ppo_has_not_started(tmp_path):
+    """A cloning longer than a session goes on in the next: ``--resume --clone-samples N`` lengthens it, and the
+    run's config.json says so; once PPO has started, or shorter than what was cloned, it is refused."""
+    run = tmp_path / "run"
+    per = _cloning_cfg(1, 1).samples_per_iteration
+    Trainer(_cloning_cfg(2, 2), run, log_tensorboard=False).train(progress=False)  # cloning spent, PPO not begun
+    resumed = Trainer(_cloning_cfg(2, 2), run, resume=True, log_tensorboard=False, total_samples=5 * per,
+                      clone_samples=4 * per)
+    resumed.train(progress=False)
+    assert [("loss/cloning_loss" in x, "loss/policy_loss" in x) for x in _metrics(run)] == [(True, False)] * 4 + [
+        (False, True)]
+    saved = json.loads((run / "config.json").read_text())
+    assert (saved["cloning"]["samples"], saved["total_samples"]) == (4 * per, 5 * per)
+    with pytest.raises(MetalocoError, match="has started PPO"):
+        Trainer(_cloning_cfg(2, 2), run, resume=True, log_tensorboard=False, clone_samples=8 * per)
+    other = tmp_path / "other"
+    Trainer(_cloning_cfg(2, 3), other, log_tensorboard=False).train(progress=False)
+    with pytest.raises(MetalocoError, match="has cloned 4096 samples already"):  # two smoke iterations
+        Trainer(_cloning_cfg(2, 3), other, resume=True, log_tensorboard=False, clone_samples=per)
+
+
+def test_train_refuses_a_negative_cloning_budget_and_a_longer_cloning_after_ppo(tmp_path):
+    run = tmp_path / "run"
+    result = CliRunner().invoke(app, ["train", "--preset", "smoke", "--out", str(run), "--clone-samples", "-1"])
+    assert result.exit_code == 2 and "--clone-samples must be >= 0, got -1" in result.output
+    Trainer(_cloning_cfg(1, 0), run, log_tensorboard=False).train(progress=False)
+    result = CliRunner().invoke(app, ["train", "--out", str(run), "--resume", "--clone-samples", "99999"])
+    # the CLI's entry point prints a MetalocoError as one line and exits 2
+    assert isinstance(result.exception, MetalocoError) and "has started PPO (or never cloned)" in str(result.exception)
 
 
 @pytest.mark.parametrize("share", [0.0, 1.0])

@@ -102,10 +102,13 @@ class IterationTimes:
 
 class Trainer:
     def __init__(self, cfg: TrainConfig, run_dir: Path | str, resume: bool = False, log_tensorboard: bool = True,
-                 backend: str = "cpu", device: str = "cpu", total_samples: int | None = None):
+                 backend: str = "cpu", device: str = "cpu", total_samples: int | None = None,
+                 clone_samples: int | None = None):
         """``backend`` (``cpu`` or ``warp``) steps the physics; ``device`` holds the environment's math, the policy and
         PPO. Neither is part of the run's config: a run may resume on another machine. A resumed run keeps its own
-        config but for ``total_samples``, which extends (or sets) its budget when given.
+        config but for ``total_samples``, which extends (or sets) its budget when given, and ``clone_samples``, which
+        lengthens its reference cloning while PPO has not started (a cloning longer than a session goes on in the
+        next; both budgets count samples, so the run's config.json is rewritten with them).
 
         Under torchrun (``learning.distributed``) each of the W ranks runs ``cfg.env.num_envs`` environments on its
         share of the robots, with its own environment seed; an iteration then holds W times the samples, and
@@ -121,6 +124,16 @@ class Trainer:
             cfg = TrainConfig.from_dict(data["config"])
             if total_samples is not None:
                 cfg.total_samples = total_samples
+            if clone_samples is not None:
+                done = data["progress"]["samples"]
+                if not data["progress"].get("cloning", False):
+                    raise MetalocoError(f"{self.run_dir} has started PPO (or never cloned): its cloning cannot go on")
+                if clone_samples < done:
+                    raise MetalocoError(f"{self.run_dir} has cloned {done} samples already; a longer cloning needs "
+                                        f"more than that, got {clone_samples}")
+                cfg.cloning.samples = clone_samples
+        elif clone_samples is not None:
+            raise MetalocoError("clone_samples lengthens a resumed run's cloning; a new run sets cfg.cloning.samples")
         elif self.checkpoint_path.exists():
             raise MetalocoError(f"{self.run_dir} already holds a run; pass --resume to continue it or choose --out")
         self.cfg = cfg
@@ -147,6 +160,8 @@ class Trainer:
             self.wall_time = progress["wall_time"]
             if self.world.main:
                 self._truncate_metrics(self.iteration)
+                if total_samples is not None or clone_samples is not None:
+                    _write_json(self.run_dir / "config.json", {"code_version": __version__, **cfg.to_dict()})
         elif self.world.main:
             self.run_dir.mkdir(parents=True, exist_ok=True)
             _write_json(self.run_dir / "config.json", {"code_version": __version__, **cfg.to_dict()})
