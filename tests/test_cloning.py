@@ -25,6 +25,7 @@ from metaloco.learning.cloning import (
     TeacherLabels,
     cloned_gaits,
     reference_weights,
+    teachable_lateral,
     teacher_knowledge,
 )
 from metaloco.learning.policies import ActorCritic
@@ -236,6 +237,29 @@ def test_a_run_takes_its_layout_teachers_knowledge_from_its_checkpoint(tmp_path)
     run_cfg.init_from = None
     with pytest.raises(MetalocoError, match="layout_teacher teaches beside a warm start"):
         Trainer(run_cfg, tmp_path / "run2", log_tensorboard=False)
+
+
+def test_without_reference_lateral_the_layouts_of_a_teacher_without_a_lateral_input_are_commanded_none(tmp_path):
+    """``CloningConfig.reference_lateral`` False: while cloning lasts, robots whose layout a teacher knows but none that
+    takes lateral commands get no lateral speed (their rows would learn the reference); PPO's commands have it."""
+    lateral_env = EnvConfig(observation="joystick", joystick=replace(JOYSTICK, vy_range=(-0.3, 0.3)))
+    policy = ActorCritic(preset("smoke").policy, lateral_env.obs_dim, 12)
+    knees_back, trot_env = teacher_knowledge(lateral_env, {"back"}), EnvConfig()
+    teachers = (Teacher(policy, lateral_env, knees_back), Teacher(policy, trot_env, teacher_knowledge(
+        trot_env, {"back", "facing"})))
+    allowed = {"back": True, "facing": False, "forward": True, "apart": True}  # the last two: no teacher knows them
+    assert teachable_lateral(teachers).tolist() == [allowed[name] for name in LAYOUT_NAMES]
+    assert teachable_lateral((Teacher(policy, trot_env),)).tolist() == [False] * len(LAYOUT_NAMES)
+    assert ReferenceCloning(policy, CloningConfig(), teachers).lateral_layouts is None  # the default: the reference
+    cfg = _cloning_cfg(1, 0)
+    save_checkpoint(tmp_path / "warm.pt", ActorCritic(cfg.policy, cfg.env.obs_dim, 12), None, cfg, [GO1],
+                    {"iteration": 0, "samples": 0, "wall_time": 0.0})
+    run_cfg = _cloning_cfg(2, 1, tmp_path / "warm.pt")
+    run_cfg.cloning.reference_lateral = False
+    trainer = Trainer(run_cfg, tmp_path / "run", log_tensorboard=False)
+    assert trainer.env.lateral_layouts.tolist() == [name != "back" for name in LAYOUT_NAMES]  # a trot without vy
+    trainer.train(progress=False)
+    assert trainer.env.lateral_layouts is None  # PPO's iteration lifted it
 
 
 def _cloning_cfg(iterations: int, cloning_iterations: int, init_from=None) -> TrainConfig:

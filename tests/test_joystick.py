@@ -17,7 +17,7 @@ from metaloco.deploy.controller import Controller, state_from_qpos_qvel
 from metaloco.deploy.export import export_onnx
 from metaloco.envs.config import EnvConfig, JoystickConfig, RandomizationConfig, RewardSigmas, obs_dim
 from metaloco.envs.joystick import STAND, draw_commands
-from metaloco.envs.locomotion import LocomotionEnv
+from metaloco.envs.locomotion import LAYOUT_NAMES, LocomotionEnv
 from metaloco.learning.checkpoint import save_checkpoint
 from metaloco.learning.policies import ActorCritic, grow_observation
 from metaloco.motion.gait import GAIT_NAMES, GAITS, start_clock, switch_due
@@ -356,6 +356,42 @@ def test_drawn_commands_follow_the_shares_and_the_old_draws_are_unchanged():
     assert torch.equal(vx, -0.5 + 1.5 * torch.rand(100, generator=fresh))
     assert torch.equal(wz, -0.3 + 0.6 * torch.rand(100, generator=fresh))
     assert (vy == 0).all() and (gait == gait_index("trot")).all()
+
+
+def test_rows_without_lateral_commands_draw_everything_else_alike_and_stand_where_only_vy_moved():
+    gen = torch.Generator()
+
+    def uniform(n, lo, hi):
+        return lo + (hi - lo) * torch.rand(n, generator=gen)
+
+    cfg = preset("laptop_joystick").env
+    lateral = torch.arange(2000) % 2 == 0
+    gen.manual_seed(4)
+    free = draw_commands(cfg, 2000, uniform)
+    gen.manual_seed(4)
+    vx, vy, wz, gait = draw_commands(cfg, 2000, uniform, lateral=lateral)
+    assert (vy[~lateral] == 0).all() and torch.equal(vy[lateral], free[1][lateral])
+    # a row left below the standing threshold without its lateral speed stands (its command zeroed); every other row
+    # keeps its command and gait
+    below = cfg.joystick.stand_below
+    stands = ~lateral & (free[0].abs() < below) & (free[2].abs() < below) & (free[3] != STAND)
+    assert stands.sum() > 20 and (gait[stands] == STAND).all() and (vx[stands] == 0).all() and (wz[stands] == 0).all()
+    assert all(torch.equal(a[~stands], b[~stands]) for a, b in zip((vx, wz, gait), (free[0], free[2], free[3])))
+    # the environment draws by the layout of the robot a command is for
+    joystick = replace(cfg.joystick, vy_range=(0.25, 0.25), zero_share=(0.0, 0.0, 0.0), stand_share=0.0,
+                       gait_share=0.0, change_share=1.0)
+    env = LocomotionEnv([GO1, load_template("anymal_c")], EnvConfig(
+        num_envs=4, threads=1, observation="joystick", joystick=joystick, v_cmd_range=(0.25, 0.25), episode_length=6),
+        robot_assignment=[0, 1, 0, 1])
+    env.restrict_lateral(torch.tensor([name == "back" for name in LAYOUT_NAMES]))
+    env.reset()
+    for _ in range(7):  # a command change inside the episode, then restarts
+        assert env.cmd.vy.tolist() == [0.25, 0.0, 0.25, 0.0]
+        env.step(torch.zeros(4, 12))
+    env.restrict_lateral(None)
+    env.reset()
+    assert env.cmd.vy.tolist() == [0.25] * 4
+    env.close()
 
 
 def test_training_commands_change_inside_episodes():

@@ -35,13 +35,17 @@ Uniform = Callable[[int, float, float], torch.Tensor]
 STAND = gait_index("stand")
 
 
-def draw_commands(cfg: EnvConfig, k: int, uniform: Uniform, change: bool = False) -> tuple[torch.Tensor, ...]:
+def draw_commands(cfg: EnvConfig, k: int, uniform: Uniform, change: bool = False,
+                  lateral: torch.Tensor | None = None) -> tuple[torch.Tensor, ...]:
     """``k`` commands ``(vx, vy, wz, gait)`` (gait: long indices into ``GAIT_NAMES``), before the reach rule;
-    ``change``: drawn inside episodes (``JoystickConfig.stop_share``)."""
+    ``change``: drawn inside episodes (``JoystickConfig.stop_share``); ``lateral`` (k,) bool: the rows that may have a
+    lateral speed (None: all), the others have none (the standing rule then reads the command they get)."""
     j = cfg.joystick
     stand_share = j.stop_share if change and j.stop_share is not None else j.stand_share
     vx, wz = uniform(k, *cfg.v_cmd_range), uniform(k, *cfg.w_cmd_range)
     vy = uniform(k, *j.vy_range) if j.vy_range != (0.0, 0.0) else torch.zeros_like(vx)
+    if lateral is not None:
+        vy = torch.where(lateral, vy, 0.0)
     if any(j.zero_share):
         vx, vy, wz = (torch.where(uniform(k, 0.0, 1.0) < share, 0.0, axis) if share > 0 else axis
                       for axis, share in zip((vx, vy, wz), j.zero_share))

@@ -146,6 +146,7 @@ class LocomotionEnv:
         self.prev_action = torch.zeros(n, ACTION_DIM, device=dev)
         self.prev_targets = self.action_offset.clone()
         self.cmd = Command.zeros(n, dev)
+        self.lateral_layouts: torch.Tensor | None = None  # restrict_lateral
         self.pending_gait = torch.full((n,), -1, dtype=torch.long, device=dev)  # a gait waiting for a switch point
         self.change_step = torch.full((n,), -1, dtype=torch.long, device=dev)  # when each episode's command changes
         self.gravity_dir = torch.tensor([0.0, 0.0, -1.0], device=dev).expand(n, 3).clone()
@@ -231,7 +232,7 @@ class LocomotionEnv:
         cfg = self.cfg
         due = (self.step_count == self.change_step).nonzero().squeeze(-1)
         if len(due):
-            vx, vy, wz, gait = draw_commands(cfg, len(due), self._uniform, change=True)
+            vx, vy, wz, gait = draw_commands(cfg, len(due), self._uniform, change=True, lateral=self._lateral(due))
             self.change_commands(due, vx, wz, vy, self._reachable_gait(due, vx, vy, gait))
         waiting = (self.pending_gait >= 0).nonzero().squeeze(-1)
         switched = waiting[:0]
@@ -246,6 +247,16 @@ class LocomotionEnv:
                 self._reanchor(switched, *zero_if_standing(target, vx, vy, c.wz), target)
                 self.pending_gait[switched] = -1
         return torch.cat((due, switched))
+
+    def restrict_lateral(self, layouts: torch.Tensor | None) -> None:
+        """From the next command drawn on, only robots of ``layouts`` ((len(LAYOUT_NAMES),) bool) get lateral speeds;
+        None: every robot (reference cloning sets it while it lasts, ``CloningConfig.reference_lateral``)."""
+        self.lateral_layouts = None if layouts is None else layouts.to(self.device)
+
+    def _lateral(self, ids: torch.Tensor) -> torch.Tensor | None:
+        """(len(ids),) bool: which of slots ``ids`` may be commanded a lateral speed (None: all), by the layout of the
+        robot their next command is for."""
+        return None if self.lateral_layouts is None else self.lateral_layouts[self.robot_layout[self.env_robot[ids]]]
 
     def _reachable_gait(self, ids: torch.Tensor, vx: torch.Tensor, vy: torch.Tensor,
                         gait: torch.Tensor) -> torch.Tensor:
@@ -362,7 +373,7 @@ class LocomotionEnv:
         """Commands and gait clocks for episodes about to start in slots ``ids``, from the base at the origin."""
         k = len(ids)
         if self.fixed_commands is None:
-            vx, vy, wz, gait = draw_commands(self.cfg, k, self._uniform)
+            vx, vy, wz, gait = draw_commands(self.cfg, k, self._uniform, lateral=self._lateral(ids))
             if self.curriculum is not None:  # terrain slots walk fast enough to reach their feature
                 slow = ~self.curriculum.on_flat(ids) & (vx.abs() < self.cfg.terrain.min_speed)
                 vx = torch.where(slow, self.cfg.terrain.min_speed * torch.where(vx < 0, -1.0, 1.0), vx)

@@ -82,6 +82,11 @@ class CloningConfig:
     # they label in cloning (module docstring): the teachers kept beside PPO, as the reference is. 0: they teach in
     # cloning only.
     teacher_weight: float = 0.0
+    # True: rows with a lateral command that the teacher knowing their layout cannot take (its observation has none)
+    # learn the reference, as rows no teacher knows do. False: while cloning lasts, robots of such layouts are
+    # commanded no lateral speed (``teachable_lateral``), so their gaits learn from their teacher alone (module
+    # docstring).
+    reference_lateral: bool = True
 
 
 def cloned_gaits(cfg: CloningConfig, warm_started: bool) -> torch.Tensor:
@@ -107,6 +112,22 @@ def teacher_knowledge(env: EnvConfig, layouts: set[str]) -> torch.Tensor:
     if joystick.stand_share > 0 and joystick.stand_below > 0:
         gaits.add("stand")
     return torch.tensor([[layout in layouts and gait in gaits for gait in GAIT_NAMES] for layout in LAYOUT_NAMES])
+
+
+def teachable_lateral(teachers: tuple[Teacher, ...]) -> torch.Tensor:
+    """(len(LAYOUT_NAMES),) bool: the leg layouts whose rows may be commanded a lateral speed while cloning without
+    leaving their labels to the reference: those a teacher with a lateral input knows, and those no teacher knows
+    (they learn the reference anyway)."""
+    def knows(t: Teacher) -> torch.Tensor:
+        return torch.ones(len(LAYOUT_NAMES), dtype=torch.bool) if t.knows is None else t.knows.cpu().any(-1)
+
+    known = torch.zeros(len(LAYOUT_NAMES), dtype=torch.bool)
+    lateral = torch.zeros(len(LAYOUT_NAMES), dtype=torch.bool)
+    for t in teachers:
+        known |= knows(t)
+        if t.knows_lateral:
+            lateral |= knows(t)
+    return lateral | ~known
 
 
 @dataclass
@@ -213,6 +234,8 @@ class ReferenceCloning:
         self.student_share = cfg.student_share
         cloned = cloned_gaits(cfg, bool(teachers)).to(policy.log_std.device)
         self.labels = TeacherLabels(teachers, cloned, cfg.teachers_first)
+        # the layouts the run's environment may command lateral speeds while cloning lasts (None: every layout)
+        self.lateral_layouts = None if cfg.reference_lateral else teachable_lateral(teachers)
         self.label_errors = torch.zeros(2, len(LAYOUT_NAMES), device=policy.log_std.device)
 
     @torch.no_grad()

@@ -192,6 +192,8 @@ class Trainer:
             raise MetalocoError(f"{sources} is not the policy this run began learning from (it changed since); "
                                 "restore it to resume, or start a new run")
         self.cloning = ReferenceCloning(self.policy, cfg.cloning, teachers, self.world) if cloning else None
+        if self.cloning is not None:
+            self.env.restrict_lateral(self.cloning.lateral_layouts)
         if self.cloning is not None and not resume:  # cloning fits at the configured rate; the adaptive one is PPO's
             for group in self.ppo.optimizer.param_groups:
                 group["lr"] = cfg.ppo.learning_rate
@@ -233,6 +235,7 @@ class Trainer:
                 cloning = self.cloning is not None and self.samples < cfg.cloning.samples
                 if self.cloning is not None and not cloning:  # PPO's first iteration, without cloning's momenta
                     self.ppo.reset_optimizer()
+                    self.env.restrict_lateral(None)
                     self.cloning = None
                 collect = self.cloning.collect if cloning else partial(collect_rollout, self.policy,
                                                                           reference_term=self.reference_term)
