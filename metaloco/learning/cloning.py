@@ -38,6 +38,11 @@ statistics refitted (``TrainConfig.refit_normalizer``) and a student share of 0.
 knees-back rows' stayed at 0.0015-0.0024 and the other layouts' fell to 0.024-0.036, on the training robots: the
 student does not fit them there either; twice the samples (v41, 6 M) brought them to 0.016-0.021 and the other
 layouts' trot on the field's test robots from 0.700 / 0.675 to 0.875 / 0.850 of the episodes at 0.2 / 0.5 m/s.
+Twice that again (v42, 12 M) brought the error to 0.010-0.013 and the field rows nowhere (each within 0.1 of v41's).
+Split by labeller, the largest error of v42's rollouts is on the other layouts' trot rows with a lateral command,
+which the layout teacher (no lateral input) leaves to the reference: 0.034-0.130, against 0.011-0.015 on the rows it
+labels. ``CloningConfig.reference_lateral`` False commands those layouts no lateral speed while cloning lasts
+(``teachable_lateral``, ``LocomotionEnv.restrict_lateral``), so their trot has one teacher.
 """
 
 from __future__ import annotations
