@@ -129,8 +129,8 @@ class Trainer:
                 if not data["progress"].get("cloning", False):
                     raise MetalocoError(f"{self.run_dir} has started PPO (or never cloned): its cloning cannot go on")
                 if clone_samples < done:
-                    raise MetalocoError(f"{self.run_dir} has cloned {done} samples already; a cloning to go on needs at least "
-                                        f"that, got {clone_samples}")
+                    raise MetalocoError(f"{self.run_dir} has cloned {done} samples already; a cloning to go on "
+                                        f"needs at least that, got {clone_samples}")
                 cfg.cloning.samples = clone_samples
         elif clone_samples is not None:
             raise MetalocoError("clone_samples lengthens a resumed run's cloning; a new run sets cfg.cloning.samples")
