@@ -217,6 +217,17 @@ def test_a_layout_teacher_labels_the_layouts_the_warm_start_never_trained_on():
         for row, name in enumerate(expected):
             scale = float(taught[name][:, row].abs().max())
             assert torch.allclose(storage.actions[:, row], taught[name][:, row], atol=1e-6 * scale, rtol=0), (row, name)
+        # the label error by labeller: Go1's rows 0 and 2 and ANYmal-C's row 1 are a teacher's, row 3 the reference's
+        with torch.no_grad():
+            error = ((policy.sequence(storage.obs, policy.initial_state(4), storage.starts)[0] - storage.actions) ** 2
+                     ).mean(-1)
+        losses = cloning.update(storage, torch.optim.SGD(policy.parameters(), lr=0.0), PPOConfig(sequence_length=6))
+        by_teacher = {"back": [row for row, name in enumerate(expected) if name != "reference" and row % 2 == 0],
+                      "facing": [row for row, name in enumerate(expected) if name != "reference" and row % 2 == 1]}
+        for layout, rows in by_teacher.items():
+            assert losses[f"label_error/{layout}/teacher"] == pytest.approx(float(error[:, rows].mean()), rel=1e-4)
+        assert losses["label_error/facing/reference"] == pytest.approx(float(error[:, 3].mean()), rel=1e-4)
+        assert ("label_error/back/reference" in losses) == (expected[2] == "reference")
     env.close()
 
 
@@ -379,10 +390,12 @@ def test_the_student_share_executes_the_students_action_and_labels_it_by_the_tea
     # the update reports the rollout's label error by layout, before it fits: rows 0 and 2 step the Go1 (knees
     # back), row 1 ANYmal-C (knees facing)
     losses = cloning.update(storage, torch.optim.Adam(policy.parameters()), PPOConfig(sequence_length=6))
-    assert [k for k in losses if k.startswith("label_error/")] == ["label_error/back", "label_error/facing"]
+    assert [k for k in losses if k.startswith("label_error/")] == [
+        "label_error/back", "label_error/back/reference", "label_error/facing", "label_error/facing/reference"]
     error = ((student - storage.actions) ** 2).mean(-1)
     assert losses["label_error/back"] == pytest.approx(float(error[:, [0, 2]].mean()), rel=1e-4)
     assert losses["label_error/facing"] == pytest.approx(float(error[:, 1].mean()), rel=1e-4)
+    assert losses["label_error/facing/reference"] == losses["label_error/facing"]  # no teacher: the reference labels
     env.close()
     with pytest.raises(MetalocoError, match="student_share must be a share"):
         ReferenceCloning(policy, CloningConfig(student_share=2.0))

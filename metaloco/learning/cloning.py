@@ -241,7 +241,8 @@ class ReferenceCloning:
         self.labels = TeacherLabels(teachers, cloned, cfg.teachers_first)
         # the layouts the run's environment may command lateral speeds while cloning lasts (None: every layout)
         self.lateral_layouts = None if cfg.reference_lateral else teachable_lateral(teachers)
-        self.label_errors = torch.zeros(2, len(LAYOUT_NAMES), device=policy.log_std.device)
+        # the last rollout's squared label errors and steps, by labeller (the reference, a teacher) and layout
+        self.label_errors = torch.zeros(2, 2, len(LAYOUT_NAMES), device=policy.log_std.device)
 
     @torch.no_grad()
     def collect(self, env, storage: RolloutStorage, obs: torch.Tensor, state: torch.Tensor, starts: torch.Tensor,
@@ -250,13 +251,14 @@ class ReferenceCloning:
         returns where the environments now stand, as ``runner.collect_rollout`` does."""
         std = torch.exp(self.policy.log_std)
         by_student = (torch.rand(env.num_envs, device=obs.device) < self.student_share)[:, None]
-        errors = torch.zeros(2, len(LAYOUT_NAMES), device=obs.device)  # squared error sums and steps, by layout
+        errors = torch.zeros_like(self.label_errors)
         for _ in range(storage.steps):
             state = state * (~starts).float()[:, None]
             mean, value, next_state = self.policy.step(obs, state)
-            label, _ = self.labels(env, obs, starts)
-            errors[0].index_add_(0, env.slot_layout, ((mean - label) ** 2).mean(-1))
-            errors[1].index_add_(0, env.slot_layout, torch.ones_like(value))
+            label, taught = self.labels(env, obs, starts)
+            group = taught.long() * len(LAYOUT_NAMES) + env.slot_layout  # (labeller, layout) flattened
+            errors[0].view(-1).index_add_(0, group, ((mean - label) ** 2).mean(-1))
+            errors[1].view(-1).index_add_(0, group, torch.ones_like(value))
             executed = torch.where(by_student, mean, label)
             next_obs, reward, done, info = env.step(executed + std * torch.randn_like(label))
             timeout = info["timeout"]
@@ -275,7 +277,8 @@ class ReferenceCloning:
     def update(self, storage: RolloutStorage, optimizer: torch.optim.Optimizer, ppo: PPOConfig) -> dict[str, float]:
         """Fit the actor's mean to the stored labels and the critic to the returns (mean squared errors), with the
         PPO update's epochs, minibatches, sequences and gradient clipping; returns the losses and, by leg layout,
-        the collected rollout's label error before the fit (``label_error/<layout>``: mean squared, per joint)."""
+        the collected rollout's label error before the fit (``label_error/<layout>``: mean squared, per joint), and
+        split by labeller (``label_error/<layout>/teacher`` and ``.../reference``)."""
         batch = storage.sequences(ppo.sequence_length)
         n_seq = batch.state0.shape[0]
         per_mb = max(1, n_seq // ppo.minibatches)
@@ -298,6 +301,11 @@ class ReferenceCloning:
         losses = {k: v / max(n_updates, 1) for k, v in totals.items()}
         # the rollout's label error by layout (the student's mean against its label on the states it collected),
         # pooled over ranks so that every rank reports the same layouts
-        errors, steps = self.world.all_sum(self.label_errors).tolist()
-        losses.update({f"label_error/{name}": error / n for name, error, n in zip(LAYOUT_NAMES, errors, steps) if n})
+        errors, steps = self.world.all_sum(self.label_errors)
+        for k, name in enumerate(LAYOUT_NAMES):
+            if steps[:, k].sum() > 0:
+                losses[f"label_error/{name}"] = float(errors[:, k].sum() / steps[:, k].sum())
+            for labeller, by in (("reference", 0), ("teacher", 1)):
+                if steps[by, k] > 0:
+                    losses[f"label_error/{name}/{labeller}"] = float(errors[by, k] / steps[by, k])
         return losses
