@@ -14,7 +14,7 @@ from typer.testing import CliRunner
 from metaloco import MetalocoError
 from metaloco.cli import app
 from metaloco.config import TrainConfig, preset
-from metaloco.envs.config import EnvConfig, JoystickConfig
+from metaloco.envs.config import EnvConfig, JoystickConfig, RandomizationConfig
 from metaloco.envs.locomotion import LAYOUT_NAMES, LocomotionEnv
 from metaloco.learning.checkpoint import load_checkpoint, save_checkpoint
 from metaloco.learning.cloning import (
@@ -79,6 +79,28 @@ def test_a_played_back_stand_reference_keeps_the_robots_standing_where_they_are(
     env.close()
 
 
+def test_the_weight_borne_reference_stands_at_its_height_where_the_plain_one_sinks():
+    """Played back, the stand's joint angles sink under the robot's weight; with the offsets that make the legs carry
+    it (``CloningConfig.weight_borne``) the base holds its nominal height, knees back and knees facing alike."""
+    heights = {}
+    for weight_borne in (False, True):
+        env = _env(2, randomization=RandomizationConfig(enabled=False))
+        env.set_commands(torch.zeros(2), torch.zeros(2), gait=torch.tensor([gait_index("stand")] * 2))
+        env.reset()
+        for _ in range(100):  # 2 s
+            env.step(env.reference_action(weight_borne))
+        heights[weight_borne] = env.qpos[:, 2] - env.params.nominal_height
+        env.close()
+    assert (heights[False] < -0.02).all()  # Go1 and ANYmal-C 2.8 cm below their height
+    assert (heights[True].abs() < 0.2 * heights[False].abs()).all()  # 0.07 and 0.47 cm above it
+    labels = TeacherLabels((), torch.ones(len(GAIT_NAMES), dtype=torch.bool), weight_borne=True)
+    env = _env(2, randomization=RandomizationConfig(enabled=False))
+    obs = env.reset()
+    label, taught = labels(env, obs, torch.ones(2, dtype=torch.bool))
+    assert torch.equal(label, env.reference_action(True)) and not taught.any()
+    env.close()
+
+
 def test_an_action_of_another_convention_sets_the_same_joint_targets_on_every_layout():
     env = _env(2, swing_offset=(0.0, 0.24, -0.52))
     env.reset()
@@ -108,7 +130,7 @@ def _record_references(env: LocomotionEnv) -> list[torch.Tensor]:
     """The list that every ``env.reference_action()`` from now on is appended to."""
     played = []
     reference_action = env.reference_action
-    env.reference_action = lambda: played.append(reference_action()) or played[-1]
+    env.reference_action = lambda *args: played.append(reference_action(*args)) or played[-1]
     return played
 
 

@@ -1,15 +1,24 @@
 """Gait planner, leg kinematics and the reference motion generator."""
 
+import dataclasses
 import math
 import subprocess
 import sys
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 import torch
 
 from metaloco.motion.gait import GAITS, get_gait
-from metaloco.motion.reference import Command, ReferenceGenerator, base_pose, feet_in_base, reference_joint_angles
+from metaloco.motion.reference import (
+    Command,
+    ReferenceGenerator,
+    base_pose,
+    feet_in_base,
+    gravity_offsets,
+    reference_joint_angles,
+)
 from metaloco.robots.batch import RobotTensors
 from metaloco.robots.generator import generate_robots
 from metaloco.robots.kinematics import leg_fk, leg_ik
@@ -151,3 +160,23 @@ def test_reference_cli_writes_arrays_and_plot(tmp_path):
     assert data["t"].shape == (100,) and data["feet_pos"].shape == (100, 4, 3)
     assert data["joint_pos"].shape == (100, 12) and data["contact"].shape == (100, 4)
     assert plot.stat().st_size > 10_000
+
+
+def test_gravity_offsets_are_the_joint_torques_of_the_stance_feet_carrying_the_weight_over_kp():
+    """A leg with equal links bent symmetrically (thigh theta, calf -2 theta) has its foot under the thigh joint: the
+    weight's share m g / n loads the calf by (m g / n) l sin(theta), the thigh not at all, the abduction by its lateral
+    offset d; divided by kp, the knee's target lies that far toward extension."""
+    robots = RobotTensors.from_specs([load_template("go1")])
+    link, theta, mass, kp = 0.2, 0.6, 12.0, 30.0
+    robots = dataclasses.replace(robots, thigh_length=torch.tensor([link]), calf_length=torch.tensor([link]),
+                                 mass=torch.tensor([mass]), kp=torch.tensor([kp]))
+    q = torch.tensor([0.0, theta, -2 * theta] * 4)[None]
+    d = robots.hip_offset[0]  # signed: left +, right -
+    for contact, n in (([1.0, 1.0, 1.0, 1.0], 4), ([1.0, 0.0, 0.0, 1.0], 2)):
+        offsets = gravity_offsets(robots, SimpleNamespace(contact=torch.tensor([contact])), q).reshape(4, 3)
+        share = mass * 9.81 / n
+        for leg, on in enumerate(contact):
+            expected = torch.tensor([-share * float(d[leg]), 0.0, share * link * math.sin(theta)]) * on / kp
+            assert torch.allclose(offsets[leg], expected, atol=1e-6), (contact, leg)
+    flight = gravity_offsets(robots, SimpleNamespace(contact=torch.zeros(1, 4)), q)
+    assert torch.equal(flight, torch.zeros(1, 12))  # nothing carries a robot in the air

@@ -45,6 +45,7 @@ from metaloco.motion.reference import (
     Reference,
     ReferenceGenerator,
     gait_index,
+    gravity_offsets,
     limit_to_reach,
     reachable_speeds,
     reference_joint_angles,
@@ -463,14 +464,18 @@ class LocomotionEnv:
         return (self.prev_targets - zero) / source.action_scale  # the targets the last step set, in its terms
 
     @torch.inference_mode()
-    def reference_action(self) -> torch.Tensor:
+    def reference_action(self, weight_borne: bool = False) -> torch.Tensor:
         """The action (B, 12) whose joint targets are the reference's own joint angles (leg IK of its feet) at the
         time they act, one policy step from now: the reference played back with no policy (reference cloning,
-        ``benchmarks/reference_playback.py``)."""
+        ``benchmarks/reference_playback.py``); ``weight_borne``: with the offsets that make its stance legs carry the
+        robot's weight (``reference.gravity_offsets``)."""
         tau = (self.step_count - self.anchor_step).float() * self.cfg.policy_dt + self.cfg.policy_dt
         everyone = torch.arange(self.num_envs, device=self.device)
         ref = self.reference(self.params, self.cmd, tau, self._ground_query(everyone))
-        return (reference_joint_angles(self.params, ref) - self._targets_at_zero()) / self.cfg.action_scale
+        targets = reference_joint_angles(self.params, ref)
+        if weight_borne:
+            targets = targets + gravity_offsets(self.params, ref, targets)
+        return (targets - self._targets_at_zero()) / self.cfg.action_scale
 
     # ---- step ---------------------------------------------------------------------------------------
     @torch.inference_mode()

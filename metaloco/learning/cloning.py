@@ -92,6 +92,10 @@ class CloningConfig:
     # commanded no lateral speed (``teachable_lateral``), so their gaits learn from their teacher alone (module
     # docstring).
     reference_lateral: bool = True
+    # The reference's labels (in cloning and in PPO's reference term) with the PD target offsets that make its stance
+    # legs carry the robot's weight (``reference.gravity_offsets``); False: its joint angles alone, which a PD
+    # joint holds only under a load's deflection (played back, the stand sinks 1.6-1.9 cm).
+    weight_borne: bool = False
 
 
 def cloned_gaits(cfg: CloningConfig, warm_started: bool) -> torch.Tensor:
@@ -176,8 +180,10 @@ class TeacherLabels:
     index), every row with ``teachers_first``. Each teacher keeps its recurrent state from step to step, cleared
     where a meta-episode starts, as the policy's is."""
 
-    def __init__(self, teachers: tuple[Teacher, ...], cloned: torch.Tensor, teachers_first: bool = False):
+    def __init__(self, teachers: tuple[Teacher, ...], cloned: torch.Tensor, teachers_first: bool = False,
+                 weight_borne: bool = False):
         self.teachers, self.cloned, self.teachers_first = teachers, cloned, teachers_first
+        self.weight_borne = weight_borne  # CloningConfig.weight_borne
         self.states: list[torch.Tensor] | None = None
         self.prev_action_at: slice | None = None  # where the observation holds the previous action
 
@@ -188,7 +194,7 @@ class TeacherLabels:
             self.states = [torch.zeros(env.num_envs, t.policy.actor_state_size, device=obs.device)
                            for t in self.teachers]
         keep = (~starts).float()[:, None]
-        label = env.reference_action()
+        label = env.reference_action(self.weight_borne)
         free = torch.ones_like(starts) if self.teachers_first else ~self.cloned[env.cmd.gait]
         taught = torch.zeros_like(starts)
         for k, teacher in enumerate(self.teachers):
@@ -215,14 +221,16 @@ class ReferenceTerm:
     gait's weight (``reference_weights``), and, given ``teachers`` (a ``TeacherLabels``), the teachers' actions on
     the rows they label, at ``teacher_weight`` (``CloningConfig.teacher_weight``)."""
 
-    def __init__(self, gait_weights: torch.Tensor, teachers: TeacherLabels | None = None, teacher_weight: float = 0.0):
+    def __init__(self, gait_weights: torch.Tensor, teachers: TeacherLabels | None = None, teacher_weight: float = 0.0,
+                 weight_borne: bool = False):
         self.gait_weights, self.teachers, self.teacher_weight = gait_weights, teachers, teacher_weight
+        self.weight_borne = weight_borne  # CloningConfig.weight_borne (with teachers, their TeacherLabels has it)
 
     def __call__(self, env, obs: torch.Tensor, starts: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(B, A) labels and (B,) their weights."""
         weights = self.gait_weights[env.cmd.gait]
         if self.teachers is None:
-            return env.reference_action(), weights
+            return env.reference_action(self.weight_borne), weights
         label, taught = self.teachers(env, obs, starts)
         return label, torch.where(taught, torch.full_like(weights, self.teacher_weight), weights)
 
@@ -238,7 +246,7 @@ class ReferenceCloning:
             raise MetalocoError(f"cloning's student_share must be a share in [0, 1], got {cfg.student_share}")
         self.student_share = cfg.student_share
         cloned = cloned_gaits(cfg, bool(teachers)).to(policy.log_std.device)
-        self.labels = TeacherLabels(teachers, cloned, cfg.teachers_first)
+        self.labels = TeacherLabels(teachers, cloned, cfg.teachers_first, cfg.weight_borne)
         # the layouts the run's environment may command lateral speeds while cloning lasts (None: every layout)
         self.lateral_layouts = None if cfg.reference_lateral else teachable_lateral(teachers)
         # the last rollout's squared label errors and steps, by labeller (the reference, a teacher) and layout

@@ -201,9 +201,9 @@ class Trainer:
         if cfg.ppo.reference_coef > 0:
             warm_started = cfg.init_from is not None
             labels = (TeacherLabels(teachers, cloned_gaits(cfg.cloning, warm_started).to(self.device),
-                                    cfg.cloning.teachers_first) if teacher_term else None)
+                                    cfg.cloning.teachers_first, cfg.cloning.weight_borne) if teacher_term else None)
             self.reference_term = ReferenceTerm(reference_weights(cfg.cloning, cfg.ppo, warm_started).to(self.device),
-                                                labels, cfg.cloning.teacher_weight)
+                                                labels, cfg.cloning.teacher_weight, cfg.cloning.weight_borne)
         self.writer = None
         if log_tensorboard and self.world.main:
             from torch.utils.tensorboard import SummaryWriter

@@ -23,6 +23,8 @@ class RobotTensors:
     foot_stance: torch.Tensor  # (R, 4, 3) foot centres in the base frame at the stance pose
     stance_pose: torch.Tensor  # (R, 12)
     knee: torch.Tensor  # (R, 4) each leg's knee direction: -1 backward, +1 forward (spec.KNEE_LAYOUTS)
+    mass: torch.Tensor  # (R,) kg, the whole robot's
+    kp: torch.Tensor  # (R,) N m / rad, the joints' PD stiffness
 
     @classmethod
     def from_specs(cls, robots: list[RobotSpec], device: torch.device | str = "cpu") -> RobotTensors:
@@ -40,6 +42,8 @@ class RobotTensors:
             foot_stance=t([r.foot_stance_positions() for r in robots]),
             stance_pose=t([list(r.stance_pose) for r in robots]),
             knee=t([list(r.knees) for r in robots]),
+            mass=t([r.total_mass for r in robots]),
+            kp=t([r.kp for r in robots]),
         )
 
     @property
