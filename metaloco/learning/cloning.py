@@ -42,7 +42,9 @@ Twice that again (v42, 12 M) brought the error to 0.010-0.013 and the field rows
 Split by labeller, the largest error of v42's rollouts is on the other layouts' trot rows with a lateral command,
 which the layout teacher (no lateral input) leaves to the reference: 0.034-0.130, against 0.011-0.015 on the rows it
 labels. ``CloningConfig.reference_lateral`` False commands those layouts no lateral speed while cloning lasts
-(``teachable_lateral``, ``LocomotionEnv.restrict_lateral``), so their trot has one teacher.
+(``teachable_lateral``, ``LocomotionEnv.restrict_lateral``), so their trot has one teacher: in v44 (v41's recipe
+with it) their label error on the teacher's rows fell to 0.007-0.010 and their trot survived 1.000 / 0.925 of the
+field's episodes, their other gaits 0.05-0.15 below v41's.
 """
 
 from __future__ import annotations
