@@ -199,8 +199,8 @@ def train(
     clone_samples: int | None = typer.Option(None, help="Samples of reference cloning before PPO, counted in "
                                                         "--samples: the actor learns each gait's reference joint "
                                                         "angles, and the warm start's actions for the trot "
-                                                        "(preset: 0; with --resume, lengthens a cloning that PPO "
-                                                        "has not ended)."),
+                                                        "(preset: 0; with --resume, a new budget for a cloning "
+                                                        "that PPO has not ended, counted in --samples too)."),
     reference_coef: float | None = typer.Option(None, help="Weight of reference cloning's loss kept beside PPO's "
                                                            "on the cloned gaits' rows (preset: 0, PPO alone)."),
     gamma: float | None = typer.Option(None, help="Discount of PPO's returns, in (0, 1) (preset: 0.95, the paper's: "

@@ -289,10 +289,15 @@ def test_without_reference_lateral_the_layouts_of_a_teacher_without_a_lateral_in
                     {"iteration": 0, "samples": 0, "wall_time": 0.0})
     run_cfg = _cloning_cfg(2, 1, tmp_path / "warm.pt")
     run_cfg.cloning.reference_lateral = False
+    run_cfg.total_samples = run_cfg.samples_per_iteration  # stops while cloning
     trainer = Trainer(run_cfg, tmp_path / "run", log_tensorboard=False)
     assert trainer.env.lateral_layouts.tolist() == [name != "back" for name in LAYOUT_NAMES]  # a trot without vy
     trainer.train(progress=False)
-    assert trainer.env.lateral_layouts is None  # PPO's iteration lifted it
+    resumed = Trainer(run_cfg, tmp_path / "run", resume=True, log_tensorboard=False,
+                      total_samples=2 * run_cfg.samples_per_iteration)
+    assert resumed.env.lateral_layouts.tolist() == [name != "back" for name in LAYOUT_NAMES]  # PPO not begun
+    resumed.train(progress=False)
+    assert resumed.env.lateral_layouts is None  # PPO's iteration lifted it
 
 
 def _cloning_cfg(iterations: int, cloning_iterations: int, init_from=None) -> TrainConfig:
@@ -357,8 +362,10 @@ def test_a_run_resumed_mid_cloning_refuses_a_warm_start_that_changed(tmp_path):
     with torch.no_grad():
         policy.actor.mlp[0].weight.add_(1.0)
     save_checkpoint(source, policy, None, cfg, [], {"iteration": 0, "samples": 0, "wall_time": 0.0})
+    config = (run / "config.json").read_text()
     with pytest.raises(MetalocoError, match="is not the policy this run began learning from"):
-        Trainer(_cloning_cfg(1, 3, source), run, resume=True, log_tensorboard=False)
+        Trainer(_cloning_cfg(1, 3, source), run, resume=True, log_tensorboard=False, clone_samples=10 ** 6)
+    assert (run / "config.json").read_text() == config  # a refused resume leaves the run's budgets as they were
 
 
 def test_a_resumed_run_clones_longer_while_ppo_has_not_started(tmp_path):
@@ -378,7 +385,7 @@ def test_a_resumed_run_clones_longer_while_ppo_has_not_started(tmp_path):
         Trainer(_cloning_cfg(2, 2), run, resume=True, log_tensorboard=False, clone_samples=8 * per)
     other = tmp_path / "other"
     Trainer(_cloning_cfg(2, 3), other, log_tensorboard=False).train(progress=False)
-    with pytest.raises(MetalocoError, match="has cloned 4096 samples already"):  # two smoke iterations
+    with pytest.raises(MetalocoError, match=f"has cloned {2 * per} samples already"):
         Trainer(_cloning_cfg(2, 3), other, resume=True, log_tensorboard=False, clone_samples=per)
 
 

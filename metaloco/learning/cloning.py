@@ -91,12 +91,12 @@ class CloningConfig:
     teacher_weight: float = 0.0
     # True: rows with a lateral command that the teacher knowing their layout cannot take (its observation has none)
     # learn the reference, as rows no teacher knows do. False: while cloning lasts, robots of such layouts are
-    # commanded no lateral speed (``teachable_lateral``), so their gaits learn from their teacher alone (module
-    # docstring).
+    # commanded no lateral speed (``teachable_lateral``), so the gaits their teacher knows learn from it alone;
+    # their other gaits lose lateral commands too and learn the reference as before (module docstring).
     reference_lateral: bool = True
     # The reference's labels (in cloning and in PPO's reference term) with the PD target offsets that make its stance
     # legs carry the robot's weight (``reference.gravity_offsets``); False: its joint angles alone, which a PD
-    # joint holds only under a load's deflection (played back, the stand sinks 1.6-1.9 cm).
+    # joint holds only under a load's deflection (played back, the stand sinks 1.5-1.8 cm).
     weight_borne: bool = False
 
 

@@ -107,8 +107,9 @@ class Trainer:
         """``backend`` (``cpu`` or ``warp``) steps the physics; ``device`` holds the environment's math, the policy and
         PPO. Neither is part of the run's config: a run may resume on another machine. A resumed run keeps its own
         config but for ``total_samples``, which extends (or sets) its budget when given, and ``clone_samples``, which
-        lengthens its reference cloning while PPO has not started (a cloning longer than a session goes on in the
-        next; both budgets count samples, so the run's config.json is rewritten with them).
+        sets its reference cloning's budget anew while PPO has not started, no lower than what it cloned (a cloning
+        longer than a session goes on in the next; both budgets count samples, and the run's config.json is
+        rewritten with them).
 
         Under torchrun (``learning.distributed``) each of the W ranks runs ``cfg.env.num_envs`` environments on its
         share of the robots, with its own environment seed; an iteration then holds W times the samples, and
@@ -160,8 +161,6 @@ class Trainer:
             self.wall_time = progress["wall_time"]
             if self.world.main:
                 self._truncate_metrics(self.iteration)
-                if total_samples is not None or clone_samples is not None:
-                    _write_json(self.run_dir / "config.json", {"code_version": __version__, **cfg.to_dict()})
         elif self.world.main:
             self.run_dir.mkdir(parents=True, exist_ok=True)
             _write_json(self.run_dir / "config.json", {"code_version": __version__, **cfg.to_dict()})
@@ -209,6 +208,9 @@ class Trainer:
             from torch.utils.tensorboard import SummaryWriter
 
             self.writer = SummaryWriter(str(self.run_dir / "tb"), purge_step=self.iteration or None)
+        if resume and self.world.main and (total_samples is not None or clone_samples is not None):
+            # new budgets, once every check of the resume has passed (a refused resume leaves the folder as it was)
+            _write_json(self.run_dir / "config.json", {"code_version": __version__, **cfg.to_dict()})
 
     # ---- loop ---------------------------------------------------------------------------------------
     def train(self, progress: bool = True) -> dict:

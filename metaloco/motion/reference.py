@@ -311,7 +311,7 @@ class ReferenceGenerator:
         return torch.where(flies, z, 0.0), torch.where(flies, vz, 0.0)
 
 
-GRAVITY = 9.81  # m/s^2: the flight arc's
+GRAVITY = 9.81  # m/s^2: the flight arc's, and the weight the stance legs carry (gravity_offsets)
 
 
 def feet_in_base(ref: Reference) -> torch.Tensor:
@@ -330,14 +330,14 @@ def reference_joint_angles(robots: RobotTensors, ref: Reference) -> torch.Tensor
     return q.reshape(q.shape[0], 12)
 
 
-def gravity_offsets(robots: RobotTensors, ref: Reference, q: torch.Tensor, gravity: float = 9.81) -> torch.Tensor:
+def gravity_offsets(robots: RobotTensors, ref: Reference, q: torch.Tensor) -> torch.Tensor:
     """PD target offsets (B, 12) that make the reference's stance legs at joint angles ``q`` (B, 12) carry the
-    robot's weight: each stance foot pushes down with ``m g / n`` (``n`` feet in stance; none in a flight), the
-    joint torques that does take are ``J^T f`` (``J`` the foot's Jacobian in the base frame, the base level as the
-    reference holds it), and a PD joint of stiffness ``kp`` gives them ``tau / kp`` behind its target. Played back
-    without them, the stand of the 40 unseen test robots of each test set sinks 1.6-1.9 cm (the mean of a set) below
-    its nominal height under its own weight; with them 0.0-0.1 cm. Static only: the legs' own weight and the body's
-    accelerations are not in it."""
+    robot's weight: each stance foot pushes down with ``m g / n`` (``n`` feet in stance; none in a flight), which
+    takes the joint torques ``J^T f`` (``J`` the foot's Jacobian in the base frame, the base level as the reference
+    holds it), and a PD joint of stiffness ``kp`` gives them ``tau / kp`` behind its target. Played back without
+    them, the stand of the 40 unseen test robots sits 1.5 cm (knees back) and 1.8 cm (the other layouts) below its
+    nominal height on average; with them within 0.1 cm. Static only (the legs' own weight and the body's
+    accelerations are not in it), with the robot's nominal mass and stiffness, not a randomized model's."""
     legs = q.reshape(-1, 4, 3)
     batch = legs.shape[0]
     lengths = (robots.thigh_length[:, None].expand(batch, 4).reshape(-1),
@@ -345,6 +345,6 @@ def gravity_offsets(robots: RobotTensors, ref: Reference, q: torch.Tensor, gravi
     jacobian = torch.func.vmap(torch.func.jacrev(leg_fk))(legs.reshape(-1, 3), robots.hip_offset.reshape(-1),
                                                           *lengths).reshape(batch, 4, 3, 3)
     stance = ref.contact.sum(-1, keepdim=True)
-    down = -robots.mass[:, None] * gravity * ref.contact / stance.clamp(min=1.0)  # (B, 4) N on each stance foot
+    down = -robots.mass[:, None] * GRAVITY * ref.contact / stance.clamp(min=1.0)  # (B, 4) N on each stance foot
     torque = jacobian[..., 2, :] * down[..., None]  # J^T f with f = (0, 0, down)
     return (torque / robots.kp[:, None, None]).reshape(batch, 12)
