@@ -134,7 +134,7 @@ class Trainer:
                                         f"needs at least that, got {clone_samples}")
                 cfg.cloning.samples = clone_samples
         elif clone_samples is not None:
-            raise MetalocoError("clone_samples lengthens a resumed run's cloning; a new run sets cfg.cloning.samples")
+            raise MetalocoError("clone_samples sets a resumed run's cloning budget; a new run sets cfg.cloning.samples")
         elif self.checkpoint_path.exists():
             raise MetalocoError(f"{self.run_dir} already holds a run; pass --resume to continue it or choose --out")
         self.cfg = cfg
@@ -193,9 +193,9 @@ class Trainer:
         self.cloning = ReferenceCloning(self.policy, cfg.cloning, teachers, self.world) if cloning else None
         if self.cloning is not None:
             self.env.restrict_lateral(self.cloning.lateral_layouts)
-        if self.cloning is not None and not resume:  # cloning fits at the configured rate; the adaptive one is PPO's
-            for group in self.ppo.optimizer.param_groups:
-                group["lr"] = cfg.ppo.learning_rate
+            if not resume:  # cloning fits at the configured rate; the adaptive one is PPO's
+                for group in self.ppo.optimizer.param_groups:
+                    group["lr"] = cfg.ppo.learning_rate
         self.reference_term = None
         if cfg.ppo.reference_coef > 0:
             warm_started = cfg.init_from is not None
