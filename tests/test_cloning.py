@@ -363,9 +363,13 @@ def test_a_run_resumed_mid_cloning_refuses_a_warm_start_that_changed(tmp_path):
         policy.actor.mlp[0].weight.add_(1.0)
     save_checkpoint(source, policy, None, cfg, [], {"iteration": 0, "samples": 0, "wall_time": 0.0})
     config = (run / "config.json").read_text()
+    with (run / "metrics.jsonl").open("a") as f:  # a line logged after the last checkpoint, as a killed run leaves
+        f.write('{"iteration": 99}\n')
+    metrics = (run / "metrics.jsonl").read_text()
     with pytest.raises(MetalocoError, match="is not the policy this run began learning from"):
         Trainer(_cloning_cfg(1, 3, source), run, resume=True, log_tensorboard=False, clone_samples=10 ** 6)
-    assert (run / "config.json").read_text() == config  # a refused resume leaves the run's budgets as they were
+    # a refused resume leaves the run as it was: its budgets, and its metrics (an accepted one cuts them back)
+    assert (run / "config.json").read_text() == config and (run / "metrics.jsonl").read_text() == metrics
 
 
 def test_a_resumed_run_clones_longer_while_ppo_has_not_started(tmp_path):

@@ -13,6 +13,7 @@ import torch
 
 from metaloco import MetalocoError
 from metaloco.config import TrainConfig, preset
+from metaloco.learning.averaging import WeightAverage
 from metaloco.learning.checkpoint import load_checkpoint, policy_from_checkpoint, save_checkpoint
 from metaloco.learning.policies import ActorCritic, PolicyConfig
 from metaloco.learning.ppo import PPO, PPOConfig
@@ -392,6 +393,7 @@ def test_refitting_needs_a_warm_start_and_a_policy_that_can_absorb_it(tmp_path):
     cfg.refit_normalizer = True
     with pytest.raises(MetalocoError, match="give --init-from"):
         Trainer(cfg, tmp_path / "fresh", log_tensorboard=False)
+    assert not (tmp_path / "fresh").exists()  # a refused run writes nothing
     source = Trainer(_smoke_cfg(1), tmp_path / "source", log_tensorboard=False)
     source.train(progress=False)
     source_stats = load_checkpoint(tmp_path / "source" / "checkpoint.pt")["policy"]
@@ -407,3 +409,68 @@ def test_refitting_needs_a_warm_start_and_a_policy_that_can_absorb_it(tmp_path):
     # refitted: the warm start's count kept; otherwise the first observations and the rollout are counted in
     assert counts[True] == float(source_stats["normalizer.count"])
     assert counts[False] == counts[True] + cfg.env.num_envs + cfg.samples_per_iteration
+
+
+def test_weight_average_is_the_exponential_moving_average_of_every_tensor():
+    cfg = _smoke_cfg(1)
+    policy = ActorCritic(cfg.policy, 56, 12)
+    w0 = {k: v.clone() for k, v in policy.state_dict().items()}
+    average = WeightAverage(policy, 0.75)
+    steps = []
+    for scale in (2.0, -3.0):
+        with torch.no_grad():
+            for p in policy.parameters():
+                p.add_(scale * torch.ones_like(p))
+            policy.normalizer.count.fill_(float(policy.normalizer.count) + 10.0)
+        steps.append({k: v.clone() for k, v in policy.state_dict().items()})
+        average.update(policy)
+    for key, first in w0.items():
+        expected = 0.75 * (0.75 * first + 0.25 * steps[0][key]) + 0.25 * steps[1][key]
+        assert torch.allclose(average.state[key], expected, atol=1e-6), key
+    assert float(average.state["normalizer.count"]) == 0.25 * 0.75 * 10.0 + 0.25 * 20.0
+    for bad in (0.0, 1.0, -0.5, 1.5):
+        with pytest.raises(MetalocoError, match=r"decay per iteration in \(0, 1\)"):
+            WeightAverage(policy, bad)
+
+
+def _train_recording(cfg, run_dir, **kwargs):
+    """Train, returning the trainer and the policy's weights each time the average took them."""
+    trainer = Trainer(cfg, run_dir, log_tensorboard=False, **kwargs)
+    seen = []
+    update = trainer.average.update
+    trainer.average.update = lambda policy: (seen.append({k: v.clone() for k, v in policy.state_dict().items()}),
+                                             update(policy))
+    start = {k: v.clone() for k, v in trainer.average.state.items()}
+    trainer.train(progress=False)
+    return trainer, start, seen
+
+
+def test_a_run_acts_with_its_weight_average_trains_its_iterate_and_resumes_both(tmp_path):
+    cfg = _smoke_cfg(2)
+    cfg.weight_average = 0.5
+    trainer, w0, seen = _train_recording(cfg, tmp_path / "run")
+    assert len(seen) == 2
+    data = load_checkpoint(tmp_path / "run" / "checkpoint.pt")
+    for key in w0:
+        expected = 0.25 * w0[key] + 0.25 * seen[0][key] + 0.5 * seen[1][key]
+        assert torch.allclose(data["average"][key], expected, atol=1e-6), key
+        assert torch.equal(data["policy"][key], seen[1][key])  # the iterate, which a resume trains on
+    acting, _ = policy_from_checkpoint(data)
+    assert torch.equal(acting.state_dict()["actor.mlp.0.weight"], data["average"]["actor.mlp.0.weight"])
+    assert not torch.equal(data["average"]["actor.mlp.0.weight"], data["policy"]["actor.mlp.0.weight"])
+
+    resumed, start, seen = _train_recording(cfg, tmp_path / "run", resume=True,
+                                            total_samples=3 * cfg.samples_per_iteration)
+    assert all(torch.equal(start[k], data["average"][k]) for k in start)
+    final = load_checkpoint(tmp_path / "run" / "checkpoint.pt")["average"]
+    assert all(torch.allclose(final[k], 0.5 * start[k] + 0.5 * seen[0][k], atol=1e-6) for k in start)
+
+    warm = _smoke_cfg(1)  # a warm start takes the average, the weights that act
+    warm.init_from = str(tmp_path / "run" / "checkpoint.pt")
+    student = Trainer(warm, tmp_path / "warm", log_tensorboard=False)
+    assert all(torch.equal(v, final[k]) for k, v in student.policy.state_dict().items())
+    student.close()
+    warm.refit_normalizer, warm.weight_average = True, 0.9  # a refit reparametrizes: the average restarts there
+    refitted, _, seen = _train_recording(warm, tmp_path / "refit")
+    assert seen == []
+    assert all(torch.equal(v, refitted.average.state[k]) for k, v in refitted.policy.state_dict().items())

@@ -19,8 +19,9 @@ FORMAT = "metaloco-checkpoint-1"
 
 
 def save_checkpoint(path: Path, policy: ActorCritic, optimizer: torch.optim.Optimizer | None, cfg: TrainConfig,
-                    robots: list[RobotSpec], progress: dict) -> None:
-    """Write to a temporary file, then rename: a checkpoint is whole or absent, never half-written."""
+                    robots: list[RobotSpec], progress: dict, average: dict | None = None) -> None:
+    """Write to a temporary file, then rename: a checkpoint is whole or absent, never half-written. ``average``:
+    the run's weight average (``learning.averaging``), the policy that acts; ``policy`` is the iterate that trains."""
     payload = {
         "format": FORMAT,
         "code_version": __version__,
@@ -31,6 +32,8 @@ def save_checkpoint(path: Path, policy: ActorCritic, optimizer: torch.optim.Opti
         "policy": policy.state_dict(),
         "optimizer": optimizer.state_dict() if optimizer is not None else None,
     }
+    if average is not None:
+        payload["average"] = average
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")
@@ -51,13 +54,19 @@ def load_checkpoint(path: Path | str) -> dict:
     return data
 
 
+def deployed_weights(data: dict) -> dict:
+    """The weights a checkpoint's policy acts with: the run's weight average where it kept one
+    (``TrainConfig.weight_average``), else the weights it trained."""
+    return data["average"] if data.get("average") is not None else data["policy"]
+
+
 def policy_from_checkpoint(data: dict, expect_arch: str | None = None) -> tuple[ActorCritic, TrainConfig]:
     cfg = TrainConfig.from_dict(data["config"])
     if expect_arch is not None and cfg.policy.arch != expect_arch:
         raise MetalocoError(f"checkpoint holds a '{cfg.policy.arch}' policy, not '{expect_arch}'")
     policy = ActorCritic(cfg.policy, cfg.env.obs_dim, ACTION_DIM, cfg.env.critic_obs_dim - cfg.env.obs_dim)
     try:
-        policy.load_state_dict(data["policy"])
+        policy.load_state_dict(deployed_weights(data))
     except RuntimeError as err:
         first = str(err).strip().splitlines()[0]
         raise MetalocoError(f"checkpoint weights do not fit a '{cfg.policy.arch}' policy: {first}") from err

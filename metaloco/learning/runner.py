@@ -23,7 +23,8 @@ from metaloco import MetalocoError, __version__
 from metaloco.config import TrainConfig
 from metaloco.envs.config import ACTION_DIM
 from metaloco.envs.locomotion import LocomotionEnv
-from metaloco.learning.checkpoint import load_checkpoint, save_checkpoint
+from metaloco.learning.averaging import WeightAverage
+from metaloco.learning.checkpoint import deployed_weights, load_checkpoint, save_checkpoint
 from metaloco.learning.cloning import (
     ReferenceCloning,
     ReferenceTerm,
@@ -159,16 +160,14 @@ class Trainer:
             progress = data["progress"]
             self.iteration, self.samples = progress["iteration"], progress["samples"]
             self.wall_time = progress["wall_time"]
-            if self.world.main:
-                self._truncate_metrics(self.iteration)
-        elif self.world.main:
-            self.run_dir.mkdir(parents=True, exist_ok=True)
-            _write_json(self.run_dir / "config.json", {"code_version": __version__, **cfg.to_dict()})
-            _write_json(self.run_dir / "robots.json", [r.to_dict() for r in self.robots])
         if self.world.distributed:
             # Sampling differs by rank; the initial weights (seeded alike) are made identical beyond doubt.
             torch.manual_seed(cfg.seed + 1000 * self.world.rank)
             self.world.broadcast_module(self.policy)
+        # the weights that act (``learning.averaging``): from the run's first weights, or a resume's saved average
+        self.average = WeightAverage(self.policy, cfg.weight_average) if cfg.weight_average != 0 else None
+        if self.average is not None and resume and data.get("average") is not None:
+            self.average.load(data["average"])
         self.samples_per_iteration = cfg.samples_per_iteration * self.world.size
         if cfg.refit_normalizer and cfg.init_from is None:
             raise MetalocoError("refit_normalizer refits a warm start's observation statistics: give --init-from")
@@ -203,14 +202,20 @@ class Trainer:
                                     cfg.cloning.teachers_first, cfg.cloning.weight_borne) if teacher_term else None)
             self.reference_term = ReferenceTerm(reference_weights(cfg.cloning, cfg.ppo, warm_started).to(self.device),
                                                 labels, cfg.cloning.teacher_weight, cfg.cloning.weight_borne)
+        if self.world.main:  # written once every check has passed: a refused run leaves the folder as it was
+            if not resume:
+                self.run_dir.mkdir(parents=True, exist_ok=True)
+                _write_json(self.run_dir / "config.json", {"code_version": __version__, **cfg.to_dict()})
+                _write_json(self.run_dir / "robots.json", [r.to_dict() for r in self.robots])
+            else:
+                self._truncate_metrics(self.iteration)
+                if total_samples is not None or clone_samples is not None:  # a resume's new budgets
+                    _write_json(self.run_dir / "config.json", {"code_version": __version__, **cfg.to_dict()})
         self.writer = None
         if log_tensorboard and self.world.main:
             from torch.utils.tensorboard import SummaryWriter
 
             self.writer = SummaryWriter(str(self.run_dir / "tb"), purge_step=self.iteration or None)
-        if resume and self.world.main and (total_samples is not None or clone_samples is not None):
-            # new budgets, once every check of the resume has passed (a refused resume leaves the folder as it was)
-            _write_json(self.run_dir / "config.json", {"code_version": __version__, **cfg.to_dict()})
 
     # ---- loop ---------------------------------------------------------------------------------------
     def train(self, progress: bool = True) -> dict:
@@ -247,10 +252,13 @@ class Trainer:
                 losses = (self.cloning.update(self.storage, self.ppo.optimizer, cfg.ppo) if cloning
                           else self.ppo.update(self.storage))
                 rollout_obs = self.storage.obs.reshape(-1, cfg.env.critic_obs_dim)
-                if self.iteration == 0 and cfg.refit_normalizer:
+                refit = self.iteration == 0 and cfg.refit_normalizer
+                if refit:
                     self.policy.refit_normalizer(rollout_obs, self.world)
                 else:
                     self.policy.normalizer.update(rollout_obs, self.world)
+                if self.average is not None:  # a refit reparametrizes the weights: the average starts from them
+                    self.average.reset(self.policy) if refit else self.average.update(self.policy)
                 t2 = time.monotonic()
                 self.iteration += 1
                 self.samples += self.samples_per_iteration
@@ -315,15 +323,16 @@ class Trainer:
 
     def _load_policy(self, policy: ActorCritic, path: Path,
                      option: str = "--init-from") -> tuple[TrainConfig, set[str]]:
-        """Load the policy of checkpoint ``path`` into ``policy`` (same architecture; an observation that grew, the
-        actor's or the critic's, gets the new inputs at zero weight, ``grow_observation``); returns its config and its
-        robots' leg layouts. ``option``: what the user gave the path as, for the errors."""
+        """Load the policy of checkpoint ``path`` (the weights it acts with, ``deployed_weights``) into ``policy``
+        (same architecture; an observation that grew, the actor's or the critic's, gets the new inputs at zero weight,
+        ``grow_observation``); returns its config and its robots' leg layouts. ``option``: what the user gave the
+        path as, for the errors."""
         source = load_checkpoint(path)
         source_cfg = TrainConfig.from_dict(source["config"])
         arch = source_cfg.policy.arch
         if arch != self.cfg.policy.arch:
             raise MetalocoError(f"{option} {path}: a {arch} policy cannot start a {self.cfg.policy.arch} run")
-        weights = source["policy"]
+        weights = deployed_weights(source)
         old, new = source_cfg.env, self.cfg.env
         if old.critic_layout != new.critic_layout:
             weights = grow_observation(weights, policy, old.layout, new.layout, old.critic_layout,
@@ -342,7 +351,8 @@ class Trainer:
             progress["cloning"] = True
         if self.teachers_digest is not None:
             progress["teacher"] = self.teachers_digest
-        save_checkpoint(path or self.checkpoint_path, self.policy, self.ppo.optimizer, self.cfg, self.robots, progress)
+        save_checkpoint(path or self.checkpoint_path, self.policy, self.ppo.optimizer, self.cfg, self.robots, progress,
+                        self.average.state if self.average is not None else None)
 
     def close(self, peers_alive: bool = True) -> None:
         self.env.close()
