@@ -43,3 +43,26 @@ def test_bench_env_on_terrain():
     assert out.exit_code == 0, out.output
     result = json.loads(out.output)
     assert result["terrain"] is True and result["env_steps_per_s"] > 0
+
+
+def test_gradient_noise_takes_one_actor_gradient_per_rollout(tmp_path):
+    import sys
+    from pathlib import Path
+
+    import torch
+
+    from metaloco.config import preset
+    from metaloco.learning.runner import Trainer
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
+    from gradient_noise import cosine, rollout_gradients
+
+    cfg = preset("smoke", "gru")
+    cfg.total_samples = cfg.samples_per_iteration
+    trainer = Trainer(cfg, tmp_path / "run", log_tensorboard=False)
+    trainer.train(progress=False)
+    actor = sum(p.numel() for name, p in trainer.policy.named_parameters() if not name.startswith("critic"))
+    grads, samples = rollout_gradients(tmp_path / "run", tmp_path / "run" / "checkpoint.pt", 3, envs=8)
+    assert samples == 8 * cfg.ppo.rollout_steps and len(grads) == 3
+    assert all(g.shape == (actor,) and torch.isfinite(g).all() and g.norm() > 0 for g in grads)
+    assert abs(cosine(grads[0], grads[1])) < 0.999  # rollouts in a row are independent draws
