@@ -1,12 +1,14 @@
 """How much of PPO's policy gradient is signal: the cosine between the gradients of independent rollouts.
 
-A run's config (its robots, commands and environments) and a checkpoint's weights; the policy collects ``--rollouts``
-rollouts in a row, each as one PPO iteration would (``--envs`` environments, 0: the run's), and for each the gradient
-of PPO's surrogate at the collecting weights (``-mean(A * log pi)``, the advantages standardized as the run's PPO
-does) over the actor's parameters. Two rollouts' gradients share the signal and not the noise, so their cosine is
-about ``s^2 / (s^2 + n^2)`` (``s`` the expected gradient's norm, ``n`` one rollout's noise): near 0, an update is
-mostly noise, and sums of rollouts (the second figure, half of them against the other half) show how that shrinks
-with the batch. Reference cloning's term is left out: this measures PPO's own gradient::
+A run's config (its robots, commands and environments) and a checkpoint's weights and action std; the policy
+collects ``--rollouts`` consecutive rollouts, each as one PPO iteration would (``--envs`` environments, 0: the run's),
+and for each the gradient of PPO's surrogate at the collecting weights (``-mean(A * log pi)``, the advantages
+standardized as the run's PPO does) over the actor's parameters. Two rollouts' gradients share the signal and not
+the noise, so their cosine is about ``s^2 / (s^2 + n^2)`` (``s`` the expected gradient's norm, ``n`` one rollout's
+noise): near 0, an update is mostly noise, and sums of rollouts (the second figure, the first half of them against
+the second) show how that shrinks with the batch. Consecutive rollouts continue the same episodes (as PPO's do), so
+their noise is not quite independent and the cosine, if anything, overstates the signal. Reference cloning's term
+is left out: this measures PPO's own gradient::
 
     .venv/bin/python benchmarks/gradient_noise.py --run RUN --policy CKPT [--rollouts 8] [--envs 1024]
 """
@@ -30,12 +32,14 @@ from metaloco.motion.gait import GAIT_NAMES
 WARMUP_ROLLOUTS = 4  # past the first resets, which start every environment at once
 
 
-def rollout_gradients(run: Path, policy: Path, rollouts: int, envs: int = 0) -> tuple[list[torch.Tensor], int]:
-    """The actor's surrogate gradient of each of ``rollouts`` rollouts in a row, and the samples of one."""
+def rollout_gradients(run: Path, policy: Path, rollouts: int,
+                      envs: int = 0) -> tuple[list[torch.Tensor], int, torch.Tensor]:
+    """The actor's surrogate gradient of each of ``rollouts`` consecutive rollouts, the samples of one, and the
+    action std (per joint) they were collected with."""
     data = json.loads((run / "config.json").read_text())
     data.pop("code_version", None)
     cfg = TrainConfig.from_dict(data)
-    cfg.init_from, cfg.refit_normalizer, cfg.weight_average = str(policy), False, 0.0
+    cfg.init_from, cfg.init_std, cfg.refit_normalizer, cfg.weight_average = str(policy), None, False, 0.0
     cfg.cloning = dataclasses.replace(cfg.cloning, samples=0, teacher_weight=0.0)
     cfg.ppo.reference_coef = 0.0
     if envs:
@@ -58,8 +62,9 @@ def rollout_gradients(run: Path, policy: Path, rollouts: int, envs: int = 0) -> 
             log_prob = net.distribution(mean).log_prob(batch.actions).sum(-1)
             grad = torch.autograd.grad(-(advantages * log_prob).mean(), actor)
             grads.append(torch.cat([g.reshape(-1) for g in grad]))
+        std = torch.exp(net.log_std.detach())
         trainer.close()
-    return grads, cfg.samples_per_iteration
+    return grads, cfg.samples_per_iteration, std
 
 
 def cosine(a: torch.Tensor, b: torch.Tensor) -> float:
@@ -76,7 +81,8 @@ def main() -> None:
     if args.rollouts < 2:
         parser.error("--rollouts must be at least 2")
     torch.set_num_threads(2)
-    grads, samples = rollout_gradients(args.run, args.policy, args.rollouts, args.envs)
+    grads, samples, std = rollout_gradients(args.run, args.policy, args.rollouts, args.envs)
+    print(f"action std {float(std.mean()):.4f} (mean over the joints)")
     pairs = [cosine(a, b) for a, b in itertools.combinations(grads, 2)]
     half = len(grads) // 2
     print(f"one rollout ({samples} samples): cosine between two rollouts' gradients {sum(pairs) / len(pairs):.4f} "

@@ -58,7 +58,8 @@ class TrainConfig:
     # Reference cloning before PPO (``learning.cloning``): its samples count in total_samples.
     cloning: CloningConfig = field(default_factory=CloningConfig)
     # Decay per iteration of an exponential moving average of the policy's weights, the policy its checkpoints act
-    # with (``learning.averaging``); 0: none, the last weights act.
+    # with (``learning.averaging``; it starts from the run's first weights: for warm starts and long runs); 0: none,
+    # the last weights act.
     weight_average: float = 0.0
 
     def to_dict(self) -> dict:

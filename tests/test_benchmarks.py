@@ -45,8 +45,7 @@ def test_bench_env_on_terrain():
     assert result["terrain"] is True and result["env_steps_per_s"] > 0
 
 
-def test_gradient_noise_takes_one_actor_gradient_per_rollout(tmp_path):
-    import sys
+def test_gradient_noise_takes_one_actor_gradient_per_rollout_at_the_checkpoints_std(tmp_path, monkeypatch):
     from pathlib import Path
 
     import torch
@@ -54,15 +53,18 @@ def test_gradient_noise_takes_one_actor_gradient_per_rollout(tmp_path):
     from metaloco.config import preset
     from metaloco.learning.runner import Trainer
 
-    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
+    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parent.parent / "benchmarks"))
     from gradient_noise import cosine, rollout_gradients
 
     cfg = preset("smoke", "gru")
     cfg.total_samples = cfg.samples_per_iteration
+    cfg.init_std = 0.3  # recorded in the run's config; the benchmark must not reset the checkpoint's std to it
     trainer = Trainer(cfg, tmp_path / "run", log_tensorboard=False)
     trainer.train(progress=False)
     actor = sum(p.numel() for name, p in trainer.policy.named_parameters() if not name.startswith("critic"))
-    grads, samples = rollout_gradients(tmp_path / "run", tmp_path / "run" / "checkpoint.pt", 3, envs=8)
+    grads, samples, std = rollout_gradients(tmp_path / "run", tmp_path / "run" / "checkpoint.pt", 3, envs=8)
+    assert torch.allclose(std, torch.exp(trainer.policy.log_std.detach()))
+    assert not torch.allclose(std, torch.tensor(0.3))
     assert samples == 8 * cfg.ppo.rollout_steps and len(grads) == 3
     assert all(g.shape == (actor,) and torch.isfinite(g).all() and g.norm() > 0 for g in grads)
-    assert abs(cosine(grads[0], grads[1])) < 0.999  # rollouts in a row are independent draws
+    assert abs(cosine(grads[0], grads[1])) < 0.999  # consecutive rollouts are new draws

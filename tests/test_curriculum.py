@@ -181,13 +181,13 @@ def test_the_curriculum_and_randomized_bumps_are_exclusive():
 
 
 def test_a_warm_start_takes_the_source_policy(tmp_path):
-    from metaloco.learning.checkpoint import default_policy_path, load_checkpoint
+    from metaloco.learning.checkpoint import default_policy_path, deployed_weights, load_checkpoint
     from metaloco.learning.runner import Trainer
 
     cfg = preset("smoke")
     cfg.init_from = str(default_policy_path())
     trainer = Trainer(cfg, tmp_path / "run", log_tensorboard=False)
-    source = load_checkpoint(default_policy_path())["policy"]
+    source = deployed_weights(load_checkpoint(default_policy_path()))
     assert all(torch.equal(v, source[k]) for k, v in trainer.policy.state_dict().items())
     trainer.close()
     cfg.init_std = 0.2

@@ -431,6 +431,9 @@ def test_weight_average_is_the_exponential_moving_average_of_every_tensor():
     for bad in (0.0, 1.0, -0.5, 1.5):
         with pytest.raises(MetalocoError, match=r"decay per iteration in \(0, 1\)"):
             WeightAverage(policy, bad)
+    other = ActorCritic(dataclasses.replace(cfg.policy, gru_size=8), 56, 12)
+    with pytest.raises(MetalocoError, match="does not fit this run's policy"):
+        average.load(other.state_dict())
 
 
 def _train_recording(cfg, run_dir, **kwargs):

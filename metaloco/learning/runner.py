@@ -257,8 +257,10 @@ class Trainer:
                     self.policy.refit_normalizer(rollout_obs, self.world)
                 else:
                     self.policy.normalizer.update(rollout_obs, self.world)
-                if self.average is not None:  # a refit reparametrizes the weights: the average starts from them
-                    self.average.reset(self.policy) if refit else self.average.update(self.policy)
+                if self.average is not None and refit:  # a refit reparametrizes the weights: average from them on
+                    self.average.reset(self.policy)
+                elif self.average is not None:
+                    self.average.update(self.policy)
                 t2 = time.monotonic()
                 self.iteration += 1
                 self.samples += self.samples_per_iteration
