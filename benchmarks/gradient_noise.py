@@ -25,9 +25,8 @@ from pathlib import Path
 import torch
 
 from metaloco.config import TrainConfig
-from metaloco.learning.ppo import standardized, standardized_by_group
+from metaloco.learning.ppo import standardized_advantages
 from metaloco.learning.runner import Trainer, collect_rollout
-from metaloco.motion.gait import GAIT_NAMES
 
 WARMUP_ROLLOUTS = 4  # past the first resets, which start every environment at once
 
@@ -56,8 +55,7 @@ def rollout_gradients(run: Path, policy: Path, rollouts: int,
             if i < WARMUP_ROLLOUTS:
                 continue
             batch = storage.sequences(cfg.ppo.sequence_length)
-            advantages = (standardized_by_group(batch.advantages, batch.groups, len(GAIT_NAMES), trainer.world)
-                          if cfg.ppo.advantage_by_gait else standardized(batch.advantages, trainer.world))
+            advantages = standardized_advantages(batch, cfg.ppo, trainer.world)
             mean, _ = net.sequence(batch.obs, batch.state0, batch.starts)
             log_prob = net.distribution(mean).log_prob(batch.actions).sum(-1)
             grad = torch.autograd.grad(-(advantages * log_prob).mean(), actor)

@@ -13,7 +13,9 @@ Every tensor of the policy's state is averaged, the observation statistics over 
 that read them (not the last statistics under averaged weights). The average starts from the weights it is built
 with: a warm start's (or a resume's, where the checkpoint has none), or iteration 0's after a refit of the
 statistics. A fresh run starts it from random weights, which weigh ``decay ** n`` after ``n`` iterations: meant for
-warm starts and runs much longer than its window.
+warm starts and runs much longer than its window. (``torch.optim.swa_utils.AveragedModel`` replaces its average
+with the current weights at its first update and keeps a count that would have to travel with every checkpoint;
+the few lines here average from the weights they are given and store a plain state dict.)
 """
 
 from __future__ import annotations

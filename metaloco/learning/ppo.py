@@ -42,7 +42,7 @@ from torch import nn
 
 from metaloco.learning.distributed import World, mean_and_var
 from metaloco.learning.policies import ActorCritic
-from metaloco.learning.storage import RolloutStorage
+from metaloco.learning.storage import RolloutStorage, SequenceBatch
 from metaloco.motion.gait import GAIT_NAMES
 
 
@@ -94,12 +94,7 @@ class PPO:
     def update(self, storage: RolloutStorage) -> dict[str, float]:
         cfg = self.cfg
         batch = storage.sequences(cfg.sequence_length)
-        if cfg.advantage_by_gait:
-            if batch.groups is None:
-                raise ValueError("PPOConfig.advantage_by_gait needs a storage that keeps each step's gait")
-            batch.advantages = standardized_by_group(batch.advantages, batch.groups, len(GAIT_NAMES), self.world)
-        else:
-            batch.advantages = standardized(batch.advantages, self.world)
+        batch.advantages = standardized_advantages(batch, cfg, self.world)
         n_seq = batch.state0.shape[0]
         per_mb = max(1, n_seq // cfg.minibatches)
         totals = {"policy_loss": 0.0, "value_loss": 0.0, "entropy": 0.0, "approx_kl": 0.0, "clip_fraction": 0.0}
@@ -163,6 +158,16 @@ class PPO:
             lr = min(high, lr * 1.5)
         for group in self.optimizer.param_groups:
             group["lr"] = lr
+
+
+def standardized_advantages(batch: SequenceBatch, cfg: PPOConfig, world: World) -> torch.Tensor:
+    """A batch's advantages standardized as PPO's update takes them: within each gait's rows with
+    ``advantage_by_gait``, else over the whole batch."""
+    if not cfg.advantage_by_gait:
+        return standardized(batch.advantages, world)
+    if batch.groups is None:
+        raise ValueError("PPOConfig.advantage_by_gait needs a storage that keeps each step's gait")
+    return standardized_by_group(batch.advantages, batch.groups, len(GAIT_NAMES), world)
 
 
 def standardized(x: torch.Tensor, world: World) -> torch.Tensor:

@@ -257,10 +257,11 @@ class Trainer:
                     self.policy.refit_normalizer(rollout_obs, self.world)
                 else:
                     self.policy.normalizer.update(rollout_obs, self.world)
-                if self.average is not None and refit:  # a refit reparametrizes the weights: average from them on
-                    self.average.reset(self.policy)
-                elif self.average is not None:
-                    self.average.update(self.policy)
+                if self.average is not None:
+                    if refit:  # a refit reparametrizes the weights: average from them on
+                        self.average.reset(self.policy)
+                    else:
+                        self.average.update(self.policy)
                 t2 = time.monotonic()
                 self.iteration += 1
                 self.samples += self.samples_per_iteration
