@@ -210,9 +210,11 @@ def train(
     setting: list[str] | None = typer.Option(None, "--set", help="Any training setting of a new run, PATH=VALUE "
                                              "(repeatable): env.sigmas.swing_clearance=0.05, env.episode_length=256, "
                                              "env.terrain.kinds=flat,stairs_up; none turns an optional one off."),
-    checkpoint_minutes: float | None = typer.Option(None, help="Minutes between checkpoints (preset: 3)."),
+    checkpoint_minutes: float | None = typer.Option(None, help="Minutes between checkpoints (preset: 3; with "
+                                                          "--resume, replaces the run's)."),
     snapshot_minutes: str | None = typer.Option(None, help="Training minutes at which a copy of the checkpoint "
-                                                "is kept in RUN/snapshots/, comma-separated (default 30)."),
+                                                "is kept in RUN/snapshots/, comma-separated (default 30; with "
+                                                "--resume, replaces the run's)."),
     threads: int | None = typer.Option(None, help="CPU threads for physics and for torch each (default: all cores "
                                        "and 2; 1 leaves a core free for other work)."),
     backend: str = typer.Option("cpu", help=_BACKEND_HELP),
@@ -284,6 +286,8 @@ def train(
             fail("--threads must be positive")
         cfg.torch_threads = cfg.env.threads = threads
     if checkpoint_minutes is not None:
+        if not checkpoint_minutes > 0:
+            fail(f"--checkpoint-minutes must be positive, got {checkpoint_minutes}")
         cfg.checkpoint_minutes = checkpoint_minutes
     if snapshot_minutes is not None:
         try:
@@ -305,9 +309,12 @@ def train(
             fail(f"--set {item}: {e}")
     run_dir = out or Path("runs") / f"{arch}_{preset_name}_s{seed}"
     _check_out_dir(run_dir)
-    # a resumed run keeps its config; --samples then extends its budget, --clone-samples its cloning
+    # a resumed run keeps its config; --samples then extends its budget, --clone-samples its cloning, and
+    # --checkpoint-minutes / --snapshot-minutes replace its own
     trainer = Trainer(cfg, run_dir, resume=resume, backend=backend, device=device,
-                      total_samples=samples if resume else None, clone_samples=clone_samples if resume else None)
+                      total_samples=samples if resume else None, clone_samples=clone_samples if resume else None,
+                      checkpoint_minutes=checkpoint_minutes if resume else None,
+                      snapshot_minutes=cfg.snapshot_minutes if resume and snapshot_minutes is not None else None)
     try:
         last = trainer.train(progress=progress and not as_json)
     except KeyboardInterrupt:

@@ -222,6 +222,22 @@ def test_killed_run_resumes_from_its_checkpoint(tmp_path):
     assert again.returncode == 2 and "already holds a run" in again.stderr
 
 
+def test_resume_takes_new_snapshot_and_checkpoint_times(tmp_path):
+    run = tmp_path / "run"
+    Trainer(_smoke_cfg(2), run, log_tensorboard=False).train(progress=False)
+    minutes = load_checkpoint(run / "checkpoint.pt")["progress"]["wall_time"] / 60 * (1 + 1e-9)  # passed next
+    trainer = Trainer(_smoke_cfg(2), run, resume=True, log_tensorboard=False, total_samples=64 * 32 * 3,
+                      checkpoint_minutes=7.0, snapshot_minutes=(minutes, 1e6))
+    trainer.train(progress=False)
+    assert [p.name for p in (run / "snapshots").iterdir()] == [f"{minutes:g}min.pt"]
+    assert load_checkpoint(run / "snapshots" / f"{minutes:g}min.pt")["progress"]["iteration"] == 3
+    saved = json.loads((run / "config.json").read_text())
+    assert saved["snapshot_minutes"] == [minutes, 1e6] and saved["checkpoint_minutes"] == 7.0
+    assert list(load_checkpoint(run / "checkpoint.pt")["config"]["snapshot_minutes"]) == [minutes, 1e6]
+    with pytest.raises(MetalocoError, match="set a resumed run's"):
+        Trainer(_smoke_cfg(2), tmp_path / "new", log_tensorboard=False, snapshot_minutes=(1.0,))
+
+
 @pytest.mark.parametrize("value, message", [("ten", "comma-separated numbers"), ("30,-1", "must be positive")])
 def test_cli_train_rejects_bad_snapshot_minutes(tmp_path, value, message):
     from typer.testing import CliRunner

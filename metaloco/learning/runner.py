@@ -104,13 +104,15 @@ class IterationTimes:
 class Trainer:
     def __init__(self, cfg: TrainConfig, run_dir: Path | str, resume: bool = False, log_tensorboard: bool = True,
                  backend: str = "cpu", device: str = "cpu", total_samples: int | None = None,
-                 clone_samples: int | None = None):
+                 clone_samples: int | None = None, checkpoint_minutes: float | None = None,
+                 snapshot_minutes: tuple[float, ...] | None = None):
         """``backend`` (``cpu`` or ``warp``) steps the physics; ``device`` holds the environment's math, the policy and
         PPO. Neither is part of the run's config: a run may resume on another machine. A resumed run keeps its own
         config but for ``total_samples``, which extends (or sets) its budget when given, and ``clone_samples``, which
         sets its reference cloning's budget anew while PPO has not started, no lower than what it cloned (a cloning
-        longer than a session goes on in the next; both budgets count samples, and the run's config.json is
-        rewritten with them).
+        longer than a session goes on in the next; both budgets count samples), and ``checkpoint_minutes`` and
+        ``snapshot_minutes``, its bookkeeping, which replace its own when given (a run continued in another session
+        takes snapshots at new times). The run's config.json is rewritten with what changed.
 
         Under torchrun (``learning.distributed``) each of the W ranks runs ``cfg.env.num_envs`` environments on its
         share of the robots, with its own environment seed; an iteration then holds W times the samples, and
@@ -126,6 +128,10 @@ class Trainer:
             cfg = TrainConfig.from_dict(data["config"])
             if total_samples is not None:
                 cfg.total_samples = total_samples
+            if checkpoint_minutes is not None:
+                cfg.checkpoint_minutes = checkpoint_minutes
+            if snapshot_minutes is not None:
+                cfg.snapshot_minutes = snapshot_minutes
             if clone_samples is not None:
                 done = data["progress"]["samples"]
                 if not data["progress"].get("cloning", False):
@@ -136,6 +142,8 @@ class Trainer:
                 cfg.cloning.samples = clone_samples
         elif clone_samples is not None:
             raise MetalocoError("clone_samples sets a resumed run's cloning budget; a new run sets cfg.cloning.samples")
+        elif checkpoint_minutes is not None or snapshot_minutes is not None:
+            raise MetalocoError("checkpoint_minutes and snapshot_minutes set a resumed run's; a new run's are in cfg")
         elif self.checkpoint_path.exists():
             raise MetalocoError(f"{self.run_dir} already holds a run; pass --resume to continue it or choose --out")
         self.cfg = cfg
@@ -209,7 +217,7 @@ class Trainer:
                 _write_json(self.run_dir / "robots.json", [r.to_dict() for r in self.robots])
             else:
                 self._truncate_metrics(self.iteration)
-                if total_samples is not None or clone_samples is not None:  # a resume's new budgets
+                if any(v is not None for v in (total_samples, clone_samples, checkpoint_minutes, snapshot_minutes)):
                     _write_json(self.run_dir / "config.json", {"code_version": __version__, **cfg.to_dict()})
         self.writer = None
         if log_tensorboard and self.world.main:
