@@ -19,7 +19,7 @@ from metaloco.envs.config import EnvConfig, JoystickConfig, RandomizationConfig,
 from metaloco.envs.joystick import STAND, draw_commands
 from metaloco.envs.locomotion import LAYOUT_NAMES, LocomotionEnv
 from metaloco.learning.checkpoint import save_checkpoint
-from metaloco.learning.policies import ActorCritic, grow_observation
+from metaloco.learning.policies import ActorCritic, PolicyConfig, grow_observation, grow_width
 from metaloco.motion.gait import GAIT_NAMES, GAITS, start_clock, switch_due
 from metaloco.motion.reference import Command, ReferenceGenerator, feet_in_base, gait_index, limit_to_reach
 from metaloco.robots.batch import RobotTensors
@@ -488,6 +488,35 @@ def test_a_critic_grown_to_the_height_scan_values_exactly_as_before():
     with torch.no_grad():
         for got, want in zip(new.step(obs, state), old.step(obs[:, :56], state)):
             assert torch.allclose(got, want, atol=1e-6)
+
+
+@pytest.mark.parametrize("arch", ["gru", "mlp"])
+def test_a_widened_policy_acts_and_values_exactly_as_the_old_one(arch):
+    """Wider layers and GRU, and the observation grown by vy_cmd at once: the old units' outputs are unchanged."""
+    torch.manual_seed(0)
+    narrow = PolicyConfig(arch=arch, hidden_sizes=(32, 16), gru_size=4)
+    wide = PolicyConfig(arch=arch, hidden_sizes=(48, 40), gru_size=7)
+    old, new = ActorCritic(narrow, 56, 12), ActorCritic(wide, 57, 12)
+    with torch.no_grad():
+        for p in old.parameters():  # no zero weights left by initialization (the output layer's are small)
+            p.add_(0.1 * torch.randn_like(p))
+    layouts = EnvConfig().layout, EnvConfig(observation="joystick").layout
+    new.load_state_dict(grow_observation(grow_width(old.state_dict(), narrow, new), new, *layouts))
+    obs = torch.randn(6, 4, 57)
+    forward = torch.cat((obs[..., :35], obs[..., 36:]), -1)  # vy_cmd is the 36th value
+    h_old, h_new = narrow.gru_size if arch == "gru" else 0, wide.gru_size if arch == "gru" else 0
+    s_old = torch.randn(4, old.state_size)
+    s_new = torch.randn(4, new.state_size)  # the new units start anywhere
+    s_new[:, :h_old], s_new[:, h_new:h_new + h_old] = s_old[:, :h_old], s_old[:, h_old:]
+    with torch.no_grad():
+        for t in range(6):
+            mean_o, value_o, s_old = old.step(forward[t], s_old)
+            mean_n, value_n, s_new = new.step(obs[t], s_new)
+            assert torch.allclose(mean_n, mean_o, atol=1e-5) and torch.allclose(value_n, value_o, atol=1e-5)
+            assert torch.allclose(s_new[:, :h_old], s_old[:, :h_old], atol=1e-6)
+    assert not torch.equal(new.actor.mlp[0].weight[32:], torch.zeros_like(new.actor.mlp[0].weight[32:]))
+    with pytest.raises(MetalocoError, match="widens only"):
+        grow_width(new.state_dict(), wide, ActorCritic(narrow, 57, 12))
 
 
 # ---- the runtime controller ------------------------------------------------------------------------------------

@@ -186,6 +186,57 @@ def grow_observation(weights: dict[str, torch.Tensor], policy: ActorCritic, old:
     return grown
 
 
+def grow_width(weights: dict[str, torch.Tensor], source: PolicyConfig, policy: ActorCritic) -> dict:
+    """``weights`` of a policy of config ``source`` made to fit ``policy``, a GRU or MLP policy of as many hidden layers
+    each at least as wide and a GRU at least as large (the observation as ``source``'s: ``grow_observation`` grows
+    that): every old unit keeps its weights and reads no new unit (a new GRU unit reaches no old unit's gates), the new
+    units take ``policy``'s own initial weights (the output layer reads them at zero weight), so the wider policy acts
+    and values exactly as the old one did until training moves them."""
+    target = policy.cfg
+    if target.arch not in ("gru", "mlp") or source.arch != target.arch:
+        raise MetalocoError(f"widening a '{source.arch}' policy into a '{target.arch}' one is not supported")
+    if len(source.hidden_sizes) != len(target.hidden_sizes) or any(
+            a > b for a, b in zip(source.hidden_sizes, target.hidden_sizes)) or source.gru_size > target.gru_size:
+        raise MetalocoError(f"a policy of hidden layers {list(source.hidden_sizes)} (GRU {source.gru_size}) widens "
+                            f"only into as many layers, each as wide or wider, and a GRU as large or larger; got "
+                            f"{list(target.hidden_sizes)} (GRU {target.gru_size})")
+    memory = source.gru_size if source.arch == "gru" else 0
+    grown = dict(weights)
+    init = policy.state_dict()
+    for key, value in weights.items():
+        head, _, name = key.partition(".")
+        fresh = init[key]
+        if head not in ("actor", "critic") or value.shape == fresh.shape:
+            continue
+        if name in ("mlp.0.weight", "memory.gru.weight_ih_l0"):  # they read the observation: keep its old width
+            mem_cols = (memory, target.gru_size if target.arch == "gru" else 0) if name == "mlp.0.weight" else (0, 0)
+            fresh = fresh[:, :mem_cols[1] + value.shape[1] - mem_cols[0]]  # ``grow_observation`` grows it after
+        out = fresh.clone()
+        if name.startswith("memory.gru."):  # gates stacked [reset, update, new], each gru_size rows
+            h, h_new = source.gru_size, target.gru_size
+            for gate in range(3):
+                rows = slice(gate * h_new, gate * h_new + h)
+                src = value[gate * h:(gate + 1) * h]
+                if name.startswith("memory.gru.weight_hh"):  # an old unit reads no new unit
+                    out[rows] = 0.0
+                    out[rows, :h] = src
+                else:  # input weights and biases: the observation is the same
+                    out[rows] = src
+        elif name.endswith("weight"):
+            rows, cols = value.shape
+            if name == "mlp.0.weight":  # columns: [memory output, observation]
+                out[:rows] = 0.0
+                out[:rows, :memory] = value[:, :memory]
+                out[:rows, target.gru_size if target.arch == "gru" else 0:] = value[:, memory:]
+            else:
+                out[:rows, cols:] = 0.0  # an old unit reads no new unit of the layer before
+                out[:rows, :cols] = value
+        else:  # a bias
+            out[:len(value)] = value
+        grown[key] = out
+    return grown
+
+
 def _input_map(old: Layout, new: Layout) -> torch.Tensor:
     """For each input of layout ``new``, its index in layout ``old`` (-1: new)."""
     starts, at = {}, 0

@@ -36,7 +36,7 @@ from metaloco.learning.cloning import (
     teachers_digest,
 )
 from metaloco.learning.distributed import PeerLostError, World, close_world, init_world
-from metaloco.learning.policies import ActorCritic, grow_observation
+from metaloco.learning.policies import ActorCritic, grow_observation, grow_width
 from metaloco.learning.ppo import PPO
 from metaloco.learning.storage import RolloutStorage
 from metaloco.robots.generator import generate_robots
@@ -336,14 +336,17 @@ class Trainer:
                      option: str = "--init-from") -> tuple[TrainConfig, set[str]]:
         """Load the policy of checkpoint ``path`` (the weights it acts with, ``deployed_weights``) into ``policy``
         (same architecture; an observation that grew, the actor's or the critic's, gets the new inputs at zero weight,
-        ``grow_observation``); returns its config and its robots' leg layouts. ``option``: what the user gave the
-        path as, for the errors."""
+        ``grow_observation``, and wider layers their new units at zero weight out, ``grow_width``); returns its config
+        and its robots' leg layouts. ``option``: what the user gave the path as, for the errors."""
         source = load_checkpoint(path)
         source_cfg = TrainConfig.from_dict(source["config"])
         arch = source_cfg.policy.arch
         if arch != self.cfg.policy.arch:
             raise MetalocoError(f"{option} {path}: a {arch} policy cannot start a {self.cfg.policy.arch} run")
         weights = deployed_weights(source)
+        widths = [(tuple(c.hidden_sizes), c.gru_size) for c in (source_cfg.policy, self.cfg.policy)]
+        if widths[0] != widths[1]:
+            weights = grow_width(weights, source_cfg.policy, policy)
         old, new = source_cfg.env, self.cfg.env
         if old.critic_layout != new.critic_layout:
             weights = grow_observation(weights, policy, old.layout, new.layout, old.critic_layout,
