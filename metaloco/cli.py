@@ -212,9 +212,9 @@ def train(
                                              "env.terrain.kinds=flat,stairs_up; none turns an optional one off."),
     checkpoint_minutes: float | None = typer.Option(None, help="Minutes between checkpoints (preset: 3; with "
                                                           "--resume, replaces the run's)."),
-    snapshot_minutes: str | None = typer.Option(None, help="Training minutes at which a copy of the checkpoint "
-                                                "is kept in RUN/snapshots/, comma-separated (default 30; with "
-                                                "--resume, replaces the run's)."),
+    snapshot_minutes: str | None = typer.Option(None, help="Training minutes of the whole run at which a copy of "
+                                                "the checkpoint is kept in RUN/snapshots/, comma-separated "
+                                                "(default 30; with --resume, replaces the run's)."),
     threads: int | None = typer.Option(None, help="CPU threads for physics and for torch each (default: all cores "
                                        "and 2; 1 leaves a core free for other work)."),
     backend: str = typer.Option("cpu", help=_BACKEND_HELP),

@@ -490,20 +490,23 @@ def test_a_critic_grown_to_the_height_scan_values_exactly_as_before():
             assert torch.allclose(got, want, atol=1e-6)
 
 
-@pytest.mark.parametrize("arch", ["gru", "mlp"])
-def test_a_widened_policy_acts_and_values_exactly_as_the_old_one(arch):
-    """Wider layers and GRU, and the observation grown by vy_cmd at once: the old units' outputs are unchanged."""
+@pytest.mark.parametrize("arch, privileged", [("gru", False), ("mlp", False), ("gru", True)])
+def test_a_widened_policy_acts_and_values_exactly_as_the_old_one(arch, privileged):
+    """Wider layers and GRU, and the observation grown by vy_cmd at once (and the critic by the height scan): the old
+    units' outputs are unchanged."""
     torch.manual_seed(0)
     narrow = PolicyConfig(arch=arch, hidden_sizes=(32, 16), gru_size=4)
     wide = PolicyConfig(arch=arch, hidden_sizes=(48, 40), gru_size=7)
-    old, new = ActorCritic(narrow, 56, 12), ActorCritic(wide, 57, 12)
+    before, after = EnvConfig(), EnvConfig(observation="joystick", privileged=("height_scan",) if privileged else ())
+    scan = after.critic_obs_dim - after.obs_dim
+    old, new = ActorCritic(narrow, 56, 12), ActorCritic(wide, 57, 12, scan)
     with torch.no_grad():
         for p in old.parameters():  # no zero weights left by initialization (the output layer's are small)
             p.add_(0.1 * torch.randn_like(p))
-    layouts = EnvConfig().layout, EnvConfig(observation="joystick").layout
+    layouts = before.layout, after.layout, before.critic_layout, after.critic_layout
     new.load_state_dict(grow_observation(grow_width(old.state_dict(), narrow, new), new, *layouts))
-    obs = torch.randn(6, 4, 57)
-    forward = torch.cat((obs[..., :35], obs[..., 36:]), -1)  # vy_cmd is the 36th value
+    obs = torch.randn(6, 4, 57 + scan)
+    forward = torch.cat((obs[..., :35], obs[..., 36:57]), -1)  # vy_cmd is the 36th value
     h_old, h_new = narrow.gru_size if arch == "gru" else 0, wide.gru_size if arch == "gru" else 0
     s_old = torch.randn(4, old.state_size)
     s_new = torch.randn(4, new.state_size)  # the new units start anywhere

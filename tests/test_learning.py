@@ -223,12 +223,22 @@ def test_killed_run_resumes_from_its_checkpoint(tmp_path):
 
 
 def test_resume_takes_new_snapshot_and_checkpoint_times(tmp_path):
+    from typer.testing import CliRunner
+
+    from metaloco.cli import app
+
     run = tmp_path / "run"
     Trainer(_smoke_cfg(2), run, log_tensorboard=False).train(progress=False)
-    minutes = load_checkpoint(run / "checkpoint.pt")["progress"]["wall_time"] / 60 * (1 + 1e-9)  # passed next
-    trainer = Trainer(_smoke_cfg(2), run, resume=True, log_tensorboard=False, total_samples=64 * 32 * 3,
-                      checkpoint_minutes=7.0, snapshot_minutes=(minutes, 1e6))
-    trainer.train(progress=False)
+    trained = load_checkpoint(run / "checkpoint.pt")["progress"]["wall_time"] / 60
+    resume = ["train", "--preset", "smoke", "--out", str(run), "--resume", "--samples", str(64 * 32 * 3),
+              "--no-progress"]
+    before = (run / "config.json").read_text()
+    refused = CliRunner().invoke(app, resume + ["--snapshot-minutes", f"{trained / 2!r},1e6"])  # main() exits 2 on it
+    assert isinstance(refused.exception, MetalocoError) and "have passed" in str(refused.exception)
+    assert (run / "config.json").read_text() == before
+    minutes = trained * (1 + 1e-9)  # passed in the next iteration
+    result = CliRunner().invoke(app, resume + ["--snapshot-minutes", f"{minutes!r},1e6", "--checkpoint-minutes", "7"])
+    assert result.exit_code == 0, result.output
     assert [p.name for p in (run / "snapshots").iterdir()] == [f"{minutes:g}min.pt"]
     assert load_checkpoint(run / "snapshots" / f"{minutes:g}min.pt")["progress"]["iteration"] == 3
     saved = json.loads((run / "config.json").read_text())
@@ -238,14 +248,38 @@ def test_resume_takes_new_snapshot_and_checkpoint_times(tmp_path):
         Trainer(_smoke_cfg(2), tmp_path / "new", log_tensorboard=False, snapshot_minutes=(1.0,))
 
 
-@pytest.mark.parametrize("value, message", [("ten", "comma-separated numbers"), ("30,-1", "must be positive")])
-def test_cli_train_rejects_bad_snapshot_minutes(tmp_path, value, message):
+def test_a_widened_warm_start_acts_as_its_source_and_resumes_its_cloning(tmp_path):
+    Trainer(_smoke_cfg(1), tmp_path / "source", log_tensorboard=False).train(progress=False)
+    source = tmp_path / "source" / "checkpoint.pt"
+    cfg = _smoke_cfg(1)
+    cfg.policy = dataclasses.replace(cfg.policy, hidden_sizes=(320, 128, 80), gru_size=24)
+    cfg.init_from, cfg.cloning.samples = str(source), cfg.samples_per_iteration * 3
+    trainer = Trainer(cfg, tmp_path / "wide", log_tensorboard=False)
+    old = policy_from_checkpoint(load_checkpoint(source))[0]
+    obs = torch.randn(5, cfg.env.obs_dim)
+    with torch.no_grad():
+        want = old.actor_step(obs, torch.zeros(5, old.actor_state_size))[0]
+        got = trainer.policy.actor_step(obs, torch.zeros(5, trainer.policy.actor_state_size))[0]
+    assert torch.allclose(got, want, atol=1e-5)
+    assert trainer.policy.actor.mlp[0].weight.shape[0] == 320
+    trainer.train(progress=False)  # one iteration of cloning, which goes on after the resume
+    resumed = Trainer(cfg, tmp_path / "wide", resume=True, log_tensorboard=False, total_samples=cfg.total_samples * 2)
+    assert resumed.cloning is not None  # its teacher, grown again from the source, has the digest it began with
+    bad = dataclasses.replace(cfg, init_from=str(source))
+    bad.policy = dataclasses.replace(cfg.policy, hidden_sizes=(320, 64, 80))
+    with pytest.raises(MetalocoError, match=f"--init-from {source}: a policy of hidden layers"):
+        Trainer(bad, tmp_path / "narrower", log_tensorboard=False)
+
+
+@pytest.mark.parametrize("option, value, message", [("--snapshot-minutes", "ten", "comma-separated numbers"),
+                                                    ("--snapshot-minutes", "30,-1", "must be positive"),
+                                                    ("--checkpoint-minutes", "0", "must be positive")])
+def test_cli_train_rejects_bad_snapshot_and_checkpoint_minutes(tmp_path, option, value, message):
     from typer.testing import CliRunner
 
     from metaloco.cli import app
 
-    result = CliRunner().invoke(app, ["train", "--preset", "smoke", "--snapshot-minutes", value,
-                                      "--out", str(tmp_path / "run")])
+    result = CliRunner().invoke(app, ["train", "--preset", "smoke", option, value, "--out", str(tmp_path / "run")])
     assert result.exit_code == 2 and message in result.output
     assert not (tmp_path / "run").exists()
 

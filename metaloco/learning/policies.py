@@ -186,34 +186,44 @@ def grow_observation(weights: dict[str, torch.Tensor], policy: ActorCritic, old:
     return grown
 
 
+def widths(cfg: PolicyConfig) -> tuple[tuple[int, ...], int]:
+    """The sizes that shape a policy's weights: its hidden layers', and its GRU's (0 for the other memories)."""
+    return tuple(cfg.hidden_sizes), cfg.gru_size if cfg.arch == "gru" else 0
+
+
 def grow_width(weights: dict[str, torch.Tensor], source: PolicyConfig, policy: ActorCritic) -> dict:
     """``weights`` of a policy of config ``source`` made to fit ``policy``, a GRU or MLP policy of as many hidden layers
     each at least as wide and a GRU at least as large (the observation as ``source``'s: ``grow_observation`` grows
     that): every old unit keeps its weights and reads no new unit (a new GRU unit reaches no old unit's gates), the new
-    units take ``policy``'s own initial weights (the output layer reads them at zero weight), so the wider policy acts
-    and values exactly as the old one did until training moves them."""
+    units take a fresh policy's initial weights (the output layer reads them at zero weight), so the wider policy acts
+    and values exactly as the old one did until training moves them. The fresh weights are drawn with a fixed seed:
+    a checkpoint grows the same way every time (a resumed run checks its teachers' digests)."""
     target = policy.cfg
     if target.arch not in ("gru", "mlp") or source.arch != target.arch:
         raise MetalocoError(f"widening a '{source.arch}' policy into a '{target.arch}' one is not supported")
-    if len(source.hidden_sizes) != len(target.hidden_sizes) or any(
-            a > b for a, b in zip(source.hidden_sizes, target.hidden_sizes)) or source.gru_size > target.gru_size:
-        raise MetalocoError(f"a policy of hidden layers {list(source.hidden_sizes)} (GRU {source.gru_size}) widens "
-                            f"only into as many layers, each as wide or wider, and a GRU as large or larger; got "
-                            f"{list(target.hidden_sizes)} (GRU {target.gru_size})")
-    memory = source.gru_size if source.arch == "gru" else 0
+    (hidden, memory), (hidden_new, memory_new) = widths(source), widths(target)
+    if len(hidden) != len(hidden_new) or any(a > b for a, b in zip(hidden, hidden_new)) or memory > memory_new:
+        gru = target.arch == "gru"
+        raise MetalocoError(f"a policy of hidden layers {list(hidden)}{f' and a GRU of {memory}' if gru else ''} "
+                            f"widens only into as many layers, each as wide or wider"
+                            f"{' (and a GRU as large or larger)' if gru else ''}; got {list(hidden_new)}"
+                            f"{f' and a GRU of {memory_new}' if gru else ''}")
+    with torch.random.fork_rng(devices=[]):
+        torch.manual_seed(0)
+        init = ActorCritic(target, policy.obs_dim, policy.action_dim,
+                           policy.normalizer.mean.numel() - policy.obs_dim).state_dict()
     grown = dict(weights)
-    init = policy.state_dict()
     for key, value in weights.items():
         head, _, name = key.partition(".")
         fresh = init[key]
         if head not in ("actor", "critic") or value.shape == fresh.shape:
             continue
         if name in ("mlp.0.weight", "memory.gru.weight_ih_l0"):  # they read the observation: keep its old width
-            mem_cols = (memory, target.gru_size if target.arch == "gru" else 0) if name == "mlp.0.weight" else (0, 0)
+            mem_cols = (memory, memory_new) if name == "mlp.0.weight" else (0, 0)
             fresh = fresh[:, :mem_cols[1] + value.shape[1] - mem_cols[0]]  # ``grow_observation`` grows it after
         out = fresh.clone()
         if name.startswith("memory.gru."):  # gates stacked [reset, update, new], each gru_size rows
-            h, h_new = source.gru_size, target.gru_size
+            h, h_new = memory, memory_new
             for gate in range(3):
                 rows = slice(gate * h_new, gate * h_new + h)
                 src = value[gate * h:(gate + 1) * h]
@@ -227,7 +237,7 @@ def grow_width(weights: dict[str, torch.Tensor], source: PolicyConfig, policy: A
             if name == "mlp.0.weight":  # columns: [memory output, observation]
                 out[:rows] = 0.0
                 out[:rows, :memory] = value[:, :memory]
-                out[:rows, target.gru_size if target.arch == "gru" else 0:] = value[:, memory:]
+                out[:rows, memory_new:] = value[:, memory:]
             else:
                 out[:rows, cols:] = 0.0  # an old unit reads no new unit of the layer before
                 out[:rows, :cols] = value

@@ -36,7 +36,7 @@ from metaloco.learning.cloning import (
     teachers_digest,
 )
 from metaloco.learning.distributed import PeerLostError, World, close_world, init_world
-from metaloco.learning.policies import ActorCritic, grow_observation, grow_width
+from metaloco.learning.policies import ActorCritic, grow_observation, grow_width, widths
 from metaloco.learning.ppo import PPO
 from metaloco.learning.storage import RolloutStorage
 from metaloco.robots.generator import generate_robots
@@ -129,8 +129,15 @@ class Trainer:
             if total_samples is not None:
                 cfg.total_samples = total_samples
             if checkpoint_minutes is not None:
+                if not checkpoint_minutes > 0:
+                    raise MetalocoError(f"checkpoint_minutes must be positive, got {checkpoint_minutes}")
                 cfg.checkpoint_minutes = checkpoint_minutes
             if snapshot_minutes is not None:
+                trained = data["progress"]["wall_time"] / 60
+                passed = [m for m in snapshot_minutes if m <= trained]
+                if passed:
+                    raise MetalocoError(f"snapshot minutes {', '.join(f'{m:g}' for m in passed)} have passed: the run "
+                                        f"has trained {trained:.1f} min (the times count the whole run)")
                 cfg.snapshot_minutes = snapshot_minutes
             if clone_samples is not None:
                 done = data["progress"]["samples"]
@@ -344,15 +351,16 @@ class Trainer:
         if arch != self.cfg.policy.arch:
             raise MetalocoError(f"{option} {path}: a {arch} policy cannot start a {self.cfg.policy.arch} run")
         weights = deployed_weights(source)
-        widths = [(tuple(c.hidden_sizes), c.gru_size) for c in (source_cfg.policy, self.cfg.policy)]
-        if widths[0] != widths[1]:
-            weights = grow_width(weights, source_cfg.policy, policy)
         old, new = source_cfg.env, self.cfg.env
-        if old.critic_layout != new.critic_layout:
-            weights = grow_observation(weights, policy, old.layout, new.layout, old.critic_layout,
-                                       new.critic_layout)
         try:
+            if widths(source_cfg.policy) != widths(self.cfg.policy):
+                weights = grow_width(weights, source_cfg.policy, policy)
+            if old.critic_layout != new.critic_layout:
+                weights = grow_observation(weights, policy, old.layout, new.layout, old.critic_layout,
+                                           new.critic_layout)
             policy.load_state_dict(weights)
+        except MetalocoError as err:
+            raise MetalocoError(f"{option} {path}: {err}") from None
         except RuntimeError as err:
             raise MetalocoError(f"{option} {path}: its policy does not fit this run's ({err})") from None
         return source_cfg, {RobotSpec.from_dict(r).layout for r in source["robots"]}
