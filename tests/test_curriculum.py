@@ -172,6 +172,35 @@ def test_terrain_slots_walk_fast_enough_to_reach_their_feature():
     assert (env.cmd.vx[~on_terrain].abs() < env.cfg.terrain.min_speed).any()
 
 
+def test_a_resumed_run_goes_on_at_its_curricula(tmp_path):
+    from metaloco.learning.runner import Trainer
+
+    cfg = preset("smoke")
+    cfg.env = dataclasses.replace(cfg.env, num_envs=14, terrain=TerrainConfig(enabled=True), hard_robot_share=0.5,
+                                  randomization=dataclasses.replace(cfg.env.randomization, enabled=False))
+    cfg.total_samples = cfg.samples_per_iteration
+    trainer = Trainer(cfg, tmp_path / "run", log_tensorboard=False)
+    trainer.train(progress=False)
+    levels = torch.tensor([0, 0, 1, 2, 3, 4, 5] * 2)  # flat slots have one level; the others climbed
+    levels = torch.minimum(levels, trainer.env.curriculum.top)
+    trainer.env.curriculum.level.copy_(levels)
+    rates = torch.linspace(0.0, 0.6, trainer.env.num_robots)
+    trainer.env.robot_curriculum.fall_rate.copy_(rates)
+    trainer.save()
+    resumed = Trainer(cfg, tmp_path / "run", resume=True, log_tensorboard=False)
+    env = resumed.env
+    assert torch.equal(env.curriculum.level, levels) and torch.equal(env.robot_curriculum.fall_rate, rates)
+    env.reset()  # the floors are drawn at the restored levels
+    stairs = KINDS.index("stairs_up")
+    x = env.cfg.terrain.start + 0.5 * TREAD
+    robot = resumed.robots[int(env.env_robot[stairs])]
+    step = env.curriculum.terrain(stairs).level
+    assert float(env.ground.height(torch.tensor([[[x, 0.0]]] * 14))[stairs, 0]) == pytest.approx(
+        step * robot.nominal_height, abs=1e-5)
+    env.load_curricula_state({"terrain_level": torch.zeros(3, dtype=torch.long), "robot_fall_rate": torch.ones(2)})
+    assert torch.equal(env.curriculum.level, levels)  # another number of slots or robots: not taken
+
+
 def test_the_curriculum_and_randomized_bumps_are_exclusive():
     cfg = preset("laptop_sim2real").env
     with pytest.raises(ValueError, match="both draw the floor"):

@@ -298,6 +298,23 @@ class LocomotionEnv:
             self.backend.set_models(changed, models)
             self.ground.update(changed, models)
 
+    def curricula_state(self) -> dict[str, torch.Tensor]:
+        """What the terrain and robot curricula have learned of this environment's slots and robots (each slot's
+        level, each robot's fall rate), for a checkpoint: a resumed run goes on from it (``load_curricula_state``)."""
+        state = {"robot_fall_rate": self.robot_curriculum.fall_rate.cpu().clone()}
+        if self.curriculum is not None:
+            state["terrain_level"] = self.curriculum.level.cpu().clone()
+        return state
+
+    def load_curricula_state(self, state: dict[str, torch.Tensor]) -> None:
+        """Restore ``curricula_state``'s levels and fall rates, before ``reset`` draws the floors. Where they do not
+        fit (another number of slots or robots) that curriculum starts again, as in a new run."""
+        rate, level = state.get("robot_fall_rate"), state.get("terrain_level")
+        if rate is not None and rate.shape == self.robot_curriculum.fall_rate.shape:
+            self.robot_curriculum.fall_rate.copy_(rate)
+        if self.curriculum is not None and level is not None and level.shape == self.curriculum.level.shape:
+            self.curriculum.level.copy_(torch.minimum(level.to(self.curriculum.level), self.curriculum.top))
+
     def curriculum_stats(self) -> dict[str, float]:
         """The terrain curriculum's levels and the robot curriculum's fall rates, where they are on, for the logs."""
         stats = {} if self.curriculum is None else self.curriculum.stats()

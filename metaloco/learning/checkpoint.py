@@ -19,9 +19,11 @@ FORMAT = "metaloco-checkpoint-1"
 
 
 def save_checkpoint(path: Path, policy: ActorCritic, optimizer: torch.optim.Optimizer | None, cfg: TrainConfig,
-                    robots: list[RobotSpec], progress: dict, average: dict | None = None) -> None:
+                    robots: list[RobotSpec], progress: dict, average: dict | None = None,
+                    curricula: dict | None = None) -> None:
     """Write to a temporary file, then rename: a checkpoint is whole or absent, never half-written. ``average``:
-    the run's weight average (``learning.averaging``), the policy that acts; ``policy`` is the iterate that trains."""
+    the run's weight average (``learning.averaging``), the policy that acts; ``policy`` is the iterate that trains.
+    ``curricula``: the environment's curricula (``LocomotionEnv.curricula_state``), which a resume goes on from."""
     payload = {
         "format": FORMAT,
         "code_version": __version__,
@@ -34,6 +36,8 @@ def save_checkpoint(path: Path, policy: ActorCritic, optimizer: torch.optim.Opti
     }
     if average is not None:
         payload["average"] = average
+    if curricula is not None:
+        payload["curricula"] = curricula
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")

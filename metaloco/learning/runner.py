@@ -175,6 +175,8 @@ class Trainer:
             progress = data["progress"]
             self.iteration, self.samples = progress["iteration"], progress["samples"]
             self.wall_time = progress["wall_time"]
+            if data.get("curricula") is not None and not self.world.distributed:
+                self.env.load_curricula_state(data["curricula"])
         if self.world.distributed:
             # Sampling differs by rank; the initial weights (seeded alike) are made identical beyond doubt.
             torch.manual_seed(cfg.seed + 1000 * self.world.rank)
@@ -373,8 +375,10 @@ class Trainer:
             progress["cloning"] = True
         if self.teachers_digest is not None:
             progress["teacher"] = self.teachers_digest
+        # one process's slots and robots: under torchrun the ranks' curricula differ, and a resume starts them again
+        curricula = None if self.world.distributed else self.env.curricula_state()
         save_checkpoint(path or self.checkpoint_path, self.policy, self.ppo.optimizer, self.cfg, self.robots, progress,
-                        self.average.state if self.average is not None else None)
+                        self.average.state if self.average is not None else None, curricula)
 
     def close(self, peers_alive: bool = True) -> None:
         self.env.close()

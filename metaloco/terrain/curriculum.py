@@ -13,6 +13,8 @@ Slots take the kinds in turn (slot i: ``kinds[i % len(kinds)]``) and keep theirs
 kind of its own (one level), so flat-ground walking keeps its share. A slot keeps its terrain kind across robots
 and meta-episodes; its level, and the scene drawn at that level for its robot's height, change between
 episodes, so the recurrent state meets a new ground at every episode start as it meets a new robot every K.
+A checkpoint keeps every slot's level (``LocomotionEnv.curricula_state``) and a resumed run goes on at them: without
+it, v7's resume (``docs/results.md``) started every slot at level 0 again and took about 0.5 M samples to climb back.
 """
 
 from __future__ import annotations
