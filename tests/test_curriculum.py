@@ -199,6 +199,9 @@ def test_a_resumed_run_goes_on_at_its_curricula(tmp_path):
         step * robot.nominal_height, abs=1e-5)
     env.load_curricula_state({"terrain_level": torch.zeros(3, dtype=torch.long), "robot_fall_rate": torch.ones(2)})
     assert torch.equal(env.curriculum.level, levels)  # another number of slots or robots: not taken
+    assert torch.equal(env.robot_curriculum.fall_rate, rates)
+    env.load_curricula_state({"terrain_level": torch.full((14,), 99)})  # past a kind's top: at its top
+    assert torch.equal(env.curriculum.level, env.curriculum.top)
 
 
 def test_the_curriculum_and_randomized_bumps_are_exclusive():

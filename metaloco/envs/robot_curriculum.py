@@ -9,7 +9,8 @@ get more of the experience, as a terrain curriculum gives it to the levels a rob
 
 A robot's fall rate is a running mean over its episodes (falls 1, time-outs 0) with weight ``RATE`` per episode
 (episodes that end in the same step count as that many in a row with their mean outcome);
-checkpoints keep it (``LocomotionEnv.curricula_state``), so a resumed run draws as the run did.
+checkpoints keep it (``LocomotionEnv.curricula_state``), so a resumed run draws as the run did (not under torchrun,
+whose ranks hold different robots: a resume there learns the rates again within a few dozen episodes per robot).
 """
 
 from __future__ import annotations

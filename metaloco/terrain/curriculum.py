@@ -13,8 +13,10 @@ Slots take the kinds in turn (slot i: ``kinds[i % len(kinds)]``) and keep theirs
 kind of its own (one level), so flat-ground walking keeps its share. A slot keeps its terrain kind across robots
 and meta-episodes; its level, and the scene drawn at that level for its robot's height, change between
 episodes, so the recurrent state meets a new ground at every episode start as it meets a new robot every K.
-A checkpoint keeps every slot's level (``LocomotionEnv.curricula_state``) and a resumed run goes on at them: without
-it, v7's resume (``docs/results.md``) started every slot at level 0 again and took about 0.5 M samples to climb back.
+A checkpoint keeps every slot's level (``LocomotionEnv.curricula_state``) and a resumed run goes on at them (not under
+torchrun: the ranks' levels differ, and a resume starts them again). Without it, terrain v7's resume at 4.03 M samples
+(``docs/results/terrain/gru_laptop_terrain_v7/metrics.jsonl.gz``) started every slot at level 0 again and took 0.36-1.28
+M samples, by kind, to climb back to 95% of its mean levels.
 """
 
 from __future__ import annotations
