@@ -218,23 +218,24 @@ def grow_width(weights: dict[str, torch.Tensor], source: PolicyConfig, policy: A
         fresh = init[key]
         if head not in ("actor", "critic") or value.shape == fresh.shape:
             continue
-        if name in ("mlp.0.weight", "memory.gru.weight_ih_l0"):  # they read the observation: keep its old width
-            mem_cols = (memory, memory_new) if name == "mlp.0.weight" else (0, 0)
-            fresh = fresh[:, :mem_cols[1] + value.shape[1] - mem_cols[0]]  # ``grow_observation`` grows it after
+        # the layers that read the observation keep its old width (``grow_observation`` grows it after)
+        if name == "mlp.0.weight":  # columns: [memory output, observation]
+            fresh = fresh[:, :memory_new + value.shape[1] - memory]
+        elif name == "memory.gru.weight_ih_l0":
+            fresh = fresh[:, :value.shape[1]]
         out = fresh.clone()
         if name.startswith("memory.gru."):  # gates stacked [reset, update, new], each gru_size rows
-            h, h_new = memory, memory_new
             for gate in range(3):
-                rows = slice(gate * h_new, gate * h_new + h)
-                src = value[gate * h:(gate + 1) * h]
+                rows = slice(gate * memory_new, gate * memory_new + memory)
+                src = value[gate * memory:(gate + 1) * memory]
                 if name.startswith("memory.gru.weight_hh"):  # an old unit reads no new unit
                     out[rows] = 0.0
-                    out[rows, :h] = src
+                    out[rows, :memory] = src
                 else:  # input weights and biases: the observation is the same
                     out[rows] = src
         elif name.endswith("weight"):
             rows, cols = value.shape
-            if name == "mlp.0.weight":  # columns: [memory output, observation]
+            if name == "mlp.0.weight":
                 out[:rows] = 0.0
                 out[:rows, :memory] = value[:, :memory]
                 out[:rows, memory_new:] = value[:, memory:]
