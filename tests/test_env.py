@@ -331,3 +331,37 @@ def test_the_roll_may_have_its_own_width():
     assert reward_terms(x, RewardSigmas())["roll_pitch"].tolist() == pytest.approx([math.exp(-0.04)] * 2, rel=1e-6)
     with pytest.raises(ValueError, match="roll must be positive"):
         RewardSigmas(roll=0.0)
+
+
+def test_an_averaged_base_velocity_kernel_compares_the_averages_not_the_instants():
+    x = _inputs(2, base_vel_heading=torch.tensor([0.0, 0.3, 0.3]))  # a heave and a sway the reference lacks
+    x.base_vel_average = torch.tensor([[0.0, 0.0, 0.0], [0.05, 0.02, 0.0]])
+    x.ref_vel_average = torch.zeros(2, 3)
+    terms = reward_terms(x, RewardSigmas(base_vel_average=1.0))
+    assert terms["base_vel"].tolist() == pytest.approx([1.0, math.exp(-((0.05 / 0.3) ** 2 + (0.02 / 0.1) ** 2))],
+                                                       rel=1e-5)
+    x.base_vel_average = x.ref_vel_average = None  # off: SPEC 7's kernel on the instants
+    assert float(reward_terms(x, RewardSigmas())["base_vel"][0]) == pytest.approx(
+        math.exp(-((0.3 / 0.1) ** 2 + (0.3 / 0.3) ** 2)), rel=1e-5)
+
+
+def test_the_environment_averages_the_base_and_reference_velocities_alike_over_a_gait_period(train_robots):
+    from metaloco.envs.math import roll_pitch_yaw, to_heading
+
+    env = _env(train_robots, sigmas=RewardSigmas(base_vel_average=1.0))
+    env.reset()
+    start = env.reference(env.params, env.cmd, torch.zeros(8)).heading_vel[:, (0, 2, 1)]
+    assert torch.allclose(env.vel_average[:, 0], start) and torch.allclose(env.vel_average[:, 1], start)
+    before = env.vel_average.clone()
+    _, _, done, info = env.step(_reference_action(env))
+    assert not done.any()
+    yaw = roll_pitch_yaw(env.qpos[:, 3:7])[2]
+    base = to_heading(env.qvel[:, None, :3], yaw)[:, 0]
+    ref = env.reference(env.params, env.cmd, torch.full((8,), env.cfg.policy_dt)).heading_vel[:, (0, 2, 1)]
+    period = env.reference.gaits.period[env.cmd.gait][:, None]
+    rate = env.cfg.policy_dt / (period + env.cfg.policy_dt)
+    assert torch.allclose(env.vel_average[:, 0], before[:, 0] + rate * (base - before[:, 0]), atol=1e-6)
+    assert torch.allclose(env.vel_average[:, 1], before[:, 1] + rate * (ref - before[:, 1]), atol=1e-6)
+    sigma = torch.tensor(env.cfg.sigmas.base_vel)
+    kernel = torch.exp(-(((env.vel_average[:, 0] - env.vel_average[:, 1]) / sigma) ** 2).sum(-1))
+    assert torch.allclose(info["terms"]["base_vel"], kernel, atol=1e-6)

@@ -75,6 +75,7 @@ class RewardSigmas:
     flight_vertical_vel: float | None = None  # m/s: base_vel's vertical width for a gait that flies; None: base_vel's
     uneven_vertical: float | None = None  # on uneven ground: vertical widths times this, slip of touching feet only
     swing_clearance: float | None = None  # m: on uneven ground, a swing foot short of its bump's clearance (rewards.py)
+    base_vel_average: float | None = None  # gait periods: base_vel compares averaged velocities (rewards.py)
 
     def __post_init__(self) -> None:
         for name in ("stand_height", "stand_centre"):

@@ -154,6 +154,7 @@ class LocomotionEnv:
         self.phase = torch.zeros(n, 4, device=dev)  # each leg's gait phase now (the reference's, for the observation)
         self.action_phase = torch.zeros(n, 4, device=dev)  # the phase the last action's zero targets were set at
         self.hold_xy = torch.zeros(n, 2, device=dev)  # where a standing base settled (RewardSigmas.stand_hold)
+        self.vel_average = torch.zeros(n, 2, 3, device=dev)  # base's, reference's (RewardSigmas.base_vel_average)
         self.delay = torch.zeros(n, dtype=torch.long, device=dev)
         self.push_timer = torch.zeros(n, dtype=torch.long, device=dev)  # policy steps to each slot's next push
         self.episode_return = torch.zeros(n, device=dev)
@@ -435,6 +436,7 @@ class LocomotionEnv:
         self.feet_pos[ids] = ref0.feet_pos
         self.prev_targets[ids] = q0
         self.prev_action[ids] = (q0 - self._targets_at_zero(ids)) / self.cfg.action_scale
+        self.vel_average[ids] = ref0.heading_vel[:, None, (0, 2, 1)]  # the robot starts on its reference
         self.step_count[ids] = 0
         self.anchor_step[ids] = 0
         self.pending_gait[ids] = -1
@@ -588,15 +590,16 @@ class LocomotionEnv:
         feet_vel = sensors[:, _FOOT_VEL].reshape(-1, 4, 3)
         # the base velocity and the feet (relative to the base) into the heading frame in one rotation
         vel_and_feet = to_heading(torch.cat((qvel[:, None, :3], feet - base[:, None, :]), 1), yaw)
+        ref_vel = ref.heading_vel[:, (0, 2, 1)]  # forward, vertical, sideways like the base's
         return RewardInputs(
             base_height=self.base_height(qpos, feet), ref_height=ref.base_pos[:, 2] - ref.support,
-            base_vel_heading=vel_and_feet[:, 0], ref_vel_heading=ref.heading_vel[:, (0, 2, 1)],
+            base_vel_heading=vel_and_feet[:, 0], ref_vel_heading=ref_vel,
             yaw_rate=self.world_yaw_rate(qpos[:, 3:7], qvel), ref_yaw_rate=ref.yaw_rate,
             feet_heading=vel_and_feet[:, 1:],
             ref_feet_heading=to_heading(ref.feet_pos - ref.base_pos[:, None, :], ref.base_yaw),
             action=action, prev_action=self.prev_action, feet_vel=feet_vel[..., :2], ref_contact=ref.contact,
             roll=roll, pitch=pitch, **self._feet_contact(sensors, ref), **self._clearance(feet, feet_vel),
-            **self._stand_hold(qpos, feet),
+            **self._stand_hold(qpos, feet), **self._averaged_velocities(vel_and_feet[:, 0], ref_vel),
             flight=None if self.cfg.sigmas.flight_vertical_vel is None else self.reference.gaits.flight[self.cmd.gait],
         )
 
@@ -645,6 +648,18 @@ class LocomotionEnv:
             off = torch.linalg.vector_norm(feet[..., :2].mean(1) - qpos[:, :2], dim=-1)
             out["centre_error"] = torch.where(held, off, 0.0)
         return out
+
+    def _averaged_velocities(self, base_vel: torch.Tensor, ref_vel: torch.Tensor) -> dict[str, torch.Tensor]:
+        """The base-velocity kernel's inputs where it compares averages (``RewardSigmas.base_vel_average``): the
+        base's and the reference's heading-frame velocities (B, 3) each through the same exponential average, its
+        time constant that many periods of the gait in force, carried across command and gait changes."""
+        window = self.cfg.sigmas.base_vel_average
+        if window is None:
+            return {}
+        tau = window * self.reference.gaits.period[self.cmd.gait]
+        rate = (self.cfg.policy_dt / (tau + self.cfg.policy_dt))[:, None, None]
+        self.vel_average += rate * (torch.stack((base_vel, ref_vel), 1) - self.vel_average)
+        return {"base_vel_average": self.vel_average[:, 0].clone(), "ref_vel_average": self.vel_average[:, 1].clone()}
 
     @staticmethod
     def world_yaw_rate(quat: torch.Tensor, qvel: torch.Tensor) -> torch.Tensor:

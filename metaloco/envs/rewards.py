@@ -85,6 +85,18 @@ to a second, then a few degrees more each cycle, the same way, to 50 degrees 1.4
 The discount's horizon is 0.4 s (SPEC 8's 0.95), so the fall's cost reaches back only once the roll is past 10-20
 degrees, and at SPEC 7's 0.5 rad a roll of 5 degrees costs 3% of the kernel, of 10 degrees 11%: nothing asks for
 the correction while it is small.
+
+With ``RewardSigmas.base_vel_average`` set, the base-velocity kernel compares the base's and the reference's
+heading-frame velocities each through the same exponential average, its time constant that many periods of the
+gait in force (started at the reference's velocity with each episode, carried across command changes): what it
+then charges is the velocity made good over about a cycle, which a robot's own heave and sway within the cycle
+hardly move. SPEC 7's kernel on the instants vanished on the gaits the joystick line cannot learn: v51 on 64 of its
+training robots at 0.3 m/s (5 s, no randomization) kept 0.19 of it walking, 0.15 pacing and 0.10 bounding (0.75
+trotting), its base missing the reference's sway by 0.35 and 0.30 m/s sideways (root mean square; the reference's
+own sway 0.30 and 0.33 m/s) and heaving 0.27 and 0.22 m/s pacing and bounding where the reference holds its height.
+The product of kernels scales every other term's gradient by that factor. Averaged over one period the same
+policy's steps keep 0.46 walking, 0.36 pacing, 0.14 bounding (its bound misses the forward speed by 0.36 m/s: a
+real miss), 0.52 pronking and 0.89 trotting.
 """
 
 from __future__ import annotations
@@ -121,6 +133,8 @@ class RewardInputs:
     flight: torch.Tensor | None = None  # (B,) bool: the row's gait flies (Gait.flight)
     feet_clearance: torch.Tensor | None = None  # (B, 4) m: each foot's height above the ground under and ahead of it
     ref_bump: torch.Tensor | None = None  # (B, 4) m: the reference swing's height above its ground line
+    base_vel_average: torch.Tensor | None = None  # (B, 3) base_vel_heading averaged (RewardSigmas.base_vel_average)
+    ref_vel_average: torch.Tensor | None = None  # (B, 3) ref_vel_heading through the same average
 
 
 def reward_terms(x: RewardInputs, s: RewardSigmas) -> dict[str, torch.Tensor]:
@@ -136,13 +150,16 @@ def reward_terms(x: RewardInputs, s: RewardSigmas) -> dict[str, torch.Tensor]:
         widen = torch.stack((torch.ones_like(scale), scale, torch.ones_like(scale)), -1)  # (B, 3)
         vel_sigma, feet_sigma = vel_sigma * widen, feet_sigma * widen[:, None, :]
         stance = stance * torch.where(x.uneven[:, None], x.feet_contact, 1.0)
+    base_vel, ref_vel = x.base_vel_heading, x.ref_vel_heading
+    if x.base_vel_average is not None:
+        base_vel, ref_vel = x.base_vel_average, x.ref_vel_average
     feet_err = (((x.feet_heading - x.ref_feet_heading) / feet_sigma) ** 2).sum(-1).mean(-1)
     slip = ((x.feet_vel**2).sum(-1) * stance).sum(-1) / s.feet_slip**2
     roll_sigma = s.roll_pitch if s.roll is None else s.roll
     height_sigma = s.base_height if s.stand_height is None else torch.where(x.held, s.stand_height, s.base_height)
     terms = {
         "base_height": torch.exp(-(((x.base_height - x.ref_height) / height_sigma) ** 2)),
-        "base_vel": torch.exp(-(((x.base_vel_heading - x.ref_vel_heading) / vel_sigma) ** 2).sum(-1)),
+        "base_vel": torch.exp(-(((base_vel - ref_vel) / vel_sigma) ** 2).sum(-1)),
         "feet_pos": torch.exp(-feet_err),
         "yaw_rate": torch.exp(-(((x.yaw_rate - x.ref_yaw_rate) / s.yaw_rate) ** 2)),
         "action_rate": torch.exp(-(((x.action - x.prev_action) / s.action_rate) ** 2).sum(-1)),
