@@ -7,7 +7,7 @@ import pytest
 import torch
 
 from metaloco.envs import EnvConfig, LocomotionEnv
-from metaloco.envs.config import RewardSigmas, obs_dim
+from metaloco.envs.config import JoystickConfig, RewardSigmas, obs_dim
 from metaloco.envs.rewards import RewardInputs, reward_terms, total_reward
 from metaloco.motion.gait import get_gait
 from metaloco.motion.reference import reference_joint_angles
@@ -340,28 +340,35 @@ def test_an_averaged_base_velocity_kernel_compares_the_averages_not_the_instants
     terms = reward_terms(x, RewardSigmas(base_vel_average=1.0))
     assert terms["base_vel"].tolist() == pytest.approx([1.0, math.exp(-((0.05 / 0.3) ** 2 + (0.02 / 0.1) ** 2))],
                                                        rel=1e-5)
-    x.base_vel_average = x.ref_vel_average = None  # off: SPEC 7's kernel on the instants
-    assert float(reward_terms(x, RewardSigmas())["base_vel"][0]) == pytest.approx(
-        math.exp(-((0.3 / 0.1) ** 2 + (0.3 / 0.3) ** 2)), rel=1e-5)
+    instants = math.exp(-((0.3 / 0.1) ** 2 + (0.3 / 0.3) ** 2))  # off: SPEC 7's kernel on the instants
+    assert reward_terms(x, RewardSigmas())["base_vel"].tolist() == pytest.approx([instants] * 2, rel=1e-5)
 
 
-def test_the_environment_averages_the_base_and_reference_velocities_alike_over_a_gait_period(train_robots):
-    from metaloco.envs.math import roll_pitch_yaw, to_heading
+def test_the_velocity_averages_follow_each_gaits_period_start_on_the_reference_and_carry_across_changes(train_robots):
+    from metaloco.motion.reference import gait_index
 
-    env = _env(train_robots, sigmas=RewardSigmas(base_vel_average=1.0))
+    cfg = EnvConfig(num_envs=2, threads=1, observation="joystick", sigmas=RewardSigmas(base_vel_average=0.96),
+                    joystick=JoystickConfig(gaits=("walk",)))
+    env = LocomotionEnv(train_robots, cfg)
+    env.set_commands(torch.tensor([0.3, 0.2]), torch.zeros(2), gait=torch.tensor([gait_index("trot"),
+                                                                                  gait_index("walk")]))
     env.reset()
-    start = env.reference(env.params, env.cmd, torch.zeros(8)).heading_vel[:, (0, 2, 1)]
-    assert torch.allclose(env.vel_average[:, 0], start) and torch.allclose(env.vel_average[:, 1], start)
-    before = env.vel_average.clone()
-    _, _, done, info = env.step(_reference_action(env))
-    assert not done.any()
-    yaw = roll_pitch_yaw(env.qpos[:, 3:7])[2]
-    base = to_heading(env.qvel[:, None, :3], yaw)[:, 0]
-    ref = env.reference(env.params, env.cmd, torch.full((8,), env.cfg.policy_dt)).heading_vel[:, (0, 2, 1)]
-    period = env.reference.gaits.period[env.cmd.gait][:, None]
-    rate = env.cfg.policy_dt / (period + env.cfg.policy_dt)
-    assert torch.allclose(env.vel_average[:, 0], before[:, 0] + rate * (base - before[:, 0]), atol=1e-6)
-    assert torch.allclose(env.vel_average[:, 1], before[:, 1] + rate * (ref - before[:, 1]), atol=1e-6)
-    sigma = torch.tensor(env.cfg.sigmas.base_vel)
-    kernel = torch.exp(-(((env.vel_average[:, 0] - env.vel_average[:, 1]) / sigma) ** 2).sum(-1))
-    assert torch.allclose(info["terms"]["base_vel"], kernel, atol=1e-6)
+    start = env.reference(env.params, env.cmd, torch.zeros(2)).heading_vel[:, (0, 2, 1)]
+    assert torch.equal(env.vel_average[:, 0], start) and torch.equal(env.vel_average[:, 1], start)
+    # constructed velocities from averages of zero: rate dt / (0.96 T + dt), trot T = 0.5 s (0.04), walk 0.8 s
+    env.vel_average.zero_()
+    base, ref = torch.tensor([[1.0, 0.0, -0.5]] * 2), torch.tensor([[0.5, 0.25, 0.0]] * 2)
+    out = env._averaged_velocities(base, ref)
+    walk_rate = 0.02 / (0.96 * 0.8 + 0.02)
+    assert torch.allclose(out["base_vel_average"], torch.tensor([[0.04, 0.0, -0.02],
+                                                                 [walk_rate, 0.0, -0.5 * walk_rate]]), atol=1e-7)
+    assert torch.allclose(out["ref_vel_average"], torch.tensor([[0.02, 0.01, 0.0],
+                                                                [0.5 * walk_rate, 0.25 * walk_rate, 0.0]]), atol=1e-7)
+    carried = env.vel_average.clone()
+    env.change_commands(torch.tensor([0]), torch.tensor([0.1]), torch.zeros(1))  # a change inside the episode
+    assert torch.equal(env.vel_average, carried)
+    env.restart_episodes(torch.tensor([1]))  # a new episode starts on its reference again; the other row runs on
+    restarted = env.reference(env.params, env.cmd, torch.zeros(2)).heading_vel[1, (0, 2, 1)]
+    assert torch.equal(env.vel_average[0], carried[0])
+    assert torch.equal(env.vel_average[1, 0], restarted) and torch.equal(env.vel_average[1, 1], restarted)
+    assert LocomotionEnv(train_robots, EnvConfig(num_envs=2, threads=1))._averaged_velocities(base, ref) == {}  # off

@@ -652,12 +652,13 @@ class LocomotionEnv:
     def _averaged_velocities(self, base_vel: torch.Tensor, ref_vel: torch.Tensor) -> dict[str, torch.Tensor]:
         """The base-velocity kernel's inputs where it compares averages (``RewardSigmas.base_vel_average``): the
         base's and the reference's heading-frame velocities (B, 3) each through the same exponential average, its
-        time constant that many periods of the gait in force, carried across command and gait changes."""
+        time constant that many periods of the gait in force, carried across command and gait changes. Each call
+        moves the averages one policy step on: once a step."""
         window = self.cfg.sigmas.base_vel_average
         if window is None:
             return {}
-        tau = window * self.reference.gaits.period[self.cmd.gait]
-        rate = (self.cfg.policy_dt / (tau + self.cfg.policy_dt))[:, None, None]
+        time_constant = window * self.reference.gaits.period[self.cmd.gait]
+        rate = (self.cfg.policy_dt / (time_constant + self.cfg.policy_dt))[:, None, None]
         self.vel_average += rate * (torch.stack((base_vel, ref_vel), 1) - self.vel_average)
         return {"base_vel_average": self.vel_average[:, 0].clone(), "ref_vel_average": self.vel_average[:, 1].clone()}
 

@@ -90,13 +90,17 @@ With ``RewardSigmas.base_vel_average`` set, the base-velocity kernel compares th
 heading-frame velocities each through the same exponential average, its time constant that many periods of the
 gait in force (started at the reference's velocity with each episode, carried across command changes): what it
 then charges is the velocity made good over about a cycle, which a robot's own heave and sway within the cycle
-hardly move. SPEC 7's kernel on the instants vanished on the gaits the joystick line cannot learn: v51 on 64 of its
-training robots at 0.3 m/s (5 s, no randomization) kept 0.19 of it walking, 0.15 pacing and 0.10 bounding (0.75
-trotting), its base missing the reference's sway by 0.35 and 0.30 m/s sideways (root mean square; the reference's
-own sway 0.30 and 0.33 m/s) and heaving 0.27 and 0.22 m/s pacing and bounding where the reference holds its height.
-The product of kernels scales every other term's gradient by that factor. Averaged over one period the same
-policy's steps keep 0.46 walking, 0.36 pacing, 0.14 bounding (its bound misses the forward speed by 0.36 m/s: a
-real miss), 0.52 pronking and 0.89 trotting.
+hardly move. On the instants, at the joystick preset's widths (0.15 / 0.1 / 0.15 m/s forward, vertical, sideways),
+the kernel vanished on the gaits the joystick line cannot learn: v51 on 64 of its training robots at 0.3 m/s (5 s,
+no randomization) kept 0.19 of it walking, 0.15 pacing, 0.10 bounding, 0.43 pronking and 0.75 trotting, its base
+missing the reference's sway by 0.35 and 0.30 m/s sideways (root mean square; the reference's own sway 0.30 and
+0.33 m/s) and heaving 0.27 and 0.22 m/s pacing and bounding where the reference holds its height. The product of
+kernels scales every other term's gradient by that factor. Through this average with a time constant of one period
+(which keeps 1 / sqrt(1 + 4 pi^2) = 0.16 of a cycle's first harmonic) the same policy's steps keep 0.46 walking,
+0.36 pacing, 0.14 bounding (its bound misses the commanded speed by 0.36 m/s on the instants: a real miss), 0.52
+pronking and 0.89 trotting. Off in every preset: trained with it (v57, docs/results.md), the pace fell more often
+than without (3.09 against 2.37 falls per 1,000 steps in training over 11-12 M samples) and the field test's gait
+rows were no better.
 """
 
 from __future__ import annotations
@@ -151,7 +155,7 @@ def reward_terms(x: RewardInputs, s: RewardSigmas) -> dict[str, torch.Tensor]:
         vel_sigma, feet_sigma = vel_sigma * widen, feet_sigma * widen[:, None, :]
         stance = stance * torch.where(x.uneven[:, None], x.feet_contact, 1.0)
     base_vel, ref_vel = x.base_vel_heading, x.ref_vel_heading
-    if x.base_vel_average is not None:
+    if s.base_vel_average is not None:
         base_vel, ref_vel = x.base_vel_average, x.ref_vel_average
     feet_err = (((x.feet_heading - x.ref_feet_heading) / feet_sigma) ** 2).sum(-1).mean(-1)
     slip = ((x.feet_vel**2).sum(-1) * stance).sum(-1) / s.feet_slip**2
