@@ -334,14 +334,18 @@ def test_the_roll_may_have_its_own_width():
 
 
 def test_an_averaged_base_velocity_kernel_compares_the_averages_not_the_instants():
-    x = _inputs(2, base_vel_heading=torch.tensor([0.0, 0.3, 0.3]))  # a heave and a sway the reference lacks
-    x.base_vel_average = torch.tensor([[0.0, 0.0, 0.0], [0.05, 0.02, 0.0]])
-    x.ref_vel_average = torch.zeros(2, 3)
+    # the base heaves and sways where the reference's instant moves forward and sideways
+    x = _inputs(2, base_vel_heading=torch.tensor([0.0, 0.3, 0.3]), ref_vel_heading=torch.tensor([0.2, 0.0, 0.1]))
+    x.base_vel_average = torch.tensor([[0.05, 0.0, 0.0], [0.1, 0.02, 0.0]])
+    x.ref_vel_average = torch.tensor([[0.05, 0.0, 0.0]] * 2)
     terms = reward_terms(x, RewardSigmas(base_vel_average=1.0))
     assert terms["base_vel"].tolist() == pytest.approx([1.0, math.exp(-((0.05 / 0.3) ** 2 + (0.02 / 0.1) ** 2))],
                                                        rel=1e-5)
-    instants = math.exp(-((0.3 / 0.1) ** 2 + (0.3 / 0.3) ** 2))  # off: SPEC 7's kernel on the instants
+    instants = math.exp(-((0.2 / 0.3) ** 2 + (0.3 / 0.1) ** 2 + (0.2 / 0.3) ** 2))  # off: SPEC 7's kernel
     assert reward_terms(x, RewardSigmas())["base_vel"].tolist() == pytest.approx([instants] * 2, rel=1e-5)
+    x.ref_vel_average = None
+    with pytest.raises(ValueError, match="needs the averaged velocities"):
+        reward_terms(x, RewardSigmas(base_vel_average=1.0))
 
 
 def test_the_velocity_averages_follow_each_gaits_period_start_on_the_reference_and_carry_across_changes(train_robots):
@@ -354,7 +358,8 @@ def test_the_velocity_averages_follow_each_gaits_period_start_on_the_reference_a
                                                                                   gait_index("walk")]))
     env.reset()
     start = env.reference(env.params, env.cmd, torch.zeros(2)).heading_vel[:, (0, 2, 1)]
-    assert torch.equal(env.vel_average[:, 0], start) and torch.equal(env.vel_average[:, 1], start)
+    assert torch.allclose(env.vel_average[:, 0], start, atol=1e-7) and torch.allclose(env.vel_average[:, 1], start,
+                                                                                     atol=1e-7)
     # constructed velocities from averages of zero: rate dt / (0.96 T + dt), trot T = 0.5 s (0.04), walk 0.8 s
     env.vel_average.zero_()
     base, ref = torch.tensor([[1.0, 0.0, -0.5]] * 2), torch.tensor([[0.5, 0.25, 0.0]] * 2)
@@ -370,5 +375,33 @@ def test_the_velocity_averages_follow_each_gaits_period_start_on_the_reference_a
     env.restart_episodes(torch.tensor([1]))  # a new episode starts on its reference again; the other row runs on
     restarted = env.reference(env.params, env.cmd, torch.zeros(2)).heading_vel[1, (0, 2, 1)]
     assert torch.equal(env.vel_average[0], carried[0])
-    assert torch.equal(env.vel_average[1, 0], restarted) and torch.equal(env.vel_average[1, 1], restarted)
+    assert torch.allclose(env.vel_average[1], restarted.expand(2, 3), atol=1e-7)
     assert LocomotionEnv(train_robots, EnvConfig(num_envs=2, threads=1))._averaged_velocities(base, ref) == {}  # off
+
+
+def test_each_step_moves_the_averages_once_at_its_gaits_rate_across_a_gait_change(train_robots):
+    from metaloco.envs.math import roll_pitch_yaw, to_heading
+    from metaloco.motion.reference import gait_index
+
+    cfg = EnvConfig(num_envs=2, threads=1, observation="joystick", sigmas=RewardSigmas(base_vel_average=1.0),
+                    joystick=JoystickConfig(gaits=("walk",)))
+    env = LocomotionEnv(train_robots, cfg)
+    env.set_commands(torch.full((2,), 0.2), torch.zeros(2), gait=torch.full((2,), gait_index("walk")))
+    env.reset()
+    env.change_commands(torch.tensor([0]), torch.tensor([0.2]), torch.zeros(1), gait=torch.tensor([gait_index("trot")]))
+    period = env.reference.gaits.period
+    gaits_seen = set()
+    for _ in range(40):
+        before, gait = env.vel_average.clone(), env.cmd.gait.clone()
+        _, _, done, info = env.step(_reference_action(env))
+        assert not done.any()
+        gaits_seen.add(int(gait[0]))
+        yaw = roll_pitch_yaw(env.qpos[:, 3:7])[2]
+        base = to_heading(env.qvel[:, None, :3], yaw)[:, 0]
+        rate = (cfg.policy_dt / (period[gait] + cfg.policy_dt))[:, None]
+        assert torch.allclose(env.vel_average[:, 0], before[:, 0] + rate * (base - before[:, 0]), atol=1e-6)
+        kernel = torch.exp(-(((env.vel_average[:, 0] - env.vel_average[:, 1]) / torch.tensor(cfg.sigmas.base_vel))
+                             ** 2).sum(-1))
+        assert torch.allclose(info["terms"]["base_vel"], kernel, atol=1e-6)
+    assert gaits_seen == {gait_index("walk"), gait_index("trot")}  # the walk switched to the trot on the way
+    assert int(env.cmd.gait[1]) == gait_index("walk")

@@ -88,19 +88,19 @@ the correction while it is small.
 
 With ``RewardSigmas.base_vel_average`` set, the base-velocity kernel compares the base's and the reference's
 heading-frame velocities each through the same exponential average, its time constant that many periods of the
-gait in force (started at the reference's velocity with each episode, carried across command changes): what it
+gait in force (started at the reference's velocity with each episode, carried across command and gait changes): what it
 then charges is the velocity made good over about a cycle, which a robot's own heave and sway within the cycle
-hardly move. On the instants, at the joystick preset's widths (0.15 / 0.1 / 0.15 m/s forward, vertical, sideways),
-the kernel vanished on the gaits the joystick line cannot learn: v51 on 64 of its training robots at 0.3 m/s (5 s,
-no randomization) kept 0.19 of it walking, 0.15 pacing, 0.10 bounding, 0.43 pronking and 0.75 trotting, its base
-missing the reference's sway by 0.35 and 0.30 m/s sideways (root mean square; the reference's own sway 0.30 and
-0.33 m/s) and heaving 0.27 and 0.22 m/s pacing and bounding where the reference holds its height. The product of
+hardly move. On the instants, at the joystick preset's widths (0.15 / 0.1 / 0.15 m/s forward, vertical, sideways;
+vertical 0.5 on the pronk), the kernel vanished on the gaits the joystick line cannot learn: v51 on 64 of its
+training robots at 0.3 m/s (5 s, no randomization) kept 0.19 of it walking, 0.15 pacing, 0.10 bounding, 0.43
+pronking and 0.75 trotting, its base missing the reference's sway by 0.35 and 0.30 m/s sideways (root mean square;
+the reference's own sway 0.30 and 0.33 m/s) and heaving 0.27 and 0.22 m/s pacing and bounding where the reference
+holds its height. The product of
 kernels scales every other term's gradient by that factor. Through this average with a time constant of one period
-(which keeps 1 / sqrt(1 + 4 pi^2) = 0.16 of a cycle's first harmonic) the same policy's steps keep 0.46 walking,
-0.36 pacing, 0.14 bounding (its bound misses the commanded speed by 0.36 m/s on the instants: a real miss), 0.52
-pronking and 0.89 trotting. Off in every preset: trained with it (v57, docs/results.md), the pace fell more often
-than without (3.09 against 2.37 falls per 1,000 steps in training over 11-12 M samples) and the field test's gait
-rows were no better.
+(which keeps about 0.16 of a cycle's first harmonic, 1 / sqrt(1 + 4 pi^2)) the same policy's steps keep 0.46
+walking, 0.36 pacing, 0.14 bounding (its bound misses the reference's forward speed by 0.36 m/s on the instants: a
+real miss), 0.52 pronking and 0.89 trotting. Off in every preset: trained with it (v57, one run, docs/results.md)
+the field test's gait rows were no better than its control's, within the spread between two seeds of one recipe.
 """
 
 from __future__ import annotations
@@ -156,6 +156,9 @@ def reward_terms(x: RewardInputs, s: RewardSigmas) -> dict[str, torch.Tensor]:
         stance = stance * torch.where(x.uneven[:, None], x.feet_contact, 1.0)
     base_vel, ref_vel = x.base_vel_heading, x.ref_vel_heading
     if s.base_vel_average is not None:
+        if x.base_vel_average is None or x.ref_vel_average is None:
+            raise ValueError("RewardSigmas.base_vel_average needs the averaged velocities in RewardInputs "
+                             "(base_vel_average, ref_vel_average: LocomotionEnv._averaged_velocities)")
         base_vel, ref_vel = x.base_vel_average, x.ref_vel_average
     feet_err = (((x.feet_heading - x.ref_feet_heading) / feet_sigma) ** 2).sum(-1).mean(-1)
     slip = ((x.feet_vel**2).sum(-1) * stance).sum(-1) / s.feet_slip**2
