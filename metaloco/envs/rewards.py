@@ -100,7 +100,7 @@ kernels scales every other term's gradient by that factor. Through this average 
 (which keeps about 0.16 of a cycle's first harmonic, 1 / sqrt(1 + 4 pi^2)) the same policy's steps keep 0.46
 walking, 0.36 pacing, 0.14 bounding (its bound misses the reference's forward speed by 0.36 m/s on the instants: a
 real miss), 0.52 pronking and 0.89 trotting. Off in every preset: trained with it (v57, one run, docs/results.md)
-the field test's gait rows were no better than its control's, within the spread between two seeds of one recipe.
+the field test's gait rows were no better than its control's, within the spread between seeds of one recipe.
 """
 
 from __future__ import annotations
