@@ -87,20 +87,20 @@ degrees, and at SPEC 7's 0.5 rad a roll of 5 degrees costs 3% of the kernel, of 
 the correction while it is small.
 
 With ``RewardSigmas.base_vel_average`` set, the base-velocity kernel compares the base's and the reference's
-heading-frame velocities each through the same exponential average, its time constant that many periods of the
-gait in force (started at the reference's velocity with each episode, carried across command and gait changes): what it
+heading-frame velocities each through the same exponential average, its time constant that many periods of the gait
+in force (started at the reference's velocity with each episode, carried across command and gait changes): what it
 then charges is the velocity made good over about a cycle, which a robot's own heave and sway within the cycle
 hardly move. On the instants, at the joystick preset's widths (0.15 / 0.1 / 0.15 m/s forward, vertical, sideways;
 vertical 0.5 on the pronk), the kernel vanished on the gaits the joystick line cannot learn: v51 on 64 of its
 training robots at 0.3 m/s (5 s, no randomization) kept 0.19 of it walking, 0.15 pacing, 0.10 bounding, 0.43
 pronking and 0.75 trotting, its base missing the reference's sway by 0.35 and 0.30 m/s sideways (root mean square;
 the reference's own sway 0.30 and 0.33 m/s) and heaving 0.27 and 0.22 m/s pacing and bounding where the reference
-holds its height. The product of
-kernels scales every other term's gradient by that factor. Through this average with a time constant of one period
-(which keeps about 0.16 of a cycle's first harmonic, 1 / sqrt(1 + 4 pi^2)) the same policy's steps keep 0.46
-walking, 0.36 pacing, 0.14 bounding (its bound misses the reference's forward speed by 0.36 m/s on the instants: a
-real miss), 0.52 pronking and 0.89 trotting. Off in every preset: trained with it (v57, one run, docs/results.md)
-the field test's gait rows were no better than its control's, within the spread between seeds of one recipe.
+holds its height. The product of kernels scales every other term's gradient by that factor. Through this average
+with a time constant of one period (which keeps about 0.16 of a cycle's first harmonic, 1 / sqrt(1 + 4 pi^2)) the
+same policy's steps keep 0.46 walking, 0.36 pacing, 0.14 bounding (its bound misses the reference's forward speed by
+0.36 m/s on the instants: a real miss), 0.52 pronking and 0.89 trotting. Off in every preset: trained with it (v57,
+one run, docs/results.md) the field test's gait rows were no better than its control's, within the spread between
+seeds of one recipe.
 """
 
 from __future__ import annotations
