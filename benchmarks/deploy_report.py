@@ -178,7 +178,7 @@ def timing(calls: int = 2000) -> dict:
         robot.sleep_until((k + 1) * 0.005)
         readings.append(robot.read_sensors())
     estimator, safety = StateEstimator(desc), Safety(desc)
-    controller = Controller(POLICY, estimator=StateEstimator(desc))
+    controller = Controller(POLICY, estimator=StateEstimator(desc), stance=desc.stance_pose)
     out = {}
     began = time.perf_counter()
     for r in readings:

@@ -164,6 +164,76 @@ def test_zero_action_is_each_layouts_stance_and_the_reference_start_rewards_well
     env.close()
 
 
+def test_a_stance_offset_makes_each_robots_own_stance_its_zero_action():
+    """Under ``stance_offset`` a zero action targets each robot's stance exactly, an action of the shared convention
+    converts to the same targets, and an ANYmal-C robot held by zero actions keeps its own knees (the shared offset
+    bends them to -1.5) and stands higher."""
+    anymal = load_template("anymal_c")
+    robots = [GO1, _with_layout(GO1, "facing"), anymal]
+    stance = torch.tensor([r.stance_pose for r in robots], dtype=torch.float32)
+    knees, heights = {}, {}
+    for own in (False, True):
+        cfg = EnvConfig(num_envs=3, threads=1, seed=1, stance_offset=own, randomization=RandomizationConfig())
+        env = LocomotionEnv(robots, cfg, robot_assignment=[0, 1, 2])
+        env.set_commands(torch.zeros(3), torch.zeros(3))
+        env.reset()
+        if own:
+            assert torch.equal(env.action_offset, stance)
+            shared = EnvConfig(action_offset=(0.0, 0.9, -1.8), action_scale=0.25)
+            action = torch.randn(3, 12)
+            wanted = env.params.joint_mirror * torch.tensor((0.0, 0.9, -1.8) * 4) + 0.25 * action
+            converted = env.convert_action(action, shared)
+            assert torch.allclose(stance + env.cfg.action_scale * converted, wanted, atol=1e-6)
+        for _ in range(50):  # 1 s
+            env.step(torch.zeros(3, 12))
+        knees[own] = env.qpos[2, 7 + 2::3].clone()  # the ANYmal-C robot's four calf angles
+        heights[own] = float(env.qpos[2, 2])
+        env.close()
+    calf = stance[2, 2::3]
+    assert (calf.abs() < 1.3).all()  # ANYmal-C's own knees are straighter than the shared offset's 1.5
+    assert ((knees[True] - calf).abs() < 0.1).all()
+    assert ((knees[False].abs() - 1.5).abs() < 0.15).all()  # and gravity bends them a little further
+    assert heights[True] > heights[False] + 0.05  # 8.7 cm higher, 2.0 cm below its nominal height
+    assert abs(heights[True] - anymal.nominal_height) < 0.03
+
+
+def test_a_stance_offset_policy_runs_through_the_controller_with_the_robots_stance(tmp_path, lockstep):
+    """Exported with ``stance_offset``, the graph has no offset and the controller adds the description's stance:
+    a facing ANYmal-C model driven side by side with the environment gets the same targets; without a stance the
+    controller says what it needs."""
+    from metaloco.config import preset
+    from metaloco.deploy.controller import Controller
+    from metaloco.deploy.export import export_onnx
+    from metaloco.deploy.sim_robot import describe_model
+    from metaloco.learning.checkpoint import save_checkpoint
+    from metaloco.learning.policies import ActorCritic
+
+    anymal = load_template("anymal_c")
+    cfg = preset("smoke")
+    cfg.env = dataclasses.replace(cfg.env, num_envs=1, threads=1, stance_offset=True,
+                                  randomization=RandomizationConfig())
+    torch.manual_seed(0)
+    save_checkpoint(tmp_path / "c.pt", ActorCritic(cfg.policy, cfg.env.obs_dim, 12), None, cfg, [anymal],
+                    {"iteration": 0, "samples": 0, "wall_time": 0.0})
+    meta = export_onnx(tmp_path / "c.pt", tmp_path / "p.onnx")
+    assert meta["stance_offset"] is True and "stance pose" in meta["targets"]
+    desc = describe_model(build_model(anymal))
+    assert desc.stance_pose == pytest.approx(anymal.stance_pose, abs=1e-6)
+    with pytest.raises(MetalocoError, match="stance=RobotDescription.stance_pose"):
+        Controller(tmp_path / "p.onnx", knees=desc.knees)
+    with pytest.raises(MetalocoError, match="stance must be 12 finite"):
+        Controller(tmp_path / "p.onnx", knees=desc.knees, stance=np.zeros(11))
+    env = LocomotionEnv([anymal], cfg.env, robot_assignment=[0])
+    env.set_commands(torch.tensor([0.3]), torch.tensor([0.0]))
+    obs = env.reset()
+    ctrl = Controller(tmp_path / "p.onnx", knees=desc.knees, stance=desc.stance_pose)
+    ctrl.reset(gait_time=float(env.cmd.gait_time0[0]))
+    ctrl.set_command(0.3)
+    steps, _ = lockstep(ctrl, env, obs, 20, 5e-5)
+    env.close()
+    assert steps == 20
+
+
 def test_the_controller_mirrors_the_offset_on_knees_forward_legs(tmp_path):
     from metaloco.config import preset
     from metaloco.deploy.controller import Controller, state_from_qpos_qvel

@@ -79,12 +79,15 @@ class Controller:
     """Runs an exported policy (``metaloco export``): builds the training observation, keeps the clock and state."""
 
     def __init__(self, onnx_path: Path | str, threads: int = 1, estimator: StateEstimator | None = None,
-                 latency: float = 0.0, knees: tuple[int, ...] = (-1, -1, -1, -1)):
+                 latency: float = 0.0, knees: tuple[int, ...] = (-1, -1, -1, -1),
+                 stance: np.ndarray | None = None):
         """``latency``: seconds from reading the sensors to the targets acting on the motors (measured once on
         the robot). The policy was trained without it; the observation's joint angles are predicted that far
         ahead (``q + dq * latency``), which keeps it walking where 10 ms unmodelled made weak robots fall.
         ``knees``: each leg's knee direction, -1 backward, +1 forward (``RobotDescription.knees``); a knees-forward
-        leg's action offset is the knees-back one with thigh and calf negated, as in training."""
+        leg's action offset is the knees-back one with thigh and calf negated, as in training. ``stance``: the
+        robot's 12 stance joint angles (``RobotDescription.stance_pose``), the zero action of a policy trained with
+        each robot's stance as its offset (the metadata's ``stance_offset``; required there, unused otherwise)."""
         if not (latency >= 0 and math.isfinite(latency)):
             raise MetalocoError(f"latency must be a finite number of seconds >= 0, got {latency}")
         self.estimator, self.latency = estimator, float(latency)
@@ -116,8 +119,18 @@ class Controller:
             raise MetalocoError(f"knees must be four of -1 (backward) or +1 (forward), got {knees}")
         offset = np.tile(np.asarray(meta["action_offset"], dtype=np.float64), 4)
         mirror = np.array([m for k in knees for m in (1.0, -k, -k)])
-        self.action_offset = offset * mirror
-        self._layout_shift = self.action_offset - offset  # the graph's targets assume knees-back legs
+        if meta.get("stance_offset", False):
+            if stance is None:
+                raise MetalocoError(f"{path} acts about the robot's own stance: pass its 12 stance joint angles "
+                                    "(stance=RobotDescription.stance_pose)")
+            stance = np.asarray(stance, dtype=np.float64)
+            if stance.shape != (12,) or not np.isfinite(stance).all():
+                raise MetalocoError(f"stance must be 12 finite joint angles, got {stance.tolist()}")
+            self.action_offset = stance
+            self._layout_shift = stance  # the graph's targets have no offset
+        else:
+            self.action_offset = offset * mirror
+            self._layout_shift = self.action_offset - offset  # the graph's targets assume knees-back legs
         # older policies have no swing offset: their zero action holds the stance in swing too
         self.swing_offset = np.tile(np.asarray(meta.get("swing_offset", (0.0, 0.0, 0.0)), dtype=np.float64), 4) * mirror
         self.action_scale = float(meta["action_scale"])

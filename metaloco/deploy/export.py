@@ -6,7 +6,9 @@ policies, ``state`` (batch, S). Outputs:
 (what the next observation's ``prev_action`` holds) and, with a state, ``next_state`` (batch, S). The
 sidecar (and the ONNX metadata key ``metaloco``) describes the observation layout, gait and rates. A policy
 trained with a swing offset (``EnvConfig.swing_offset``) has it in the metadata: the runtime adds
-``swing_offset * swing_lift(phase)`` per leg, at the observation's phase, to ``joint_targets``.
+``swing_offset * swing_lift(phase)`` per leg, at the observation's phase, to ``joint_targets``. A policy trained with
+each robot's stance as its zero action (``EnvConfig.stance_offset``) has a zero offset in the graph: the runtime adds
+the robot's stance pose (``RobotDescription.stance_pose``) to ``joint_targets``.
 """
 
 from __future__ import annotations
@@ -33,6 +35,10 @@ JOINT_CONVENTION = (
     "Base frame: x forward, y left, z up. Legs FR, FL, RR, RL."
 )
 EXPORT_TOLERANCE = 1e-4
+_SWING = "; the runtime adds swing_offset (per leg) * swing_lift(phase), sin(phase)^2 in swing, 0 in stance"
+_TARGETS = "joint_targets = action_offset (per leg) + action_scale * clip(action, -action_clip, action_clip)" + _SWING
+_TARGETS_STANCE = ("joint_targets = action_scale * clip(action, -action_clip, action_clip); the runtime adds the "
+                   "robot's stance pose (12 joint angles)" + _SWING)
 
 
 class _Actor(nn.Module):
@@ -72,8 +78,8 @@ def policy_metadata(cfg: TrainConfig, state_size: int, source: str) -> dict:
         "action_scale": env.action_scale,
         "action_clip": env.action_clip,
         "swing_offset": list(env.swing_offset),
-        "targets": "joint_targets = action_offset (per leg) + action_scale * clip(action, -action_clip, action_clip); "
-                   "the runtime adds swing_offset (per leg) * swing_lift(phase), sin(phase)^2 in swing, 0 in stance",
+        "stance_offset": env.stance_offset,
+        "targets": _TARGETS_STANCE if env.stance_offset else _TARGETS,
         "gait": get_gait(env.gait).to_dict(),
         "commands": command_metadata(env),
         "control_rate_hz": round(1.0 / env.policy_dt, 6),
@@ -115,7 +121,8 @@ def export_onnx(checkpoint_path: Path | str, out_path: Path | str) -> dict:
     policy, cfg = policy_from_checkpoint(load_checkpoint(checkpoint_path))
     s = policy.actor_state_size
     meta = policy_metadata(cfg, s, str(checkpoint_path))
-    actor = _Actor(policy, cfg.env.action_offset, cfg.env.action_scale, cfg.env.action_clip).eval()
+    offset = (0.0, 0.0, 0.0) if cfg.env.stance_offset else cfg.env.action_offset
+    actor = _Actor(policy, offset, cfg.env.action_scale, cfg.env.action_clip).eval()
     obs = torch.zeros(2, cfg.env.obs_dim)
     args = (obs, torch.zeros(2, s)) if s else (obs,)
     axes = {name: {0: "batch"} for name in meta["inputs"] + meta["outputs"]}

@@ -97,7 +97,7 @@ def drive(robot_path: Path | str, policy_path: Path | str) -> None:
             onnx_path = Path(tmp) / "policy.onnx"
             export_onnx(policy_path, onnx_path)
         desc = describe_model(model)
-        controller = Controller(onnx_path, knees=desc.knees)
+        controller = Controller(onnx_path, knees=desc.knees, stance=desc.stance_pose)
         sim = MujocoRobot(model, SENSOR_PRESETS["ideal"], ground_truth=True, nominal_height=robot.nominal_height)
         loop = DeployLoop(sim, controller, Safety(desc, SafetyConfig()), sim, LoopConfig())
         state = {"stick": Joystick(), "changed": True}

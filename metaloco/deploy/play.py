@@ -76,7 +76,8 @@ def run_episode(model: mujoco.MjModel, onnx_path: Path | str, commands: Timeline
     robot = MujocoRobot(model, sensors, seed=setup.seed, ground_truth=truth, nominal_height=nominal_height)
     estimator = None if truth else StateEstimator(desc, setup.estimator)
     controller = Controller(onnx_path, estimator=estimator,
-                            latency=sensors.latency if setup.compensate_latency else 0.0, knees=desc.knees)
+                            latency=sensors.latency if setup.compensate_latency else 0.0, knees=desc.knees,
+                            stance=desc.stance_pose)
     tick_physics = 1.0 / setup.loop.rate_hz / model.opt.timestep
     if abs(tick_physics - round(tick_physics)) > 1e-6:
         raise MetalocoError(f"the loop rate {setup.loop.rate_hz:g} Hz is not a whole number of physics steps "

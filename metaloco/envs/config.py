@@ -225,6 +225,11 @@ class EnvConfig:
     policy_dt: float = 0.02  # 50 Hz
     physics_steps: int = 4  # 200 Hz PD, 0.005 s each
     action_offset: tuple[float, float, float] = (0.0, 0.75, -1.5)  # hip, thigh, calf; shared by every robot
+    # True: a zero action holds each robot's own stance (``RobotSpec.stance_pose``, legged_gym's default joint
+    # angles) instead of ``action_offset`` mirrored, which the runtime then takes from the robot's description.
+    # The shared offset bends every knee to -1.5: ANYmal-C's stance is at -1.12, and the joystick line's policies
+    # held those knees at -1.215 and stood 2-7 cm low (docs/results.md, v58).
+    stance_offset: bool = False
     # Added to the offset of each leg in swing, times its planner lift (motion.gait.swing_lift: 0 in stance, 1 at
     # the swing's apex), so a zero action steps every foot by the gait's schedule; shared by every robot
     # (a knees-back leg's; mirrored on knees-forward ones) and known to the runtime. (0, 0, 0): SPEC 7's action.

@@ -89,7 +89,7 @@ class EpisodeStats:
 
 def _convention(cfg: EnvConfig) -> tuple:
     """What an action means in ``cfg``: the offsets a zero action sets and the scale of the rest."""
-    return cfg.action_offset, cfg.swing_offset, cfg.action_scale
+    return cfg.stance_offset or cfg.action_offset, cfg.swing_offset, cfg.action_scale
 
 
 class LocomotionEnv:
@@ -334,7 +334,8 @@ class LocomotionEnv:
     def _offsets(self, cfg: EnvConfig) -> tuple[torch.Tensor, torch.Tensor | None]:
         """The action and swing offsets (B, 12) of ``cfg``'s action convention on each slot's robot."""
         mirror = self.params.joint_mirror
-        action = torch.tensor(cfg.action_offset * 4, dtype=torch.float32, device=self.device) * mirror
+        action = (self.params.stance_pose.clone() if cfg.stance_offset else
+                  torch.tensor(cfg.action_offset * 4, dtype=torch.float32, device=self.device) * mirror)
         swing = (torch.tensor(cfg.swing_offset * 4, dtype=torch.float32, device=self.device) * mirror
                  if any(cfg.swing_offset) else None)
         return action, swing
