@@ -180,10 +180,13 @@ def test_a_stance_offset_makes_each_robots_own_stance_its_zero_action():
         if own:
             assert torch.equal(env.action_offset, stance)
             shared = EnvConfig(action_offset=(0.0, 0.9, -1.8), action_scale=0.25)
-            action = torch.randn(3, 12)
+            action = 0.2 * torch.randn(3, 12)
             wanted = env.params.joint_mirror * torch.tensor((0.0, 0.9, -1.8) * 4) + 0.25 * action
             converted = env.convert_action(action, shared)
             assert torch.allclose(stance + env.cfg.action_scale * converted, wanted, atol=1e-6)
+            env.step(converted)  # a policy of the shared convention reads back its own action
+            assert torch.allclose(env.observed_action(shared), action, atol=1e-5)
+            assert torch.allclose(env.prev_action, converted, atol=1e-6)
         for _ in range(50):  # 1 s
             env.step(torch.zeros(3, 12))
         knees[own] = env.qpos[2, 7 + 2::3].clone()  # the ANYmal-C robot's four calf angles
@@ -198,9 +201,12 @@ def test_a_stance_offset_makes_each_robots_own_stance_its_zero_action():
 
 
 def test_a_stance_offset_policy_runs_through_the_controller_with_the_robots_stance(tmp_path, lockstep):
-    """Exported with ``stance_offset``, the graph has no offset and the controller adds the description's stance:
-    a facing ANYmal-C model driven side by side with the environment gets the same targets; without a stance the
-    controller says what it needs."""
+    """Exported with ``stance_offset`` (a format of its own, no shared offset), the graph has no offset and the
+    controller adds the description's stance, its knees and swing offset mirrored by the stance's calf angles: a
+    facing ANYmal-C model driven side by side with the environment gets the same targets in a gait; without a
+    stance, with knees that disagree with it or in a format it does not know, the controller says what is wrong."""
+    import onnx
+
     from metaloco.config import preset
     from metaloco.deploy.controller import Controller
     from metaloco.deploy.export import export_onnx
@@ -210,28 +216,37 @@ def test_a_stance_offset_policy_runs_through_the_controller_with_the_robots_stan
 
     anymal = load_template("anymal_c")
     cfg = preset("smoke")
-    cfg.env = dataclasses.replace(cfg.env, num_envs=1, threads=1, stance_offset=True,
-                                  randomization=RandomizationConfig())
+    cfg.env = dataclasses.replace(preset("laptop_joystick").env, num_envs=1, threads=1, stance_offset=True,
+                                  randomization=RandomizationConfig(), episode_length=100, seed=2)
+    cfg.env.joystick = dataclasses.replace(cfg.env.joystick, change_share=0.0)
     torch.manual_seed(0)
     save_checkpoint(tmp_path / "c.pt", ActorCritic(cfg.policy, cfg.env.obs_dim, 12), None, cfg, [anymal],
                     {"iteration": 0, "samples": 0, "wall_time": 0.0})
     meta = export_onnx(tmp_path / "c.pt", tmp_path / "p.onnx")
     assert meta["stance_offset"] is True and "stance pose" in meta["targets"]
+    assert meta["format"] == "metaloco-onnx-2" and meta["action_offset"] is None  # older runtimes fail, not walk
     desc = describe_model(build_model(anymal))
-    assert desc.stance_pose == pytest.approx(anymal.stance_pose, abs=1e-6)
+    assert desc.stance_pose == pytest.approx(anymal.stance_pose, abs=1e-6) and desc.knees == (-1, -1, 1, 1)
     with pytest.raises(MetalocoError, match="stance=RobotDescription.stance_pose"):
         Controller(tmp_path / "p.onnx", knees=desc.knees)
     with pytest.raises(MetalocoError, match="stance must be 12 finite"):
-        Controller(tmp_path / "p.onnx", knees=desc.knees, stance=np.zeros(11))
+        Controller(tmp_path / "p.onnx", stance=np.zeros(11))
+    with pytest.raises(MetalocoError, match="disagree with the stance"):
+        Controller(tmp_path / "p.onnx", knees=(-1, -1, -1, -1), stance=desc.stance_pose)
+    model = onnx.load(str(tmp_path / "p.onnx"))
+    model.metadata_props[0].value = model.metadata_props[0].value.replace("metaloco-onnx-2", "metaloco-onnx-9")
+    onnx.save(model, str(tmp_path / "future.onnx"))
+    with pytest.raises(MetalocoError, match="format 'metaloco-onnx-9'"):
+        Controller(tmp_path / "future.onnx", stance=desc.stance_pose)
     env = LocomotionEnv([anymal], cfg.env, robot_assignment=[0])
-    env.set_commands(torch.tensor([0.3]), torch.tensor([0.0]))
+    env.set_commands(torch.tensor([0.2]), torch.tensor([0.0]), gait=torch.tensor([gait_index("pace")]))
     obs = env.reset()
-    ctrl = Controller(tmp_path / "p.onnx", knees=desc.knees, stance=desc.stance_pose)
+    ctrl = Controller(tmp_path / "p.onnx", stance=desc.stance_pose)  # the knees from the stance
     ctrl.reset(gait_time=float(env.cmd.gait_time0[0]))
-    ctrl.set_command(0.3)
-    steps, _ = lockstep(ctrl, env, obs, 20, 5e-5)
+    ctrl.set_command(0.2, gait="pace")
+    steps, lifted = lockstep(ctrl, env, obs, 30, 5e-5, until_fall=True)
     env.close()
-    assert steps == 20
+    assert steps >= 15 and lifted >= steps // 3  # the swing offset, mirrored on the hind legs, is exercised
 
 
 def test_the_controller_mirrors_the_offset_on_knees_forward_legs(tmp_path):

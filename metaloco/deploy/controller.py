@@ -2,7 +2,7 @@
 
 Control loop at the policy's rate (50 Hz), PD at the robot's own rate::
 
-    ctrl = Controller("policy.onnx")
+    ctrl = Controller("policy.onnx", stance=desc.stance_pose)  # desc: the robot's RobotDescription
     ctrl.reset()
     ctrl.set_command(vx=0.5, vy=0.0, wz=0.0)  # and gait="walk", or gait="stand"; a zero command stands
     while running:
@@ -21,7 +21,8 @@ A real robot measures neither base height nor base linear velocity: give the con
 and pass what the robot measures instead (the estimator runs on every reading, the gait clock follows the
 readings' time stamps)::
 
-    ctrl = Controller("policy.onnx", estimator=StateEstimator(RobotDescription.load("robot.json")))
+    desc = RobotDescription.load("robot.json")
+    ctrl = Controller("policy.onnx", estimator=StateEstimator(desc), stance=desc.stance_pose)
     targets = ctrl(reading)  # a metaloco.deploy.sensors.SensorReading
     ctrl.observe(reading)  # between policy ticks: readings at a higher rate refine the estimate
 """
@@ -41,6 +42,9 @@ from metaloco import MetalocoError
 from metaloco.deploy.estimator import Estimate, StateEstimator
 from metaloco.deploy.sensors import SensorReading
 from metaloco.motion.gait import Gait, start_clock, swing_lift, switch_due
+
+# The ONNX formats this runtime reads: the second's joint targets are about the robot's own stance (``stance=``)
+FORMAT, FORMAT_STANCE = "metaloco-onnx-1", "metaloco-onnx-2"
 
 
 @dataclass
@@ -79,15 +83,16 @@ class Controller:
     """Runs an exported policy (``metaloco export``): builds the training observation, keeps the clock and state."""
 
     def __init__(self, onnx_path: Path | str, threads: int = 1, estimator: StateEstimator | None = None,
-                 latency: float = 0.0, knees: tuple[int, ...] = (-1, -1, -1, -1),
-                 stance: np.ndarray | None = None):
+                 latency: float = 0.0, knees: tuple[int, ...] | None = None, stance: np.ndarray | None = None):
         """``latency``: seconds from reading the sensors to the targets acting on the motors (measured once on
         the robot). The policy was trained without it; the observation's joint angles are predicted that far
         ahead (``q + dq * latency``), which keeps it walking where 10 ms unmodelled made weak robots fall.
         ``knees``: each leg's knee direction, -1 backward, +1 forward (``RobotDescription.knees``); a knees-forward
-        leg's action offset is the knees-back one with thigh and calf negated, as in training. ``stance``: the
-        robot's 12 stance joint angles (``RobotDescription.stance_pose``), the zero action of a policy trained with
-        each robot's stance as its offset (the metadata's ``stance_offset``; required there, unused otherwise)."""
+        leg's action and swing offsets are the knees-back ones with thigh and calf negated, as in training. ``stance``:
+        the robot's 12 stance joint angles (``RobotDescription.stance_pose``), the zero action of a policy trained
+        with each robot's stance as its offset (the metadata's ``stance_offset``; required there); the knees follow
+        from its calf angles' signs where ``knees`` is not given, and must agree with them where it is. Neither
+        given: every knee back."""
         if not (latency >= 0 and math.isfinite(latency)):
             raise MetalocoError(f"latency must be a finite number of seconds >= 0, got {latency}")
         self.estimator, self.latency = estimator, float(latency)
@@ -104,6 +109,9 @@ class Controller:
         if raw is None:
             raise MetalocoError(f"{path} has no metaloco metadata; export it with `metaloco export`")
         self.meta = meta = json.loads(raw)
+        if meta.get("format") not in (FORMAT, FORMAT_STANCE):
+            raise MetalocoError(f"{path} is of format {meta.get('format')!r}, which this runtime does not know "
+                                f"({FORMAT} or {FORMAT_STANCE}); update metaloco")
         commands = meta.get("commands") or {"gaits": {meta["gait"]["name"]: meta["gait"]}, "stand_below": 0.0,
                                             "default_gait": meta["gait"]["name"]}
         # a gait's sway moves its switch points; policies exported before it had none
@@ -115,20 +123,26 @@ class Controller:
         self.dt = 1.0 / float(meta["control_rate_hz"])
         self.state_size = int(meta["state_size"])
         self.layout = [(e["name"], int(e["size"])) for e in meta["observation"]]
+        if stance is not None:
+            stance = np.array(stance, dtype=np.float64)  # a copy: the caller's array may change
+            if stance.shape != (12,) or not np.isfinite(stance).all():
+                raise MetalocoError(f"stance must be 12 finite joint angles, got {stance.tolist()}")
+            stance_knees = tuple(1 if stance[3 * i + 2] > 0 else -1 for i in range(4))  # RobotDescription.knees
+            if knees is not None and tuple(knees) != stance_knees:
+                raise MetalocoError(f"knees {tuple(knees)} disagree with the stance's calf angles ({stance_knees})")
+            knees = stance_knees
+        knees = (-1, -1, -1, -1) if knees is None else tuple(knees)
         if len(knees) != 4 or any(k not in (-1, 1) for k in knees):
             raise MetalocoError(f"knees must be four of -1 (backward) or +1 (forward), got {knees}")
-        offset = np.tile(np.asarray(meta["action_offset"], dtype=np.float64), 4)
         mirror = np.array([m for k in knees for m in (1.0, -k, -k)])
         if meta.get("stance_offset", False):
             if stance is None:
                 raise MetalocoError(f"{path} acts about the robot's own stance: pass its 12 stance joint angles "
                                     "(stance=RobotDescription.stance_pose)")
-            stance = np.asarray(stance, dtype=np.float64)
-            if stance.shape != (12,) or not np.isfinite(stance).all():
-                raise MetalocoError(f"stance must be 12 finite joint angles, got {stance.tolist()}")
             self.action_offset = stance
             self._layout_shift = stance  # the graph's targets have no offset
         else:
+            offset = np.tile(np.asarray(meta["action_offset"], dtype=np.float64), 4)
             self.action_offset = offset * mirror
             self._layout_shift = self.action_offset - offset  # the graph's targets assume knees-back legs
         # older policies have no swing offset: their zero action holds the stance in swing too

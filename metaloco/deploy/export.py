@@ -24,6 +24,7 @@ from torch import nn
 
 from metaloco import LEGS, MetalocoError
 from metaloco.config import TrainConfig
+from metaloco.deploy.controller import FORMAT, FORMAT_STANCE
 from metaloco.envs.config import ACTION_DIM
 from metaloco.learning.checkpoint import load_checkpoint, policy_from_checkpoint
 from metaloco.learning.policies import ActorCritic
@@ -65,7 +66,8 @@ def policy_metadata(cfg: TrainConfig, state_size: int, source: str) -> dict:
     """What a runtime needs besides the weights: observation layout, gait, rates, action mapping."""
     env = cfg.env
     return {
-        "format": "metaloco-onnx-1",
+        # a stance policy is a new format: a runtime that knows only the first would add the wrong offset
+        "format": FORMAT_STANCE if env.stance_offset else FORMAT,
         "arch": cfg.policy.arch,
         "source_checkpoint": source,
         "observation": [{"name": name, "size": size} for name, size in env.layout],
@@ -74,7 +76,7 @@ def policy_metadata(cfg: TrainConfig, state_size: int, source: str) -> dict:
         "legs": list(LEGS),
         "joints": ["hip", "thigh", "calf"],
         "joint_convention": JOINT_CONVENTION,
-        "action_offset": list(env.action_offset),
+        "action_offset": None if env.stance_offset else list(env.action_offset),
         "action_scale": env.action_scale,
         "action_clip": env.action_clip,
         "swing_offset": list(env.swing_offset),

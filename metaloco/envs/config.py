@@ -228,7 +228,8 @@ class EnvConfig:
     # True: a zero action holds each robot's own stance (``RobotSpec.stance_pose``, legged_gym's default joint
     # angles) instead of ``action_offset`` mirrored, which the runtime then takes from the robot's description.
     # The shared offset bends every knee to -1.5: ANYmal-C's stance is at -1.12, and the joystick line's policies
-    # held those knees at -1.215 and stood 2-7 cm low (docs/results.md, v58).
+    # held those knees at -1.215 and stood 2-7 cm low (docs/results.md, v58). A warm start of the other convention
+    # acts about another zero action: clone it into this one first (cloning.teachers_first, docs/results.md, v62).
     stance_offset: bool = False
     # Added to the offset of each leg in swing, times its planner lift (motion.gait.swing_lift: 0 in stance, 1 at
     # the swing's apex), so a zero action steps every foot by the gait's schedule; shared by every robot
