@@ -179,10 +179,11 @@ def test_a_stance_offset_makes_each_robots_own_stance_its_zero_action():
         env.reset()
         if own:
             assert torch.equal(env.action_offset, stance)
-            shared = EnvConfig(action_offset=(0.0, 0.9, -1.8), action_scale=0.25)
+            shared = EnvConfig()  # the same offset and scale: only the stance tells the conventions apart
             action = 0.2 * torch.randn(3, 12)
-            wanted = env.params.joint_mirror * torch.tensor((0.0, 0.9, -1.8) * 4) + 0.25 * action
+            wanted = env.params.joint_mirror * torch.tensor(shared.action_offset * 4) + shared.action_scale * action
             converted = env.convert_action(action, shared)
+            assert not torch.allclose(converted, action, atol=1e-3)
             assert torch.allclose(stance + env.cfg.action_scale * converted, wanted, atol=1e-6)
             env.step(converted)  # a policy of the shared convention reads back its own action
             assert torch.allclose(env.observed_action(shared), action, atol=1e-5)

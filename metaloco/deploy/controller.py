@@ -124,18 +124,21 @@ class Controller:
         self.state_size = int(meta["state_size"])
         self.layout = [(e["name"], int(e["size"])) for e in meta["observation"]]
         if stance is not None:
-            stance = np.array(stance, dtype=np.float64)  # a copy: the caller's array may change
+            try:
+                stance = np.array(stance, dtype=np.float64)  # a copy: the caller's array may change
+            except (TypeError, ValueError) as err:
+                raise MetalocoError(f"stance must be 12 finite joint angles: {err}") from err
             if stance.shape != (12,) or not np.isfinite(stance).all():
                 raise MetalocoError(f"stance must be 12 finite joint angles, got {stance.tolist()}")
             stance_knees = tuple(1 if stance[3 * i + 2] > 0 else -1 for i in range(4))  # RobotDescription.knees
             if knees is not None and tuple(knees) != stance_knees:
-                raise MetalocoError(f"knees {tuple(knees)} disagree with the stance's calf angles ({stance_knees})")
+                raise MetalocoError(f"knees {tuple(knees)} disagree with the stance's calf angles: {stance_knees}")
             knees = stance_knees
         knees = (-1, -1, -1, -1) if knees is None else tuple(knees)
         if len(knees) != 4 or any(k not in (-1, 1) for k in knees):
             raise MetalocoError(f"knees must be four of -1 (backward) or +1 (forward), got {knees}")
         mirror = np.array([m for k in knees for m in (1.0, -k, -k)])
-        if meta.get("stance_offset", False):
+        if meta["format"] == FORMAT_STANCE:
             if stance is None:
                 raise MetalocoError(f"{path} acts about the robot's own stance: pass its 12 stance joint angles "
                                     "(stance=RobotDescription.stance_pose)")
