@@ -39,6 +39,7 @@ import numpy as np
 import onnxruntime as ort
 
 from metaloco import MetalocoError
+from metaloco.deploy.description import knees_of
 from metaloco.deploy.estimator import Estimate, StateEstimator
 from metaloco.deploy.sensors import SensorReading
 from metaloco.motion.gait import Gait, start_clock, swing_lift, switch_due
@@ -130,7 +131,7 @@ class Controller:
                 raise MetalocoError(f"stance must be 12 finite joint angles: {err}") from err
             if stance.shape != (12,) or not np.isfinite(stance).all():
                 raise MetalocoError(f"stance must be 12 finite joint angles, got {stance.tolist()}")
-            stance_knees = tuple(1 if stance[3 * i + 2] > 0 else -1 for i in range(4))  # RobotDescription.knees
+            stance_knees = knees_of(stance)
             if knees is not None and tuple(knees) != stance_knees:
                 raise MetalocoError(f"knees {tuple(knees)} disagree with the stance's calf angles: {stance_knees}")
             knees = stance_knees

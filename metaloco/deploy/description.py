@@ -24,6 +24,11 @@ from metaloco import LEGS, MetalocoError
 FORMAT = "metaloco-robot-1"
 
 
+def knees_of(stance_pose: np.ndarray) -> tuple[int, ...]:
+    """Each leg's knee direction from a stance's 12 joint angles: -1 backward (a negative calf angle), +1 forward."""
+    return tuple(1 if stance_pose[3 * i + 2] > 0 else -1 for i in range(4))
+
+
 @dataclass(frozen=True)
 class RobotDescription:
     """Leg kinematics, limits and gains of one robot (base frame, m, rad, N m)."""
@@ -43,8 +48,8 @@ class RobotDescription:
 
     @property
     def knees(self) -> tuple[int, ...]:
-        """Each leg's knee direction from its stance: -1 backward (a negative calf angle), +1 forward."""
-        return tuple(1 if self.stance_pose[3 * i + 2] > 0 else -1 for i in range(4))
+        """Each leg's knee direction from its stance (``knees_of``)."""
+        return knees_of(self.stance_pose)
 
     def __post_init__(self) -> None:
         shapes = {"anchors": (4, 3, 3), "axes": (4, 3, 3), "feet": (4, 3), "joint_lower": (12,),
