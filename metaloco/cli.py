@@ -204,7 +204,8 @@ def train(
     reference_coef: float | None = typer.Option(None, help="Weight of reference cloning's loss kept beside PPO's "
                                                            "on the cloned gaits' rows (preset: 0, PPO alone)."),
     gamma: float | None = typer.Option(None, help="Discount of PPO's returns, in (0, 1) (preset: 0.95, the paper's: "
-                                                  "a horizon of 20 policy steps, 0.4 s)."),
+                                                  "a horizon of 20 policy steps, 0.4 s; a warm start at another "
+                                                  "rescales its critic's values to the new horizon)."),
     advantage_by_gait: bool = typer.Option(False, "--advantage-by-gait", help="Standardize PPO's advantages "
                                            "within each gait's rows (preset: over the whole batch)."),
     setting: list[str] | None = typer.Option(None, "--set", help="Any training setting of a new run, PATH=VALUE "

@@ -226,8 +226,17 @@ def test_a_warm_start_takes_the_source_policy(tmp_path):
     reset = Trainer(cfg, tmp_path / "run_std", log_tensorboard=False)
     assert torch.allclose(torch.exp(reset.policy.log_std), torch.full((12,), 0.2))
     assert all(torch.equal(v, source[k]) for k, v in reset.policy.state_dict().items() if k != "log_std")
+    cfg.init_std, cfg.ppo.gamma = None, 0.99  # the source's 0.95: its values are rescaled to the longer horizon
+    longer = Trainer(cfg, tmp_path / "run_gamma", log_tensorboard=False)
+    obs = torch.randn(5, cfg.env.critic_obs_dim)
+    critic_state = torch.randn(5, reset.policy.critic.memory.state_size)
+    assert torch.allclose(longer.policy.value_step(obs, critic_state),
+                          5.0 * reset.policy.value_step(obs, critic_state), rtol=1e-5, atol=1e-5)
+    assert all(torch.equal(v, source[k]) for k, v in longer.policy.state_dict().items()
+               if not k.startswith(f"critic.mlp.{len(longer.policy.critic.mlp) - 1}."))
     reset.close()
-    cfg.init_std = None
+    longer.close()
+    cfg.ppo.gamma = 0.95
     cfg.policy.arch = "mlp"
     with pytest.raises(MetalocoError, match="a gru policy cannot start a mlp run"):
         Trainer(cfg, tmp_path / "run_mlp", log_tensorboard=False)

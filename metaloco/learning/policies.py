@@ -80,6 +80,13 @@ class Head(nn.Module):
             bias += columns @ shift
             columns *= gain
 
+    @torch.no_grad()
+    def scale_output(self, factor: float) -> None:
+        """Multiply what the head computes by ``factor`` (its last layer's weights and bias)."""
+        last = self.mlp[-1]
+        last.weight *= factor
+        last.bias *= factor
+
     def _features(self, mem: torch.Tensor, x: torch.Tensor) -> torch.Tensor:
         return torch.cat((mem, x), dim=-1) if self.memory.concat_obs else mem
 
