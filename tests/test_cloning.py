@@ -27,6 +27,7 @@ from metaloco.learning.cloning import (
     reference_weights,
     teachable_lateral,
     teacher_knowledge,
+    weight_borne_gaits,
 )
 from metaloco.learning.policies import ActorCritic
 from metaloco.learning.ppo import PPO, PPOConfig
@@ -93,11 +94,22 @@ def test_the_weight_borne_reference_stands_at_its_height_where_the_plain_one_sin
         env.close()
     assert (heights[False] < -0.02).all()  # Go1 and ANYmal-C 2.8 cm below their height
     assert (heights[True].abs() < 0.2 * heights[False].abs()).all()  # 0.07 and 0.47 cm above it
-    labels = TeacherLabels((), torch.ones(len(GAIT_NAMES), dtype=torch.bool), weight_borne=True)
+    # the labels carry the weight on the gaits named, here the stand's row and not the trot's
+    borne = weight_borne_gaits(CloningConfig(weight_borne=("stand",)))
+    labels = TeacherLabels((), torch.ones(len(GAIT_NAMES), dtype=torch.bool), weight_borne=borne)
     env = _env(2, randomization=RandomizationConfig(enabled=False))
+    env.set_commands(torch.tensor([0.0, 0.3]), torch.zeros(2), gait=torch.tensor([gait_index("stand"), 0]))
     obs = env.reset()
     label, taught = labels(env, obs, torch.ones(2, dtype=torch.bool))
-    assert torch.equal(label, env.reference_action(True)) and not taught.any()
+    assert torch.equal(label[0], env.reference_action(True)[0]) and not taught.any()
+    assert torch.equal(label[1], env.reference_action(False)[1])
+    assert not torch.equal(env.reference_action(True)[1], env.reference_action(False)[1])
+    # a config of the one switch reads as every cloned gait or none; a gait the planner lacks is refused
+    assert CloningConfig(weight_borne=True).weight_borne == CloningConfig().gaits
+    old = TrainConfig.from_dict({**TrainConfig().to_dict(), "cloning": {"weight_borne": False}})
+    assert old.cloning.weight_borne == ()
+    with pytest.raises(ValueError, match="not gallop"):
+        CloningConfig(weight_borne=("stand", "gallop"))
     env.close()
 
 

@@ -484,17 +484,18 @@ class LocomotionEnv:
         return (self.prev_targets - zero) / source.action_scale  # the targets the last step set, in its terms
 
     @torch.inference_mode()
-    def reference_action(self, weight_borne: bool = False) -> torch.Tensor:
+    def reference_action(self, weight_borne: bool | torch.Tensor = False) -> torch.Tensor:
         """The action (B, 12) whose joint targets are the reference's own joint angles (leg IK of its feet) at the
         time they act, one policy step from now: the reference played back with no policy (reference cloning,
-        ``benchmarks/reference_playback.py``); ``weight_borne``: with the offsets that make its stance legs carry the
-        robot's weight (``reference.gravity_offsets``)."""
+        ``benchmarks/reference_playback.py``); ``weight_borne`` (every row, or (B,) bool per row): with the offsets
+        that make its stance legs carry the robot's weight (``reference.gravity_offsets``)."""
         tau = (self.step_count - self.anchor_step).float() * self.cfg.policy_dt + self.cfg.policy_dt
         everyone = torch.arange(self.num_envs, device=self.device)
         ref = self.reference(self.params, self.cmd, tau, self._ground_query(everyone))
         targets = reference_joint_angles(self.params, ref)
-        if weight_borne:
-            targets = targets + gravity_offsets(self.params, ref, targets)
+        borne = torch.as_tensor(weight_borne, device=self.device).expand(self.num_envs)
+        if borne.any():
+            targets = targets + gravity_offsets(self.params, ref, targets) * borne[:, None]
         return (targets - self._targets_at_zero()) / self.cfg.action_scale
 
     # ---- step ---------------------------------------------------------------------------------------

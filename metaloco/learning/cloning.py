@@ -94,10 +94,23 @@ class CloningConfig:
     # commanded no lateral speed (``teachable_lateral``), so the gaits their teacher knows learn from it alone;
     # their other gaits lose lateral commands too and learn the reference as before (module docstring).
     reference_lateral: bool = True
-    # The reference's labels (in cloning and in PPO's reference term) with the PD target offsets that make its stance
-    # legs carry the robot's weight (``reference.gravity_offsets``); False: its joint angles alone, which a PD
-    # joint holds only under a load's deflection (played back, the stand sinks 1.5-1.8 cm).
-    weight_borne: bool = False
+    # Gaits whose reference labels (in cloning and in PPO's reference term) carry the PD target offsets that make
+    # its stance legs bear the robot's weight (``reference.gravity_offsets``); the others' labels are its joint
+    # angles alone, which a PD joint holds only under a load's deflection (played back, the stand sinks 1.5-1.8 cm).
+    # A config written when this was one switch reads true as every cloned gait and false as none.
+    weight_borne: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if isinstance(self.weight_borne, bool):
+            self.weight_borne = self.gaits if self.weight_borne else ()
+        unknown = sorted(set(self.weight_borne) - set(GAIT_NAMES))
+        if unknown:
+            raise ValueError(f"cloning.weight_borne takes gaits ({', '.join(GAIT_NAMES)}), not {', '.join(unknown)}")
+
+
+def weight_borne_gaits(cfg: CloningConfig, device: torch.device | str = "cpu") -> torch.Tensor:
+    """(number of gaits,) bool: which gait indices' reference labels carry the robot's weight."""
+    return torch.tensor([name in cfg.weight_borne for name in GAIT_NAMES], device=device)
 
 
 def cloned_gaits(cfg: CloningConfig, warm_started: bool) -> torch.Tensor:
@@ -183,9 +196,9 @@ class TeacherLabels:
     where a meta-episode starts, as the policy's is."""
 
     def __init__(self, teachers: tuple[Teacher, ...], cloned: torch.Tensor, teachers_first: bool = False,
-                 weight_borne: bool = False):
+                 weight_borne: torch.Tensor | None = None):
         self.teachers, self.cloned, self.teachers_first = teachers, cloned, teachers_first
-        self.weight_borne = weight_borne  # CloningConfig.weight_borne
+        self.weight_borne = weight_borne  # by gait index (weight_borne_gaits); None: no gait's
         self.states: list[torch.Tensor] | None = None
         self.prev_action_at: slice | None = None  # where the observation holds the previous action
 
@@ -196,7 +209,7 @@ class TeacherLabels:
             self.states = [torch.zeros(env.num_envs, t.policy.actor_state_size, device=obs.device)
                            for t in self.teachers]
         keep = (~starts).float()[:, None]
-        label = env.reference_action(self.weight_borne)
+        label = env.reference_action(_borne(self.weight_borne, env))
         free = torch.ones_like(starts) if self.teachers_first else ~self.cloned[env.cmd.gait]
         taught = torch.zeros_like(starts)
         for k, teacher in enumerate(self.teachers):
@@ -218,21 +231,26 @@ class TeacherLabels:
         return obs
 
 
+def _borne(weight_borne: torch.Tensor | None, env) -> torch.Tensor | bool:
+    """Per row of ``env``: whether its reference label carries the robot's weight (by its commanded gait)."""
+    return False if weight_borne is None else weight_borne[env.cmd.gait]
+
+
 class ReferenceTerm:
     """The labels of PPO's reference term (``ppo`` module docstring), step by step: the reference's action with its
     gait's weight (``reference_weights``), and, given ``teachers`` (a ``TeacherLabels``), the teachers' actions on
     the rows they label, at ``teacher_weight`` (``CloningConfig.teacher_weight``)."""
 
     def __init__(self, gait_weights: torch.Tensor, teachers: TeacherLabels | None = None, teacher_weight: float = 0.0,
-                 weight_borne: bool = False):
+                 weight_borne: torch.Tensor | None = None):
         self.gait_weights, self.teachers, self.teacher_weight = gait_weights, teachers, teacher_weight
-        self.weight_borne = weight_borne  # CloningConfig.weight_borne (with teachers, their TeacherLabels has it)
+        self.weight_borne = weight_borne  # as TeacherLabels' (with teachers, theirs labels)
 
     def __call__(self, env, obs: torch.Tensor, starts: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(B, A) labels and (B,) their weights."""
         weights = self.gait_weights[env.cmd.gait]
         if self.teachers is None:
-            return env.reference_action(self.weight_borne), weights
+            return env.reference_action(_borne(self.weight_borne, env)), weights
         label, taught = self.teachers(env, obs, starts)
         return label, torch.where(taught, torch.full_like(weights, self.teacher_weight), weights)
 
@@ -248,7 +266,8 @@ class ReferenceCloning:
             raise MetalocoError(f"cloning's student_share must be a share in [0, 1], got {cfg.student_share}")
         self.student_share = cfg.student_share
         cloned = cloned_gaits(cfg, bool(teachers)).to(policy.log_std.device)
-        self.labels = TeacherLabels(teachers, cloned, cfg.teachers_first, cfg.weight_borne)
+        self.labels = TeacherLabels(teachers, cloned, cfg.teachers_first,
+                                    weight_borne_gaits(cfg, policy.log_std.device))
         # the layouts the run's environment may command lateral speeds while cloning lasts (None: every layout)
         self.lateral_layouts = None if cfg.reference_lateral else teachable_lateral(teachers)
         # the last rollout's squared label errors and steps, by labeller (the reference, a teacher) and layout

@@ -34,6 +34,7 @@ from metaloco.learning.cloning import (
     reference_weights,
     teacher_knowledge,
     teachers_digest,
+    weight_borne_gaits,
 )
 from metaloco.learning.distributed import PeerLostError, World, close_world, init_world
 from metaloco.learning.policies import ActorCritic, grow_observation, grow_width, widths
@@ -215,10 +216,11 @@ class Trainer:
         self.reference_term = None
         if cfg.ppo.reference_coef > 0:
             warm_started = cfg.init_from is not None
+            borne = weight_borne_gaits(cfg.cloning, self.device)
             labels = (TeacherLabels(teachers, cloned_gaits(cfg.cloning, warm_started).to(self.device),
-                                    cfg.cloning.teachers_first, cfg.cloning.weight_borne) if teacher_term else None)
+                                    cfg.cloning.teachers_first, borne) if teacher_term else None)
             self.reference_term = ReferenceTerm(reference_weights(cfg.cloning, cfg.ppo, warm_started).to(self.device),
-                                                labels, cfg.cloning.teacher_weight, cfg.cloning.weight_borne)
+                                                labels, cfg.cloning.teacher_weight, borne)
         if self.world.main:  # written once every check has passed: a refused run leaves the folder as it was
             if not resume:
                 self.run_dir.mkdir(parents=True, exist_ok=True)
