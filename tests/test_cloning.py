@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 
 from metaloco import MetalocoError
 from metaloco.cli import app
-from metaloco.config import TrainConfig, preset
+from metaloco.config import TrainConfig, preset, with_setting
 from metaloco.envs.config import EnvConfig, JoystickConfig, RandomizationConfig
 from metaloco.envs.locomotion import LAYOUT_NAMES, LocomotionEnv
 from metaloco.learning.checkpoint import load_checkpoint, save_checkpoint
@@ -104,10 +104,12 @@ def test_the_weight_borne_reference_stands_at_its_height_where_the_plain_one_sin
     assert torch.equal(label[0], env.reference_action(True)[0]) and not taught.any()
     assert torch.equal(label[1], env.reference_action(False)[1])
     assert not torch.equal(env.reference_action(True)[1], env.reference_action(False)[1])
-    # a config of the one switch reads as every cloned gait or none; a gait the planner lacks is refused
-    assert CloningConfig(weight_borne=True).weight_borne == CloningConfig().gaits
+    # a config of the one switch reads as every gait or none, on the command line too; unknown gaits are refused
+    assert CloningConfig(weight_borne=True).weight_borne == GAIT_NAMES
     old = TrainConfig.from_dict({**TrainConfig().to_dict(), "cloning": {"weight_borne": False}})
     assert old.cloning.weight_borne == ()
+    for text, gaits in (("true", GAIT_NAMES), ("false", ()), ("stand,walk", ("stand", "walk"))):
+        assert with_setting(TrainConfig(), "cloning.weight_borne", text).cloning.weight_borne == gaits
     with pytest.raises(ValueError, match="not gallop"):
         CloningConfig(weight_borne=("stand", "gallop"))
     env.close()

@@ -97,12 +97,17 @@ class CloningConfig:
     # Gaits whose reference labels (in cloning and in PPO's reference term) carry the PD target offsets that make
     # its stance legs bear the robot's weight (``reference.gravity_offsets``); the others' labels are its joint
     # angles alone, which a PD joint holds only under a load's deflection (played back, the stand sinks 1.5-1.8 cm).
-    # A config written when this was one switch reads true as every cloned gait and false as none.
+    # A config written when this was one switch (true: every reference label) still reads: true as every gait, false
+    # as none, on the command line too (``--set cloning.weight_borne=true``).
     weight_borne: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
-        if isinstance(self.weight_borne, bool):
-            self.weight_borne = self.gaits if self.weight_borne else ()
+        borne = (self.weight_borne,) if isinstance(self.weight_borne, str) else self.weight_borne
+        if borne in (True, ("true",)):
+            borne = GAIT_NAMES
+        elif borne in (False, ("false",)):
+            borne = ()
+        self.weight_borne = tuple(borne)
         unknown = sorted(set(self.weight_borne) - set(GAIT_NAMES))
         if unknown:
             raise ValueError(f"cloning.weight_borne takes gaits ({', '.join(GAIT_NAMES)}), not {', '.join(unknown)}")
@@ -244,7 +249,7 @@ class ReferenceTerm:
     def __init__(self, gait_weights: torch.Tensor, teachers: TeacherLabels | None = None, teacher_weight: float = 0.0,
                  weight_borne: torch.Tensor | None = None):
         self.gait_weights, self.teachers, self.teacher_weight = gait_weights, teachers, teacher_weight
-        self.weight_borne = weight_borne  # as TeacherLabels' (with teachers, theirs labels)
+        self.weight_borne = weight_borne  # as TeacherLabels' (given teachers, their TeacherLabels labels)
 
     def __call__(self, env, obs: torch.Tensor, starts: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(B, A) labels and (B,) their weights."""

@@ -320,9 +320,9 @@ class Trainer:
         """Start from the policy of checkpoint ``path`` (``_load_policy``), with the action std of ``init_std``.
 
         At another discount the critic's values are rescaled by the horizons' ratio, (1 - gamma_source) /
-        (1 - gamma), exact for a constant reward: PPO's clipped value loss moves a value by at most ``clip`` an
-        update, so a critic of 0.95 learning the returns of 0.99 (five times as large) would take about as many
-        updates as a 5 M-sample run has, its advantages off all the while."""
+        (1 - gamma), exact for a constant reward that never ends: PPO's clipped value loss moves a value by about
+        ``clip`` an update at most, so a critic of 0.95 learning the returns of 0.99 (five times as large) would
+        take about as many updates as a 5 M-sample run has, its advantages off all the while."""
         source_cfg, _ = self._load_policy(self.policy, path)
         if source_cfg.ppo.gamma != self.cfg.ppo.gamma:
             self.policy.critic.scale_output((1 - source_cfg.ppo.gamma) / (1 - self.cfg.ppo.gamma))
