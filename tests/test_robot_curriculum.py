@@ -1,15 +1,20 @@
-"""The robot curriculum: running fall rates on constructed episodes, the draws they weight, and the environment
-recording its episodes and drawing by them."""
+"""The robot curriculum: running fall rates on constructed episodes (per robot and per robot and gait), the robot
+and gait draws they weight, and the environment recording its episodes and drawing by them."""
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 import pytest
 import torch
 from typer.testing import CliRunner
 
 from metaloco.cli import app
-from metaloco.envs.config import EnvConfig
+from metaloco.config import preset
+from metaloco.envs.config import EnvConfig, JoystickConfig
+from metaloco.envs.joystick import STAND, draw_commands
 from metaloco.envs.locomotion import LocomotionEnv
+from metaloco.motion.reference import gait_index
 from metaloco.envs.robot_curriculum import FLOOR, RATE, RobotCurriculum
 from metaloco.robots.spec import load_template
 
@@ -74,3 +79,68 @@ def test_the_environment_records_its_episodes_and_draws_the_robot_that_falls():
 def test_train_refuses_a_hard_share_outside_zero_to_one(tmp_path):
     result = CliRunner().invoke(app, ["train", "--preset", "smoke", "--hard-robots", "2", "--out", str(tmp_path)])
     assert result.exit_code == 2 and "--hard-robots must be a share in [0, 1], got 2.0" in result.output
+
+
+def test_falls_are_kept_per_robot_and_gait():
+    curriculum = RobotCurriculum(2, 0.0, num_gaits=3)
+    curriculum.record(torch.tensor([0, 0, 1, 1]), torch.tensor([True, False, True, False]), torch.tensor([2, 1, 2, 2]))
+    two = (1 - (1 - RATE) ** 2) / 2
+    assert curriculum.gait_fall_rate.flatten().tolist() == pytest.approx([0.0, 0.0, RATE, 0.0, 0.0, two])
+    assert curriculum.fall_rate.tolist() == pytest.approx([two, two])  # over every gait, as before
+    weights = curriculum.gait_weights(torch.tensor([1, 0, 1]), torch.tensor([2, 0]))
+    assert weights.flatten().tolist() == pytest.approx([two + FLOOR, FLOOR, RATE + FLOOR, FLOOR, two + FLOOR, FLOOR])
+
+
+def _uniform_from(gen):
+    return lambda n, lo, hi: lo + (hi - lo) * torch.rand(n, generator=gen)
+
+
+def test_the_gait_draw_by_falls_picks_the_gait_a_robot_falls_at_and_leaves_the_old_draws_alone():
+    cfg = preset("laptop_joystick").env
+    others = cfg.joystick.gaits
+    pace = others.index("pace")
+    gen = torch.Generator()
+    gen.manual_seed(5)
+    plain = draw_commands(cfg, 4000, _uniform_from(gen))
+    gen.manual_seed(5)
+    unused = draw_commands(cfg, 4000, _uniform_from(gen), gait_weights=lambda g: torch.ones(4000, len(g)))
+    assert all(torch.equal(a, b) for a, b in zip(plain, unused))  # no share: the weights are not read
+
+    def at_pace(gaits):  # every row's robot falls only at the pace
+        weights = torch.full((4000, len(gaits)), FLOOR)
+        weights[:, pace] = 1.0
+        return weights
+
+    for share in (1.0, 0.5):
+        hard = replace(cfg, joystick=replace(cfg.joystick, hard_gait_share=share))
+        gait = draw_commands(hard, 4000, _uniform_from(gen.manual_seed(6)), gait_weights=at_pace)[3]
+        drawn = gait[(gait != gait_index("trot")) & (gait != STAND)]
+        expected = share * 1.0 / (1.0 + 3 * FLOOR) + (1 - share) / len(others)
+        assert (drawn == gait_index("pace")).float().mean() == pytest.approx(expected, abs=0.03)
+    with pytest.raises(ValueError, match="hard_gait_share needs each row's gait weights"):
+        draw_commands(hard, 10, _uniform_from(gen))
+    with pytest.raises(ValueError, match="hard_gait_share must be a share"):
+        replace(cfg.joystick, hard_gait_share=-0.1)
+
+
+def test_the_environment_keeps_falls_per_gait_and_draws_the_gait_its_robot_falls_at():
+    joystick = JoystickConfig(gaits=("walk", "pace"), gait_share=1.0, hard_gait_share=1.0)
+    cfg = EnvConfig(num_envs=6, threads=1, episode_length=4, meta_episode_length=1, v_cmd_range=(0.1, 0.2),
+                    joystick=joystick)
+    env = LocomotionEnv([load_template("go1")], cfg)
+    env.reset()
+    walk, pace = gait_index("walk"), gait_index("pace")
+    env.robot_curriculum.gait_fall_rate[0, pace] = 1.0  # the robot falls at the pace, as far as the draws know
+    for _ in range(4):  # every episode times out and the next ones start
+        env.step(torch.zeros(6, 12))
+    assert (env.cmd.gait == pace).all()
+    rate = env.robot_curriculum.gait_fall_rate
+    assert 0.0 < rate[0, pace] < 1.0 and rate[0, walk] == 0.0  # the first episodes' time-outs, at their gaits
+    assert env.curriculum_stats() == {"robots/gait_fall_rate/walk": 0.0,
+                                      "robots/gait_fall_rate/pace": pytest.approx(float(rate[0, pace]))}
+    state = env.curricula_state()
+    fresh = LocomotionEnv([load_template("go1")], cfg)
+    fresh.load_curricula_state(state)
+    assert torch.equal(fresh.robot_curriculum.gait_fall_rate, rate)
+    env.close()
+    fresh.close()

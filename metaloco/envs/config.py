@@ -195,6 +195,9 @@ class JoystickConfig:
     stand_below: float = 0.0  # |(vx, vy)| (m/s) and |wz| (rad/s) both below this: the stand gait; 0: never
     gaits: tuple[str, ...] = ()  # moving gaits drawn, besides EnvConfig.gait, for gait_share of the commands
     gait_share: float = 0.0
+    # Of those draws, this share picks the gait by the slot's robot's recent falls at each (envs.robot_curriculum),
+    # the rest uniformly; 0: uniformly
+    hard_gait_share: float = 0.0
     gait_command_scale: float = 1.0  # the other gaits' drawn vx, vy and wz, times this
     change_share: float = 0.0  # episodes whose command is drawn anew once, at a uniform step inside them
     stop_share: float | None = None  # those changes drawn as zero this often (None: stand_share, as at a start)
@@ -204,7 +207,7 @@ class JoystickConfig:
         if unknown:
             moving = ", ".join(g for g in GAITS if g != "stand")
             raise ValueError(f"gaits to draw must be moving gaits of the planner ({moving}), not {', '.join(unknown)}")
-        for name in ("stand_share", "gait_share", "change_share", "stop_share"):
+        for name in ("stand_share", "gait_share", "hard_gait_share", "change_share", "stop_share"):
             value = getattr(self, name)
             if value is not None and not 0.0 <= value <= 1.0:
                 raise ValueError(f"{name} must be a share in [0, 1], got {value}")

@@ -1,15 +1,16 @@
 """The training joystick: the commands episodes start with and change to inside them (``JoystickConfig``).
 
 A command is ``(vx, vy, wz, gait)``. Forward speed and turning rate are drawn uniformly from ``EnvConfig``'s
-ranges, the lateral speed from ``JoystickConfig.vy_range``; each axis is zeroed in its ``zero_share`` of the
-draws (as MuJoCo Playground does: commands along one axis at a time are what a joystick mostly sends), and
-``stand_share`` of them are zero altogether. The gait is ``EnvConfig.gait`` or, in ``gait_share`` of the draws,
-one of ``JoystickConfig.gaits``, its speeds and turning rate scaled by ``gait_command_scale`` (the other gaits are
-asked for at the walking speeds they are used at, not at the trot's sprint). A command drawn anew inside an
-episode (``change_share``) is zero in ``stop_share`` of the draws instead: stopping from a walk is where a
-standing robot drifts (the joystick line's v14 at 25 M samples, 40 unseen robots: 0.9 cm over the field's 10 s
-stand when it stood from the start, 3.4-3.7 cm after 2 s at 0.2-0.4 m/s, a creep along the walk's direction), and
-with ``stand_share`` 0.1 about one episode in sixteen stops once.
+ranges, the lateral speed from ``JoystickConfig.vy_range``; each axis is zeroed in its ``zero_share`` of the draws
+(as MuJoCo Playground does: commands along one axis at a time are what a joystick mostly sends), and
+``stand_share`` of them are zero altogether. The gait is ``EnvConfig.gait`` or, in ``gait_share`` of the draws, one
+of ``JoystickConfig.gaits``, its speeds and turning rate scaled by ``gait_command_scale`` (the other gaits are
+asked for at the walking speeds they are used at, not at the trot's sprint), picked uniformly or, in
+``hard_gait_share`` of those draws, by the robot's recent falls at each gait (``gait_weights``). A command drawn
+anew inside an episode (``change_share``) is zero in ``stop_share`` of the draws instead: stopping from a walk is
+where a standing robot drifts (the joystick line's v14 at 25 M samples, 40 unseen robots: 0.9 cm over the field's
+10 s stand when it stood from the start, 3.4-3.7 cm after 2 s at 0.2-0.4 m/s, a creep along the walk's direction),
+and with ``stand_share`` 0.1 about one episode in sixteen stops once.
 
 Standing is a gait: below ``stand_below`` (speed and turning rate both) the command's gait is ``stand`` (every
 foot in stance, the base still), so a zero command asks for a robot that stands rather than one that marches in
@@ -36,10 +37,13 @@ STAND = gait_index("stand")
 
 
 def draw_commands(cfg: EnvConfig, k: int, uniform: Uniform, change: bool = False,
-                  lateral: torch.Tensor | None = None) -> tuple[torch.Tensor, ...]:
+                  lateral: torch.Tensor | None = None,
+                  gait_weights: Callable[[torch.Tensor], torch.Tensor] | None = None) -> tuple[torch.Tensor, ...]:
     """``k`` commands ``(vx, vy, wz, gait)`` (gait: long indices into ``GAIT_NAMES``), before the reach rule;
     ``change``: drawn inside episodes (``JoystickConfig.stop_share``); ``lateral`` (k,) bool: the rows that may have a
-    lateral speed (None: all), the others have none (the standing rule then reads the command they get)."""
+    lateral speed (None: all), the others have none (the standing rule then reads the command they get);
+    ``gait_weights`` maps ``JoystickConfig.gaits``' indices (n,) to each row's weights of them (k, n), for the
+    ``hard_gait_share`` of the gait draws (needed when that share is set)."""
     j = cfg.joystick
     stand_share = j.stop_share if change and j.stop_share is not None else j.stand_share
     vx, wz = uniform(k, *cfg.v_cmd_range), uniform(k, *cfg.w_cmd_range)
@@ -56,6 +60,12 @@ def draw_commands(cfg: EnvConfig, k: int, uniform: Uniform, change: bool = False
     if j.gait_share > 0:
         others = torch.tensor([gait_index(g) for g in j.gaits], device=vx.device)
         pick = (uniform(k, 0.0, 1.0) * len(others)).long().clamp(max=len(others) - 1)
+        if j.hard_gait_share > 0:
+            if gait_weights is None:
+                raise ValueError("hard_gait_share needs each row's gait weights")
+            cdf = gait_weights(others).cumsum(-1)
+            weighted = (uniform(k, 0.0, 1.0)[:, None] * cdf[:, -1:] >= cdf).sum(-1).clamp(max=len(others) - 1)
+            pick = torch.where(uniform(k, 0.0, 1.0) < j.hard_gait_share, weighted, pick)
         gait = torch.where(uniform(k, 0.0, 1.0) < j.gait_share, others[pick], gait)
         if j.gait_command_scale != 1.0:
             other = gait != gait_index(cfg.gait)

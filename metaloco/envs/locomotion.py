@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import copy
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import mujoco
@@ -130,7 +131,7 @@ class LocomotionEnv:
         self.pinned = robot_assignment is not None
         assignment = robot_assignment if self.pinned else [i % self.num_robots for i in range(n)]
         self.env_robot = torch.tensor(assignment, dtype=torch.long, device=dev)
-        self.robot_curriculum = RobotCurriculum(self.num_robots, cfg.hard_robot_share, dev)
+        self.robot_curriculum = RobotCurriculum(self.num_robots, cfg.hard_robot_share, dev, len(GAIT_NAMES))
         self.robot_layout = torch.tensor([LAYOUT_NAMES.index(r.layout) for r in robots], dtype=torch.long, device=dev)
         if backend is None or isinstance(backend, str):
             backend = make_backend(backend or "cpu", [self._slot_model(int(r), i) for i, r in enumerate(assignment)],
@@ -234,7 +235,8 @@ class LocomotionEnv:
         cfg = self.cfg
         due = (self.step_count == self.change_step).nonzero().squeeze(-1)
         if len(due):
-            vx, vy, wz, gait = draw_commands(cfg, len(due), self._uniform, change=True, lateral=self._lateral(due))
+            vx, vy, wz, gait = draw_commands(cfg, len(due), self._uniform, change=True, lateral=self._lateral(due),
+                                             gait_weights=self._gait_weights(due))
             self.change_commands(due, vx, wz, vy, self._reachable_gait(due, vx, vy, gait))
         waiting = (self.pending_gait >= 0).nonzero().squeeze(-1)
         switched = waiting[:0]
@@ -254,6 +256,10 @@ class LocomotionEnv:
         """From the next command drawn on, only robots of ``layouts`` ((len(LAYOUT_NAMES),) bool) get lateral speeds;
         None: every robot (reference cloning sets it while it lasts, ``CloningConfig.reference_lateral``)."""
         self.lateral_layouts = None if layouts is None else layouts.to(self.device)
+
+    def _gait_weights(self, ids: torch.Tensor) -> Callable[[torch.Tensor], torch.Tensor]:
+        """The gait draw's weights for slots ``ids`` by their robots' falls (``JoystickConfig.hard_gait_share``)."""
+        return lambda gaits: self.robot_curriculum.gait_weights(self.env_robot[ids], gaits)
 
     def _lateral(self, ids: torch.Tensor) -> torch.Tensor | None:
         """(len(ids),) bool: which of slots ``ids`` may be commanded a lateral speed (None: all), by the layout of the
@@ -302,7 +308,8 @@ class LocomotionEnv:
     def curricula_state(self) -> dict[str, torch.Tensor]:
         """What the terrain and robot curricula have learned of this environment's slots and robots (each slot's
         level, each robot's fall rate), for a checkpoint: a resumed run goes on from it (``load_curricula_state``)."""
-        state = {"robot_fall_rate": self.robot_curriculum.fall_rate.cpu().clone()}
+        state = {"robot_fall_rate": self.robot_curriculum.fall_rate.cpu().clone(),
+                 "robot_gait_fall_rate": self.robot_curriculum.gait_fall_rate.cpu().clone()}
         if self.curriculum is not None:
             state["terrain_level"] = self.curriculum.level.cpu().clone()
         return state
@@ -313,12 +320,18 @@ class LocomotionEnv:
         rate, level = state.get("robot_fall_rate"), state.get("terrain_level")
         if rate is not None and rate.shape == self.robot_curriculum.fall_rate.shape:
             self.robot_curriculum.fall_rate.copy_(rate)
+        gait_rate = state.get("robot_gait_fall_rate")
+        if gait_rate is not None and gait_rate.shape == self.robot_curriculum.gait_fall_rate.shape:
+            self.robot_curriculum.gait_fall_rate.copy_(gait_rate)
         if self.curriculum is not None and level is not None and level.shape == self.curriculum.level.shape:
             self.curriculum.level.copy_(torch.minimum(level.to(self.curriculum.level), self.curriculum.top))
 
     def curriculum_stats(self) -> dict[str, float]:
         """The terrain curriculum's levels and the robot curriculum's fall rates, where they are on, for the logs."""
         stats = {} if self.curriculum is None else self.curriculum.stats()
+        joystick = self.cfg.joystick
+        if joystick.hard_gait_share > 0:
+            stats |= self.robot_curriculum.gait_stats(joystick.gaits, tuple(gait_index(g) for g in joystick.gaits))
         return stats | self.robot_curriculum.stats()
 
     def _draw_robots(self, ids: torch.Tensor) -> None:
@@ -393,7 +406,8 @@ class LocomotionEnv:
         """Commands and gait clocks for episodes about to start in slots ``ids``, from the base at the origin."""
         k = len(ids)
         if self.fixed_commands is None:
-            vx, vy, wz, gait = draw_commands(self.cfg, k, self._uniform, lateral=self._lateral(ids))
+            vx, vy, wz, gait = draw_commands(self.cfg, k, self._uniform, lateral=self._lateral(ids),
+                                             gait_weights=self._gait_weights(ids))
             if self.curriculum is not None:  # terrain slots walk fast enough to reach their feature
                 slow = ~self.curriculum.on_flat(ids) & (vx.abs() < self.cfg.terrain.min_speed)
                 vx = torch.where(slow, self.cfg.terrain.min_speed * torch.where(vx < 0, -1.0, 1.0), vx)
@@ -536,7 +550,7 @@ class LocomotionEnv:
         # reference evaluation serves this step's rewards and the restarts' initial states (the reference
         # is the largest part of the env math), unless the restarts' floors change first (the curriculum).
         restart = done.nonzero().squeeze(-1)
-        self.robot_curriculum.record(self.env_robot[restart], fell[restart])
+        self.robot_curriculum.record(self.env_robot[restart], fell[restart], self.cmd.gait[restart])
         self.episode_in_meta[restart] += 1
         switch = restart[self.episode_in_meta[restart] >= cfg.meta_episode_length]
         self.episode_in_meta[switch] = 0

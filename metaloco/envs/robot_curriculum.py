@@ -11,6 +11,12 @@ A robot's fall rate is a running mean over its episodes (falls 1, time-outs 0) w
 (episodes that end in the same step count as that many in a row with their mean outcome);
 checkpoints keep it (``LocomotionEnv.curricula_state``), so a resumed run draws as the run did (not under torchrun,
 whose ranks hold different robots: a resume there learns the rates again within a few dozen episodes per robot).
+
+A robot's falls are also kept per gait (the gait in force when the episode ended), for the gait draw of
+``JoystickConfig.hard_gait_share``: across gaits the joystick line's falls sit with a robot's proportions, the pace
+on the robots tall for their track (h0 over half its track above 3.15: 0.84 of their pace episodes fell, 0.06 below
+it, v74 on the 40 unseen knees-back robots) and the bound on the robots tall for their wheelbase, while a robot
+drawn by its falls over every gait still walks most of its episodes at the trot, which it does not fall at.
 """
 
 from __future__ import annotations
@@ -22,18 +28,21 @@ FLOOR = 1e-3  # every robot keeps this much weight in the fall-weighted draw
 
 
 class RobotCurriculum:
-    def __init__(self, num_robots: int, hard_share: float, device: torch.device | str = "cpu"):
+    def __init__(self, num_robots: int, hard_share: float, device: torch.device | str = "cpu", num_gaits: int = 1):
         self.num_robots, self.hard_share = num_robots, hard_share
         self.fall_rate = torch.zeros(num_robots, device=device)
+        self.gait_fall_rate = torch.zeros(num_robots, num_gaits, device=device)  # (robot, gait)
 
-    def record(self, robots: torch.Tensor, fell: torch.Tensor) -> None:
-        """Episodes of ``robots`` (k,) ended, ``fell`` (k,) bool where by a fall."""
-        episodes = torch.zeros_like(self.fall_rate).index_add_(0, robots, torch.ones_like(fell, dtype=torch.float32))
-        falls = torch.zeros_like(self.fall_rate).index_add_(0, robots, fell.float())
-        # n episodes ending together weigh as n in a row with their mean outcome: episodes that start together
-        # end together, dozens per robot at a GPU's thousands of environments
-        kept = (1.0 - RATE) ** episodes
-        self.fall_rate.mul_(kept).add_((1.0 - kept) * falls / episodes.clamp(min=1.0))
+    def record(self, robots: torch.Tensor, fell: torch.Tensor, gaits: torch.Tensor | None = None) -> None:
+        """Episodes of ``robots`` (k,) ended, ``fell`` (k,) bool where by a fall, ``gaits`` (k,) the gait each ended
+        at (None: gait 0)."""
+        _running_mean(self.fall_rate, robots, fell)
+        cell = robots * self.gait_fall_rate.shape[1] + (0 if gaits is None else gaits)
+        _running_mean(self.gait_fall_rate.view(-1), cell, fell)
+
+    def gait_weights(self, robots: torch.Tensor, gaits: torch.Tensor) -> torch.Tensor:
+        """(k, n): the weight of each of ``gaits`` (n,) for each of ``robots`` (k,) in a draw by falls."""
+        return self.gait_fall_rate[robots][:, gaits] + FLOOR
 
     def draw(self, k: int, generator: torch.Generator) -> torch.Tensor:
         """``k`` robot indices; with no hard share exactly the uniform draw (the same random numbers)."""
@@ -44,6 +53,10 @@ class RobotCurriculum:
         pick = torch.rand(k, generator=generator, device=self.fall_rate.device) < self.hard_share
         return torch.where(pick, hard, uniform)
 
+    def gait_stats(self, names: tuple[str, ...], gaits: tuple[int, ...]) -> dict[str, float]:
+        """For the logs: each of ``gaits``' fall rate averaged over the robots."""
+        return {f"robots/gait_fall_rate/{n}": float(self.gait_fall_rate[:, g].mean()) for n, g in zip(names, gaits)}
+
     def stats(self) -> dict[str, float]:
         """For the logs, where the draws are weighted: the fall rates' mean and largest, and the robots above 0.1."""
         if self.hard_share == 0.0:
@@ -51,3 +64,13 @@ class RobotCurriculum:
         rate = self.fall_rate
         return {"robots/fall_rate_mean": float(rate.mean()), "robots/fall_rate_max": float(rate.max()),
                 "robots/falling": int((rate > 0.1).sum())}
+
+
+def _running_mean(rate: torch.Tensor, cells: torch.Tensor, fell: torch.Tensor) -> None:
+    """``rate`` (n,) in place: each of ``cells``' (k,) episodes, ``fell`` (k,), taken into its cell's running mean."""
+    episodes = torch.zeros_like(rate).index_add_(0, cells, torch.ones_like(fell, dtype=torch.float32))
+    falls = torch.zeros_like(rate).index_add_(0, cells, fell.float())
+    # n episodes ending together weigh as n in a row with their mean outcome: episodes that start together
+    # end together, dozens per robot at a GPU's thousands of environments
+    kept = (1.0 - RATE) ** episodes
+    rate.mul_(kept).add_((1.0 - kept) * falls / episodes.clamp(min=1.0))
