@@ -347,3 +347,33 @@ def test_cli_field_rows_run_and_report_only_those_rows(tmp_path):
                            "--field-rows selects none")):
         bad = CliRunner().invoke(app, ["eval", *args, "--test-robots", "1", "--episodes", "1", "--no-progress"])
         assert isinstance(bad.exception, MetalocoError) and message in str(bad.exception), bad.output
+
+
+def test_rows_split_at_the_real_robots_proportions():
+    from metaloco.evaluation.field_report import field_proportions_table
+    from metaloco.robots.generator import generate_robots
+    from metaloco.robots.spec import load_template, real_proportions, template_names, within_real_proportions
+
+    # the templates are real robots: every one lies within, and each bound is one template's ratio
+    assert all(within_real_proportions(load_template(name)) for name in template_names())
+    wheelbase, track = real_proportions()
+    assert wheelbase == pytest.approx(load_template("go1").support_ratios[0])
+    assert track == pytest.approx(load_template("spot").support_ratios[1])
+    like, tall = generate_robots(["go1"], 2, 1000)  # 1.26 / 2.73, and 1.98 / 2.45: taller than any for its wheelbase
+    assert within_real_proportions(like) and not within_real_proportions(tall)
+    pace = Task("gait/pace/0.2", "gait", constant(0.2, 0.0, gait="pace"), 2.0)
+    moving = np.full((1, 100), 0.2)
+    # the robot within falls once in three, the tall one every time
+    robots = [like, tall, tall, like, like, tall]
+    episodes = [traces(100, fall_code=np.array([code]), v_cmd=moving, vx=moving) for code in (0, 1, 1, 0, 1, 1)]
+    split = field.real_proportions_row(pace, episodes, robots, 0.5)
+    assert split["robots"] == 1 and split["episodes"] == 3
+    assert split["survival"] == pytest.approx(2 / 3) and split["tracking_error"] == pytest.approx(0.0)
+    assert field.real_proportions_row(pace, episodes[:1] + episodes[3:5], [like] * 3, 0.5) is None  # one side only
+    terrain = Task("terrain/flat", "terrain", constant(0.4, 0.0), 2.0)
+    assert field.real_proportions_row(terrain, episodes, robots, 0.5) is None  # a group not split
+    row = {**field.gait_row(pace, Traces.concat(episodes), np.zeros(6), 0.5), "real_proportions": split}
+    md = field_proportions_table({"rows": [row]})
+    assert "on the 1 test robots proportioned like real ones" in md
+    assert "| gait/pace/0.2 | contact schedule matched | 0.333 | 1.000 | 0.333 | 0.667 | 1.000 | 0.667 |" in md
+    assert field_proportions_table({"rows": [{k: v for k, v in row.items() if k != "real_proportions"}]}) == ""

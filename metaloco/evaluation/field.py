@@ -60,7 +60,7 @@ from metaloco.motion.commands import Entry, Timeline, constant
 from metaloco.motion.gait import get_gait
 from metaloco.motion.reference import gait_index
 from metaloco.robots.mjcf import robot_xml
-from metaloco.robots.spec import RobotSpec
+from metaloco.robots.spec import RobotSpec, within_real_proportions
 from metaloco.sim.backend import make_backend, model_structure
 from metaloco.terrain.floor import set_heights, with_field
 from metaloco.terrain.ground import heights_above
@@ -413,6 +413,12 @@ ROWS = {"terrain": terrain_row, "yaw": yaw_row, "lateral": lateral_row, "forward
         "gait_switch": gait_switch_row, "stand": stand_row, "sequence": sequence_row}
 """A task group's row from its episodes' traces, its robots' nominal heights ``h0`` and the gait period."""
 
+# The rows also given over the test robots proportioned like real ones (``real_proportions``): a gait leaves a
+# line of two feet under the robot (the pace one side's, the bound a front or hind pair), so how tall a robot
+# stands over that line decides where it falls (docs/results.md, "Where the gaits fall")
+PROPORTION_GROUPS = ("gait", "gait_switch", "stand")
+PROPORTION_FIGURES = ("supported", "episodes", "survival", "success", "score", "tracking_error")
+
 
 def unsupported_row(task: Task, note: str) -> dict:
     return {"name": task.name, "group": task.group, "supported": False, "episodes": 0, "survival": None,
@@ -503,11 +509,26 @@ def run_field(policy: ActorCritic, env_cfg: EnvConfig, robots: list[RobotSpec], 
             continue
         tr = Traces.concat([traces[k] for k in index])
         h0 = np.array([robots[jobs[k].robot].nominal_height for k in index])
-        rows.append(ROWS[task.group](task, tr, h0, period))
+        row = ROWS[task.group](task, tr, h0, period)
+        real = real_proportions_row(task, [traces[k] for k in index], [robots[jobs[k].robot] for k in index], period)
+        rows.append(row if real is None else {**row, "real_proportions": real})
     return {"speed": FIELD_SPEED, "distance": TERRAIN_DISTANCE, "terrain_seconds": TERRAIN_SECONDS,
             "episodes_per_row": max(per_row, len(robots)), "sequence": [list(e) for e in SEQUENCE], "rows": rows,
             "fallen_robots": fallen_robots(tasks, jobs, traces, robots),
             "proportions": {r.name: [round(x, 4) for x in r.support_ratios] for r in robots}}
+
+
+def real_proportions_row(task: Task, traces: list[Traces], robots: list[RobotSpec], period: float) -> dict | None:
+    """A row's figures over its episodes (``traces``, one per episode, on ``robots``) whose robot is proportioned
+    like real ones (``within_real_proportions``), with the number of such robots; None for a group not split
+    (``PROPORTION_GROUPS``) or where every robot lies on one side."""
+    real = [i for i, robot in enumerate(robots) if within_real_proportions(robot)]
+    if task.group not in PROPORTION_GROUPS or not 0 < len(real) < len(robots):
+        return None
+    h0 = np.array([robots[i].nominal_height for i in real])
+    row = ROWS[task.group](task, Traces.concat([traces[i] for i in real]), h0, period)
+    figures = {key: row[key] for key in PROPORTION_FIGURES if key in row}
+    return {"robots": len({robots[i].name for i in real}), **figures}
 
 
 def fallen_robots(tasks: list[Task], jobs: list[Job], traces: list[Traces], robots: list[RobotSpec]) -> list[dict]:

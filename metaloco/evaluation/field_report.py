@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from metaloco.robots.spec import real_proportions
 from metaloco.terrain.scenes import KINDS, SLOPE_KINDS
 
 Groups = dict[str, list[dict]]  # label -> evaluations (eval.json contents)
@@ -219,6 +220,28 @@ def field_fallen_table(table: dict) -> str:
                                       "falls / episodes", "rows fallen in"], lines)
 
 
+def field_proportions_table(table: dict) -> str:
+    """The gait, gait-switch and stand rows over every test robot and over those proportioned like real robots
+    (``real_proportions``), where a row has both; "" where none has (or the evaluation predates the split)."""
+    rows = [r for r in table["rows"] if "real_proportions" in r]
+    if not rows:
+        return ""
+    wheelbase, track = real_proportions()
+
+    def figures(row: dict) -> list[str]:
+        if not row["supported"]:
+            return ["-", "-", "-"]
+        return [_cell([row["survival"]], 3), _cell([row.get("score")], 3), _cell([row["success"]], 3)]
+
+    lines = [[r["name"], r["score_name"] or "-", *figures(r), *figures(r["real_proportions"])] for r in rows]
+    robots = rows[0]["real_proportions"]["robots"]
+    return _table(f"Field test on the {robots} test robots proportioned like real ones (stance height at most "
+                  f"{wheelbase:.2f} times half the wheelbase and {track:.2f} times half the track, the templates' "
+                  "largest)", ["row", "score", "all: survival", "all: score", "all: success",
+                              "real proportions: survival", "real proportions: score",
+                              "real proportions: success"], lines)
+
+
 def plot_gait_falls(table: dict, path: Path) -> bool:
     """Each gait's falls against the robots' support ratios: a panel per gait, every test robot a dot at its stance
     height over half the wheelbase (a bound stands on a front or hind pair) and over half the track (a pace on one
@@ -233,6 +256,8 @@ def plot_gait_falls(table: dict, path: Path) -> bool:
     gaits = list(dict.fromkeys(r["gait"] for r in rows))
     names = list(proportions)
     xy = np.array([proportions[n] for n in names])
+    wheelbase, track = real_proportions()
+    corner = np.minimum(xy.min(0), (wheelbase, track)) - 0.1
     plt = _figure()
     fig, axes = plt.subplots(1, len(gaits), figsize=(3.2 * len(gaits), 3.4), squeeze=False, sharex=True, sharey=True)
     for ax, gait in zip(axes[0], gaits):
@@ -245,9 +270,11 @@ def plot_gait_falls(table: dict, path: Path) -> bool:
         ax.set_title(f"{gait}: {int(count.sum())} falls / {episodes} episodes", fontsize=10)
         ax.set_xlabel("h0 / half wheelbase")
         ax.grid(alpha=0.3)
+        ax.plot([corner[0], wheelbase, wheelbase], [track, track, corner[1]], "k--", lw=0.8)  # real robots' corner
     axes[0][0].set_ylabel("h0 / half track")
     for colour, size, label in (("tab:green", 14, "no fall"), ("tab:red", 36, "fell (size: falls)")):
         axes[0][0].scatter([], [], s=size, c=colour, label=label)  # the legend's markers, whatever the first panel has
+    axes[0][0].plot([], [], "k--", lw=0.8, label="real robots' largest")
     axes[0][0].legend(fontsize=7)
     fig.suptitle("Field test: where each gait falls, by the robots' proportions")
     fig.tight_layout()

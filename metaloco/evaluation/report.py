@@ -16,7 +16,13 @@ from pathlib import Path
 import numpy as np
 
 from metaloco import MetalocoError
-from metaloco.evaluation.field_report import FIELD_PLOT, field_fallen_table, field_tables, plot_field_terrain
+from metaloco.evaluation.field_report import (
+    FIELD_PLOT,
+    field_fallen_table,
+    field_proportions_table,
+    field_tables,
+    plot_field_terrain,
+)
 from metaloco.evaluation.protocols import MASS_SCALES, ROLL_SPEEDS, WALK_SPEEDS
 from metaloco.evaluation.results import read_eval, write_text_atomic
 from metaloco.robots.spec import load_template
@@ -205,6 +211,7 @@ def eval_markdown(evaluation: dict) -> str:
             lines.append(fallen_table(protocol, evaluation["protocols"][protocol]["fallen_robots"]))
     if "field" in evaluation["protocols"]:
         lines.append(field_tables({label: [evaluation]}))
+        lines.append(field_proportions_table(evaluation["protocols"]["field"]))
         lines.append(field_fallen_table(evaluation["protocols"]["field"]))
     roll = evaluation["protocols"].get("roll")
     if roll is not None:

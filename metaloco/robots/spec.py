@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from dataclasses import asdict, dataclass, field
@@ -235,6 +236,23 @@ def load_template(name: str) -> RobotSpec:
         joint_damping=tuple(raw["joint_damping"]), joint_armature=raw["joint_armature"], sources=raw["sources"],
         layout=raw.get("layout", "back"),
     )
+
+
+@functools.cache
+def real_proportions() -> tuple[float, float]:
+    """The largest support ratios (``RobotSpec.support_ratios``) among the templates, each a real robot measured
+    from its public descriptions (``robot_facts``): stance height over half the wheelbase up to 1.78 (Go1) and
+    over half the track up to 3.12 (Spot). The generator draws past them: 30 of the 40 knees-back test robots
+    stand taller for their wheelbase or their track than any of these robots."""
+    ratios = [load_template(name).support_ratios for name in template_names()]
+    return max(r[0] for r in ratios), max(r[1] for r in ratios)
+
+
+def within_real_proportions(robot: RobotSpec) -> bool:
+    """Whether ``robot`` stands no taller over its wheelbase and over its track than the real robots of the
+    templates (``real_proportions``)."""
+    limits = real_proportions()
+    return all(ratio <= limit + 1e-9 for ratio, limit in zip(robot.support_ratios, limits))
 
 
 def load_robot(name_or_path: str | Path) -> RobotSpec:
