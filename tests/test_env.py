@@ -148,7 +148,7 @@ def test_uneven_ground_widens_the_vertical_kernels_and_counts_slip_of_touching_f
     assert float(terms["feet_slip"][1]) == pytest.approx(math.exp(-(e / s.feet_slip) ** 2), rel=1e-5)
 
 
-def test_swing_clearance_charges_a_swing_foot_below_its_bump_on_uneven_ground_only():
+def test_swing_clearance_charges_a_swing_foot_below_its_bump_on_uneven_ground_or_everywhere():
     x = _inputs(2)
     x.uneven = torch.tensor([False, True])
     x.ref_bump = torch.tensor([[0.08, 0.0, 0.08, 0.0]]).repeat(2, 1)  # a trot: two feet at their apex, two down
@@ -161,6 +161,11 @@ def test_swing_clearance_charges_a_swing_foot_below_its_bump_on_uneven_ground_on
     assert "swing_clearance" not in reward_terms(x, RewardSigmas())
     with pytest.raises(ValueError, match="swing_clearance must be positive"):
         RewardSigmas(swing_clearance=0.0)
+    # on flat ground too where asked: both rows charged alike
+    everywhere = reward_terms(x, RewardSigmas(swing_clearance=sigma, swing_clearance_flat=True))["swing_clearance"]
+    assert everywhere.tolist() == pytest.approx([math.exp(-((0.06 / sigma) ** 2) / 4)] * 2, rel=1e-5)
+    with pytest.raises(ValueError, match="set swing_clearance too"):
+        RewardSigmas(swing_clearance_flat=True)
 
 
 def test_slip_counts_only_reference_stance_feet():

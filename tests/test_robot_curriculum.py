@@ -14,8 +14,8 @@ from metaloco.config import preset
 from metaloco.envs.config import EnvConfig, JoystickConfig
 from metaloco.envs.joystick import STAND, draw_commands
 from metaloco.envs.locomotion import LocomotionEnv
-from metaloco.motion.reference import gait_index
 from metaloco.envs.robot_curriculum import FLOOR, RATE, RobotCurriculum
+from metaloco.motion.reference import gait_index
 from metaloco.robots.spec import load_template
 
 

@@ -75,14 +75,19 @@ class RewardSigmas:
     flight_vertical_vel: float | None = None  # m/s: base_vel's vertical width for a gait that flies; None: base_vel's
     uneven_vertical: float | None = None  # on uneven ground: vertical widths times this, slip of touching feet only
     swing_clearance: float | None = None  # m: on uneven ground, a swing foot short of its bump's clearance (rewards.py)
+    swing_clearance_flat: bool = False  # the clearance kernel on flat ground too (needs swing_clearance)
     base_vel_average: float | None = None  # gait periods: base_vel compares averaged velocities (rewards.py)
 
     def __post_init__(self) -> None:
         for name in ("stand_height", "stand_centre"):
             if getattr(self, name) is not None and self.stand_hold is None:
                 raise ValueError(f"RewardSigmas.{name} applies to a held stand: set stand_hold too")
+        if self.swing_clearance_flat and self.swing_clearance is None:
+            raise ValueError("RewardSigmas.swing_clearance_flat widens the clearance kernel: set swing_clearance too")
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
+            if isinstance(value, bool):
+                continue
             widths = value if isinstance(value, (tuple, list)) else (value,)
             if any(w is not None and not w > 0 for w in widths):
                 raise ValueError(f"RewardSigmas.{f.name} must be positive, got {value}")

@@ -71,7 +71,12 @@ into a riser costs the riser's height. It reads the robot's own foot, not the re
 blind robot meets a step early or late: widened for that reason (``uneven_vertical``), the feet kernel charged a
 foot 6.6 cm low (a 0.2 h0 riser of a Go1) only exp(-(0.066 / 0.15)^2) = 0.82, and the terrain policy v5 stubbed
 its front feet on the first riser in 15 of its 39 falls on stairs up of 0.2 h0. Flat rows get 1 (SPEC 7's reward
-unchanged). Off in every preset: at 0.05 m, v5 continued for 3 M samples with it climbed less than v5 continued
+unchanged), unless ``RewardSigmas.swing_clearance_flat``: a gait other than the trot shuffles there instead, its
+feet below the field test's 1 cm of lift-off in 0.48-0.80 of their swing's samples (v74 on the 10 knees-back test
+robots proportioned like real ones: the pace 0.48-0.53, the bound 0.62-0.80; the trot 0.27-0.29, whose reference
+itself is below 1 cm for 0.23 of its swing at a Go1's 8 cm apex), and the feet kernel, a width of 5 cm both ways
+averaged with the stance feet, charges two swing feet 7 cm low only exp(-2 (0.07 / 0.05)^2 / 4) = 0.38. Off in
+every preset: at 0.05 m, v5 continued for 3 M samples with it climbed less than v5 continued
 without it (field success on 40 unseen robots: slopes up 15 degrees 0.600 against 0.950, stairs up 0.1 h0 0.675
 against 0.925, 0.2 h0 0.025 against 0.125; 11 of its 16 falls on the 15-degree slope with the base sunk below
 0.4 h0).
@@ -178,7 +183,8 @@ def reward_terms(x: RewardInputs, s: RewardSigmas) -> dict[str, torch.Tensor]:
     if s.swing_clearance is not None:
         short = torch.clamp(x.ref_bump - x.feet_clearance, min=0.0) / s.swing_clearance
         short = torch.where(x.ref_bump > 0, short, 0.0)
-        terms["swing_clearance"] = torch.where(x.uneven, torch.exp(-(short**2).mean(-1)), 1.0)
+        charged = x.uneven | s.swing_clearance_flat
+        terms["swing_clearance"] = torch.where(charged, torch.exp(-(short**2).mean(-1)), 1.0)
     if s.stand_hold is not None:
         terms["stand_hold"] = torch.exp(-((x.hold_error / s.stand_hold) ** 2))
     if s.stand_centre is not None:

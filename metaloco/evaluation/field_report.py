@@ -233,7 +233,8 @@ def field_proportions_table(table: dict) -> str:
             return ["-", "-", "-"]
         return [_cell([row["survival"]], 3), _cell([row.get("score")], 3), _cell([row["success"]], 3)]
 
-    lines = [[r["name"], r["score_name"] or "-", *figures(r), *figures(r["real_proportions"])] for r in rows]
+    lines = [[r["name"], (r["score_name"] or "-").replace("|", "\\|"), *figures(r), *figures(r["real_proportions"])]
+             for r in rows]
     robots = rows[0]["real_proportions"]["robots"]
     return _table(f"Field test on the {robots} test robots proportioned like real ones (stance height at most "
                   f"{wheelbase:.2f} times half the wheelbase and {track:.2f} times half the track, the templates' "
