@@ -63,23 +63,22 @@ foot the reference has down and the robot still carries in the air), the base ve
 the feet (0.57 against 0.90). Blind terrain policies reward clearance and contact slip rather than vertical tracking.
 
 With ``RewardSigmas.swing_clearance`` set, rows on uneven ground have one more kernel, a one-sided clearance:
-``exp(-mean_feet (max(0, bump - clearance) / sigma)^2)``, ``bump`` the reference swing's height above its ground line
-at this phase (``swing_height * lift``; feet the reference has in stance count 0) and ``clearance`` the foot's
+``exp(-mean_feet (max(0, bump - clearance) / sigma)^2)``, ``bump`` the reference swing's height above its ground
+line at this phase (``swing_height * lift``; feet the reference has in stance count 0) and ``clearance`` the foot's
 height above the highest ground under it and where its horizontal velocity takes it within
 ``envs.locomotion.CLEARANCE_LOOK_AHEAD_S``. A foot higher than its reference's bump costs nothing; one that swings
-into a riser costs the riser's height. It reads the robot's own foot, not the reference's footholds, because a
-blind robot meets a step early or late: widened for that reason (``uneven_vertical``), the feet kernel charged a
-foot 6.6 cm low (a 0.2 h0 riser of a Go1) only exp(-(0.066 / 0.15)^2) = 0.82, and the terrain policy v5 stubbed
-its front feet on the first riser in 15 of its 39 falls on stairs up of 0.2 h0. Flat rows get 1 (SPEC 7's reward
-unchanged), unless ``RewardSigmas.swing_clearance_flat``: a gait other than the trot shuffles there instead, its
-feet below the field test's 1 cm of lift-off in 0.48-0.80 of their swing's samples (v74 on the 10 knees-back test
-robots proportioned like real ones: the pace 0.48-0.53, the bound 0.62-0.80; the trot 0.27-0.29, whose reference
-itself is below 1 cm for 0.23 of its swing at a Go1's 8 cm apex), and the feet kernel, a width of 5 cm both ways
-averaged with the stance feet, charges two swing feet 7 cm low only exp(-2 (0.07 / 0.05)^2 / 4) = 0.38. Off in
-every preset: at 0.05 m, v5 continued for 3 M samples with it climbed less than v5 continued
-without it (field success on 40 unseen robots: slopes up 15 degrees 0.600 against 0.950, stairs up 0.1 h0 0.675
-against 0.925, 0.2 h0 0.025 against 0.125; 11 of its 16 falls on the 15-degree slope with the base sunk below
-0.4 h0).
+into a riser costs the riser's height. It reads the robot's own foot, not the reference's footholds, because a blind
+robot meets a step early or late: widened for that reason (``uneven_vertical``), the feet kernel charged a foot 6.6
+cm low (a 0.2 h0 riser of a Go1) only exp(-(0.066 / 0.15)^2) = 0.82, and the terrain policy v5 stubbed its front
+feet on the first riser in 15 of its 39 falls on stairs up of 0.2 h0. Flat rows get 1 (SPEC 7's reward unchanged),
+unless ``RewardSigmas.swing_clearance_flat``: the pace and the bound shuffle there, a foot below the field test's 1
+cm of lift-off in the middle half of its swing in 0.30-0.38 of the pace's samples and 0.39-0.68 of the bound's (v74
+at 0.2 and 0.5 m/s on the 10 knees-back test robots proportioned like real ones; the trot 0, the pronk 0.03-0.04),
+and the feet kernel, a width of 5 cm both ways averaged with the stance feet, charges two swing feet 7 cm low only
+exp(-2 (0.07 / 0.05)^2 / 4) = 0.38. Off in every preset: at 0.05 m, v5 continued for 3 M samples with it climbed
+less than v5 continued without it (field success on 40 unseen robots: slopes up 15 degrees 0.600 against 0.950,
+stairs up 0.1 h0 0.675 against 0.925, 0.2 h0 0.025 against 0.125; 11 of its 16 falls on the 15-degree slope with the
+base sunk below 0.4 h0).
 
 With ``RewardSigmas.roll`` set, the roll has that width in the roll-pitch kernel (the pitch keeps ``roll_pitch``).
 The pace is where the joystick line falls (v22, 5 M samples from v14 at 25 M: survival 0.425 at 0.2 m/s on the 40
