@@ -364,16 +364,18 @@ def test_rows_split_at_the_real_robots_proportions():
     pace = Task("gait/pace/0.2", "gait", constant(0.2, 0.0, gait="pace"), 2.0)
     moving = np.full((1, 100), 0.2)
     # the robot within falls once in three, the tall one every time
-    robots = [like, tall, tall, like, like, tall]
+    robots = [like, tall, tall, like, like, tall, like]
     episodes = [traces(100, fall_code=np.array([code]), v_cmd=moving, vx=moving) for code in (0, 1, 1, 0, 1, 1)]
+    slow = np.full((1, 100), 0.1)
+    episodes.append(traces(100, v_cmd=slow, vx=slow))  # limited to its robot's reach: not counted
     split = field.real_proportions_row(pace, episodes, robots, 0.5)
-    assert split["robots"] == 1 and split["episodes"] == 3
+    assert split["robots"] == 1 and split["episodes"] == 3 and split["beyond_reach"] == 1
     assert split["survival"] == pytest.approx(2 / 3) and split["tracking_error"] == pytest.approx(0.0)
     assert field.real_proportions_row(pace, episodes[:1] + episodes[3:5], [like] * 3, 0.5) is None  # one side only
     terrain = Task("terrain/flat", "terrain", constant(0.4, 0.0), 2.0)
     assert field.real_proportions_row(terrain, episodes, robots, 0.5) is None  # a group not split
-    row = {**field.gait_row(pace, Traces.concat(episodes), np.zeros(6), 0.5), "real_proportions": split}
+    row = {**field.gait_row(pace, Traces.concat(episodes), np.zeros(7), 0.5), "real_proportions": split}
     md = field_proportions_table({"rows": [row]})
     assert "on the 1 test robots proportioned like real ones" in md
-    assert "| gait/pace/0.2 | contact schedule matched | 0.333 | 1.000 | 0.333 | 0.667 | 1.000 | 0.667 |" in md
+    assert "| gait/pace/0.2 | contact schedule matched | 6 | 0.333 | 1.000 | 0.333 | 3 | 0.667 | 1.000 | 0.667 |" in md
     assert field_proportions_table({"rows": [{k: v for k, v in row.items() if k != "real_proportions"}]}) == ""

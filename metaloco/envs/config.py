@@ -85,9 +85,9 @@ class RewardSigmas:
         if self.swing_clearance_flat and self.swing_clearance is None:
             raise ValueError("RewardSigmas.swing_clearance_flat widens the clearance kernel: set swing_clearance too")
         for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, bool):
+            if f.type in (bool, "bool"):
                 continue
+            value = getattr(self, f.name)
             widths = value if isinstance(value, (tuple, list)) else (value,)
             if any(w is not None and not w > 0 for w in widths):
                 raise ValueError(f"RewardSigmas.{f.name} must be positive, got {value}")
@@ -220,6 +220,8 @@ class JoystickConfig:
             raise ValueError(f"gait_command_scale must be in (0, 1], got {self.gait_command_scale}")
         if self.gait_share > 0 and not self.gaits:
             raise ValueError("gait_share > 0 needs gaits to draw")
+        if self.hard_gait_share > 0 and self.gait_share == 0:
+            raise ValueError("hard_gait_share weights the draws of gait_share: set gait_share too")
 
 
 @dataclass

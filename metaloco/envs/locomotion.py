@@ -131,7 +131,7 @@ class LocomotionEnv:
         self.pinned = robot_assignment is not None
         assignment = robot_assignment if self.pinned else [i % self.num_robots for i in range(n)]
         self.env_robot = torch.tensor(assignment, dtype=torch.long, device=dev)
-        self.robot_curriculum = RobotCurriculum(self.num_robots, cfg.hard_robot_share, dev, len(GAIT_NAMES))
+        self.robot_curriculum = RobotCurriculum(self.num_robots, len(GAIT_NAMES), cfg.hard_robot_share, dev)
         self.robot_layout = torch.tensor([LAYOUT_NAMES.index(r.layout) for r in robots], dtype=torch.long, device=dev)
         if backend is None or isinstance(backend, str):
             backend = make_backend(backend or "cpu", [self._slot_model(int(r), i) for i, r in enumerate(assignment)],
@@ -236,7 +236,7 @@ class LocomotionEnv:
         due = (self.step_count == self.change_step).nonzero().squeeze(-1)
         if len(due):
             vx, vy, wz, gait = draw_commands(cfg, len(due), self._uniform, change=True, lateral=self._lateral(due),
-                                             gait_weights=self._gait_weights(due))
+                                             gait_weights=self._gait_weight_fn(due))
             self.change_commands(due, vx, wz, vy, self._reachable_gait(due, vx, vy, gait))
         waiting = (self.pending_gait >= 0).nonzero().squeeze(-1)
         switched = waiting[:0]
@@ -257,7 +257,7 @@ class LocomotionEnv:
         None: every robot (reference cloning sets it while it lasts, ``CloningConfig.reference_lateral``)."""
         self.lateral_layouts = None if layouts is None else layouts.to(self.device)
 
-    def _gait_weights(self, ids: torch.Tensor) -> Callable[[torch.Tensor], torch.Tensor]:
+    def _gait_weight_fn(self, ids: torch.Tensor) -> Callable[[torch.Tensor], torch.Tensor]:
         """The gait draw's weights for slots ``ids`` by their robots' falls (``JoystickConfig.hard_gait_share``)."""
         return lambda gaits: self.robot_curriculum.gait_weights(self.env_robot[ids], gaits)
 
@@ -307,7 +307,8 @@ class LocomotionEnv:
 
     def curricula_state(self) -> dict[str, torch.Tensor]:
         """What the terrain and robot curricula have learned of this environment's slots and robots (each slot's
-        level, each robot's fall rate), for a checkpoint: a resumed run goes on from it (``load_curricula_state``)."""
+        level, each robot's fall rate, over every gait and at each), for a checkpoint: a resumed run goes on from it
+        (``load_curricula_state``)."""
         state = {"robot_fall_rate": self.robot_curriculum.fall_rate.cpu().clone(),
                  "robot_gait_fall_rate": self.robot_curriculum.gait_fall_rate.cpu().clone()}
         if self.curriculum is not None:
@@ -407,7 +408,7 @@ class LocomotionEnv:
         k = len(ids)
         if self.fixed_commands is None:
             vx, vy, wz, gait = draw_commands(self.cfg, k, self._uniform, lateral=self._lateral(ids),
-                                             gait_weights=self._gait_weights(ids))
+                                             gait_weights=self._gait_weight_fn(ids))
             if self.curriculum is not None:  # terrain slots walk fast enough to reach their feature
                 slow = ~self.curriculum.on_flat(ids) & (vx.abs() < self.cfg.terrain.min_speed)
                 vx = torch.where(slow, self.cfg.terrain.min_speed * torch.where(vx < 0, -1.0, 1.0), vx)
@@ -550,7 +551,7 @@ class LocomotionEnv:
         # reference evaluation serves this step's rewards and the restarts' initial states (the reference
         # is the largest part of the env math), unless the restarts' floors change first (the curriculum).
         restart = done.nonzero().squeeze(-1)
-        self.robot_curriculum.record(self.env_robot[restart], fell[restart], self.cmd.gait[restart])
+        self.robot_curriculum.record(self.env_robot[restart], self.cmd.gait[restart], fell[restart])
         self.episode_in_meta[restart] += 1
         switch = restart[self.episode_in_meta[restart] >= cfg.meta_episode_length]
         self.episode_in_meta[switch] = 0

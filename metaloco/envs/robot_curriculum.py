@@ -28,17 +28,16 @@ FLOOR = 1e-3  # every robot keeps this much weight in the fall-weighted draw
 
 
 class RobotCurriculum:
-    def __init__(self, num_robots: int, hard_share: float, device: torch.device | str = "cpu", num_gaits: int = 1):
+    def __init__(self, num_robots: int, num_gaits: int, hard_share: float, device: torch.device | str = "cpu"):
         self.num_robots, self.hard_share = num_robots, hard_share
         self.fall_rate = torch.zeros(num_robots, device=device)
         self.gait_fall_rate = torch.zeros(num_robots, num_gaits, device=device)  # (robot, gait)
 
-    def record(self, robots: torch.Tensor, fell: torch.Tensor, gaits: torch.Tensor | None = None) -> None:
-        """Episodes of ``robots`` (k,) ended, ``fell`` (k,) bool where by a fall, ``gaits`` (k,) the gait each ended
-        at (None: gait 0)."""
+    def record(self, robots: torch.Tensor, gaits: torch.Tensor, fell: torch.Tensor) -> None:
+        """Episodes of ``robots`` (k,) ended at ``gaits`` (k,), the gait in force at the end, ``fell`` (k,) bool where
+        by a fall."""
         _running_mean(self.fall_rate, robots, fell)
-        cell = robots * self.gait_fall_rate.shape[1] + (0 if gaits is None else gaits)
-        _running_mean(self.gait_fall_rate.view(-1), cell, fell)
+        _running_mean(self.gait_fall_rate.view(-1), robots * self.gait_fall_rate.shape[1] + gaits, fell)
 
     def gait_weights(self, robots: torch.Tensor, gaits: torch.Tensor) -> torch.Tensor:
         """(k, n): the weight of each of ``gaits`` (n,) for each of ``robots`` (k,) in a draw by falls."""
@@ -54,7 +53,8 @@ class RobotCurriculum:
         return torch.where(pick, hard, uniform)
 
     def gait_stats(self, names: tuple[str, ...], gaits: tuple[int, ...]) -> dict[str, float]:
-        """For the logs: each of ``gaits``' fall rate averaged over the robots."""
+        """For the logs: each of ``gaits``' fall rate averaged over every robot (a robot not yet drawn at a gait
+        counts 0 there)."""
         return {f"robots/gait_fall_rate/{n}": float(self.gait_fall_rate[:, g].mean()) for n, g in zip(names, gaits)}
 
     def stats(self) -> dict[str, float]:

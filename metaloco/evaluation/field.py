@@ -417,7 +417,7 @@ ROWS = {"terrain": terrain_row, "yaw": yaw_row, "lateral": lateral_row, "forward
 # line of two feet under the robot (the pace one side's, the bound a front or hind pair), so how tall a robot
 # stands over that line decides where it falls (docs/results.md, "Where the gaits fall")
 PROPORTION_GROUPS = ("gait", "gait_switch", "stand")
-PROPORTION_FIGURES = ("supported", "episodes", "survival", "success", "score", "tracking_error")
+PROPORTION_FIGURES = ("supported", "episodes", "survival", "success", "score", "tracking_error", "beyond_reach")
 
 
 def unsupported_row(task: Task, note: str) -> dict:
@@ -522,8 +522,10 @@ def real_proportions_row(task: Task, traces: list[Traces], robots: list[RobotSpe
     """A row's figures over its episodes (``traces``, one per episode, on ``robots``) whose robot is proportioned
     like real ones (``within_real_proportions``), with the number of such robots; None for a group not split
     (``PROPORTION_GROUPS``) or where every robot lies on one side."""
+    if task.group not in PROPORTION_GROUPS:
+        return None
     real = [i for i, robot in enumerate(robots) if within_real_proportions(robot)]
-    if task.group not in PROPORTION_GROUPS or not 0 < len(real) < len(robots):
+    if not 0 < len(real) < len(robots):
         return None
     h0 = np.array([robots[i].nominal_height for i in real])
     row = ROWS[task.group](task, Traces.concat([traces[i] for i in real]), h0, period)

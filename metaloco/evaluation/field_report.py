@@ -230,16 +230,17 @@ def field_proportions_table(table: dict) -> str:
 
     def figures(row: dict) -> list[str]:
         if not row["supported"]:
-            return ["-", "-", "-"]
-        return [_cell([row["survival"]], 3), _cell([row.get("score")], 3), _cell([row["success"]], 3)]
+            return [str(row["episodes"]), "-", "-", "-"]
+        return [str(row["episodes"]), _cell([row["survival"]], 3), _cell([row.get("score")], 3),
+                _cell([row["success"]], 3)]
 
     lines = [[r["name"], (r["score_name"] or "-").replace("|", "\\|"), *figures(r), *figures(r["real_proportions"])]
              for r in rows]
     robots = rows[0]["real_proportions"]["robots"]
     return _table(f"Field test on the {robots} test robots proportioned like real ones (stance height at most "
                   f"{wheelbase:.2f} times half the wheelbase and {track:.2f} times half the track, the templates' "
-                  "largest)", ["row", "score", "all: survival", "all: score", "all: success",
-                              "real proportions: survival", "real proportions: score",
+                  "largest)", ["row", "score", "all: episodes", "all: survival", "all: score", "all: success",
+                              "real proportions: episodes", "real proportions: survival", "real proportions: score",
                               "real proportions: success"], lines)
 
 
@@ -258,7 +259,7 @@ def plot_gait_falls(table: dict, path: Path) -> bool:
     names = list(proportions)
     xy = np.array([proportions[n] for n in names])
     wheelbase, track = real_proportions()
-    corner = np.minimum(xy.min(0), (wheelbase, track)) - 0.1
+    lower_left = np.minimum(xy.min(0), (wheelbase, track)) - 0.1
     plt = _figure()
     fig, axes = plt.subplots(1, len(gaits), figsize=(3.2 * len(gaits), 3.4), squeeze=False, sharex=True, sharey=True)
     for ax, gait in zip(axes[0], gaits):
@@ -271,7 +272,7 @@ def plot_gait_falls(table: dict, path: Path) -> bool:
         ax.set_title(f"{gait}: {int(count.sum())} falls / {episodes} episodes", fontsize=10)
         ax.set_xlabel("h0 / half wheelbase")
         ax.grid(alpha=0.3)
-        ax.plot([corner[0], wheelbase, wheelbase], [track, track, corner[1]], "k--", lw=0.8)  # real robots' corner
+        ax.plot([lower_left[0], wheelbase, wheelbase], [track, track, lower_left[1]], "k--", lw=0.8)
     axes[0][0].set_ylabel("h0 / half track")
     for colour, size, label in (("tab:green", 14, "no fall"), ("tab:red", 36, "fell (size: falls)")):
         axes[0][0].scatter([], [], s=size, c=colour, label=label)  # the legend's markers, whatever the first panel has
