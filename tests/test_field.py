@@ -379,3 +379,20 @@ def test_rows_split_at_the_real_robots_proportions():
     assert "on the 1 test robots proportioned like real ones" in md
     assert "| gait/pace/0.2 | contact schedule matched | 6 | 0.333 | 1.000 | 0.333 | 3 | 0.667 | 1.000 | 0.667 |" in md
     assert field_proportions_table({"rows": [{k: v for k, v in row.items() if k != "real_proportions"}]}) == ""
+
+
+def test_feet_down_mid_swing_counts_the_middle_half_of_whole_swings():
+    steps = 100  # 2 s: swings count from 1 s on
+    ref_contact, contact = np.ones((2, steps, 4)), np.ones((2, steps, 4))
+    ref_contact[0, 60:68, 0] = 0.0  # a whole swing of 8 samples: its middle half is samples 62-65
+    contact[0, 60:68, 0] = 0.0
+    contact[0, 62:64, 0] = 1.0  # down for half of its middle, up at its ends
+    ref_contact[0, 95:, 1] = 0.0  # a swing cut by the trace's end
+    ref_contact[0, 10:18, 2] = 0.0  # a swing in the settling second
+    tr = traces(steps, 2, ref_contact=ref_contact, contact=contact)  # episode 1: no swing at all
+    down = field.feet_down_mid_swing(tr)
+    assert down[0] == pytest.approx(0.5) and np.isnan(down[1])
+    alive = np.ones((2, steps), dtype=bool)
+    alive[0, 66:] = False  # a fall inside the swing: not a whole swing any more
+    assert np.isnan(field.feet_down_mid_swing(traces(steps, 2, ref_contact=ref_contact, contact=contact,
+                                                     alive=alive))[0])

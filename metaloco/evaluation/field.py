@@ -20,6 +20,7 @@ Each step's state is recorded and the rows are scored from those traces by the p
   after ``TRACK_SETTLE_S`` where a foot is on the ground exactly when its phase says stance); success: survived,
   matched at least ``GAIT_MATCH`` and tracked within ``FORWARD_TOLERANCE``. Robots whose reach at that gait is
   below ``v`` are not commanded it (the reach rule): their episodes leave the row, counted in ``beyond_reach``;
+  ``feet_down_mid_swing``: the share of each whole swing's middle half with the foot down (``feet_down_mid_swing``);
 - ``gait_switch``: walking at ``SWITCH_SPEED`` through every ordered pair of moving gaits (``switch_timeline``);
   success: survived;
 - ``stand``: ``STAND_WALK_S`` of walking, then a zero command; over ``STAND_S`` after ``STAND_SETTLE_S``: the base's
@@ -262,6 +263,26 @@ def contact_match(tr: Traces, after: float = TRACK_SETTLE_S) -> np.ndarray:
         return np.where(mask, agree, 0.0).sum(1) / mask.sum(1)
 
 
+def feet_down_mid_swing(tr: Traces, after: float = TRACK_SETTLE_S) -> np.ndarray:
+    """Per episode: the share of the samples in the middle half of each swing (a run of the reference's swing phase,
+    whole and alive after ``after`` s) in which the foot is on the ground: a gait that shuffles keeps its feet down
+    where its reference lifts them, which the contact schedule's share, over every sample, hides (the trot: 0 on the
+    joystick line's policies; docs/results.md, "### v75-v79"). NaN without a whole swing."""
+    counted = tr.alive & (tr.times >= after - 1e-9)
+    down, total = np.zeros(len(tr.alive)), np.zeros(len(tr.alive))
+    for e, foot in np.ndindex(tr.ref_contact.shape[0], tr.ref_contact.shape[2]):
+        edges = np.flatnonzero(np.diff(np.r_[0, (tr.ref_contact[e, :, foot] < 0.5).astype(int), 0]))
+        for start, end in zip(edges[::2], edges[1::2]):
+            if start == 0 or end == counted.shape[1] or not counted[e, start:end].all():
+                continue  # cut by the trace's ends, the settling time or a fall
+            quarter = (end - start) / 4
+            middle = slice(int(round(start + quarter)), int(round(end - quarter)))
+            down[e] += (tr.contact[e, middle, foot] > 0.5).sum()
+            total[e] += middle.stop - middle.start
+    with np.errstate(invalid="ignore"):
+        return down / total
+
+
 def stand_scores(tr: Traces, nominal_height: np.ndarray, start: float = STAND_WALK_S + STAND_SETTLE_S) -> dict:
     """Per episode over the samples from ``start`` s: drift (m, first to last alive sample), lift-offs (a foot's
     clearance crossing above ``LIFT_OFF``, counted per foot), the share of foot samples lifted, and the mean
@@ -378,8 +399,10 @@ def gait_row(task: Task, tr: Traces, h0: np.ndarray, period: float) -> dict:
     tr = Traces.concat([tr.episode(e) for e in np.flatnonzero(reach)])
     match, err = contact_match(tr), tracking_errors(tr, "vx")
     ok = ~tr.fell & (match >= GAIT_MATCH) & (err <= FORWARD_TOLERANCE)
+    down = feet_down_mid_swing(tr)
     return _row(task, tr, ok, match, "contact schedule matched", gait=entry.gait, vx=entry.vx,
-                tracking_error=_mean(err[np.isfinite(err)]), beyond_reach=beyond)
+                tracking_error=_mean(err[np.isfinite(err)]), beyond_reach=beyond,
+                feet_down_mid_swing=_mean(down[np.isfinite(down)]))
 
 
 def gait_switch_row(task: Task, tr: Traces, h0: np.ndarray, period: float) -> dict:
@@ -417,7 +440,8 @@ ROWS = {"terrain": terrain_row, "yaw": yaw_row, "lateral": lateral_row, "forward
 # line of two feet under the robot (the pace one side's, the bound a front or hind pair), so how tall a robot
 # stands over that line decides where it falls (docs/results.md, "Where the gaits fall")
 PROPORTION_GROUPS = ("gait", "gait_switch", "stand")
-PROPORTION_FIGURES = ("supported", "episodes", "survival", "success", "score", "tracking_error", "beyond_reach")
+PROPORTION_FIGURES = ("supported", "episodes", "survival", "success", "score", "tracking_error", "beyond_reach",
+                      "feet_down_mid_swing")
 
 
 def unsupported_row(task: Task, note: str) -> dict:

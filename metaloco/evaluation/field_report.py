@@ -108,7 +108,8 @@ def field_tables(groups: Groups) -> str:
                                  "after 1 s, the command limited to each robot's reach (success: within 0.1 m/s)"))
     parts.append(_tracking_table(groups, "gait", "Gaits: the contact schedule matched after 1 s (success: survived, "
                                  "matched >= 0.85, tracking within 0.1 m/s); robots beyond their reach at a gait "
-                                 "are not commanded it"))
+                                 "are not commanded it; feet down mid-swing: the share of each swing's middle half "
+                                 "with the foot on the ground", ("feet_down_mid_swing", "feet down mid-swing")))
     parts.append(_tracking_table(groups, "gait_switch", "Gait switches while walking at 0.3 m/s, every ordered "
                                  "pair of moving gaits (success: survived)"))
     if _names(groups, "stand"):
@@ -150,26 +151,29 @@ def _sequence_table(groups: Groups) -> str:
                   "segment)", header, lines) + f"\n{survival}.\n"
 
 
-def _tracking_table(groups: Groups, group: str, title: str) -> str:
-    """A row per task of ``group``: each label's survival, score and success (the row's note where unsupported)."""
+def _tracking_table(groups: Groups, group: str, title: str, figure: tuple[str, str] | None = None) -> str:
+    """A row per task of ``group``: each label's survival, score and success (the row's note where unsupported),
+    and ``figure`` (a row key and its column's name) where given."""
     names = _names(groups, group)
     if not names:
         return ""
     header = ["row"]
     for label in groups:
         header += [f"{label} survival", f"{label} score", f"{label} success"]
+        header += [f"{label} {figure[1]}"] if figure else []
     lines, score_names = [], set()
     for name in names:
         cells = [name]
         for rows in _rows(groups, name).values():
             live = [r for r in rows if r["supported"]]
             if not live:
-                cells += [rows[0].get("note", "-") if rows else "-", "-", "-"]
+                cells += [rows[0].get("note", "-") if rows else "-", "-", "-"] + (["-"] if figure else [])
                 continue
             score_names |= {r["score_name"] for r in live}
             extra = [r["beyond_reach"] for r in live if r.get("beyond_reach")]
             cells += [_cell([r["survival"] for r in live], 3), _cell([r["score"] for r in live], 3),
                       _cell([r["success"] for r in live], 3) + (f" ({extra[0]} beyond reach)" if extra else "")]
+            cells += [_cell([r.get(figure[0]) for r in live], 3)] if figure else []
         lines.append(cells)
     return _table(title, header, lines) + (f"\nscore: {'; '.join(sorted(score_names))}.\n" if score_names else "")
 
