@@ -100,8 +100,8 @@ def test_the_weight_borne_reference_stands_at_its_height_where_the_plain_one_sin
     env = _env(2, randomization=RandomizationConfig(enabled=False))
     env.set_commands(torch.tensor([0.0, 0.3]), torch.zeros(2), gait=torch.tensor([gait_index("stand"), 0]))
     obs = env.reset()
-    label, taught = labels(env, obs, torch.ones(2, dtype=torch.bool))
-    assert torch.equal(label[0], env.reference_action(True)[0]) and not taught.any()
+    label, labeller = labels(env, obs, torch.ones(2, dtype=torch.bool))
+    assert torch.equal(label[0], env.reference_action(True)[0]) and labeller.tolist() == [-1, -1]
     assert torch.equal(label[1], env.reference_action(False)[1])
     assert not torch.equal(env.reference_action(True)[1], env.reference_action(False)[1])
     # a config of the one switch reads as every gait or none, on the command line too; unknown gaits are refused
@@ -265,6 +265,74 @@ def test_a_layout_teacher_labels_the_layouts_the_warm_start_never_trained_on():
         assert losses["label_error/facing/reference"] == pytest.approx(float(error[:, 3].mean()), rel=1e-4)
         assert ("label_error/back/reference" in losses) == (expected[2] == "reference")
     env.close()
+
+
+def test_a_specialist_labels_the_gaits_it_knows_before_the_other_teachers_and_the_reference():
+    """Go1's and ANYmal-C's pace rows (a cloned gait) learn the pace specialist's action, in cloning and in PPO's
+    reference term at the specialist's weight; Go1's trot the warm start's, ANYmal-C's trot the reference's."""
+    rows = ("trot", "trot", "pace", "pace")  # robots Go1, ANYmal-C, Go1, ANYmal-C
+    env, obs = _walking(rows, episode_length=3, meta_episode_length=1)
+    torch.manual_seed(5)
+    policy = ActorCritic(preset("smoke").policy, env.cfg.obs_dim, 12)
+    warm, pace = _unlike(policy), _unlike(policy)
+    pace_env = replace(env.cfg, joystick=replace(JOYSTICK, gaits=("pace",), gait_share=1.0, stand_share=0.0))
+    pace_knows = teacher_knowledge(pace_env, {"back", "facing"})  # its joystick drew the pace alone: no trot
+    assert sorted(pace_knows.nonzero().tolist()) == sorted([LAYOUT_NAMES.index(k), gait_index("pace")]
+                                                           for k in ("back", "facing"))
+    teachers = (Teacher(pace, pace_env, pace_knows, first=True),
+                Teacher(warm, env.cfg, teacher_knowledge(EnvConfig(), {"back"})))
+    played = _record_references(env)
+    labels = TeacherLabels(teachers, cloned_gaits(CloningConfig(), warm_started=True))
+    storage = RolloutStorage(8, 4, env.cfg.critic_obs_dim, 12, policy.state_size, labelled=True)
+    obs, *_ = collect_rollout(policy, env, storage, obs, policy.initial_state(4), torch.ones(4, dtype=torch.bool),
+                              0.95, 0.95, reference_term=ReferenceTerm(torch.ones(len(GAIT_NAMES)), labels,
+                                                                       torch.tensor([2.0, 0.5])))
+    assert storage.starts[1:].any()
+    with torch.no_grad():
+        taught = {name: t.sequence(storage.obs, t.initial_state(4), storage.starts)[0]
+                  for name, t in (("warm", warm), ("pace", pace))}
+    taught["reference"] = torch.stack(played)
+    for row, name in enumerate(("warm", "reference", "pace", "pace")):
+        scale = float(taught[name][:, row].abs().max())
+        assert torch.allclose(storage.labels[:, row], taught[name][:, row], atol=1e-6 * scale, rtol=0), (row, name)
+    assert storage.label_weights.tolist() == [[0.5, 1.0, 2.0, 2.0]] * 8  # the trot's reference row at its gait's
+    # in cloning too, the specialist first on the pace's rows, which the warm start would leave to the reference
+    cloning = ReferenceCloning(policy, CloningConfig(), teachers)
+    storage = RolloutStorage(6, 4, env.cfg.critic_obs_dim, 12, policy.state_size)
+    obs, *_ = cloning.collect(env, storage, obs, policy.initial_state(4), torch.ones(4, dtype=torch.bool), 0.95, 0.95)
+    with torch.no_grad():
+        specialist = pace.sequence(storage.obs, pace.initial_state(4), storage.starts)[0]
+    scale = float(specialist[:, 2:].abs().max())
+    assert torch.allclose(storage.actions[:, 2:], specialist[:, 2:], atol=1e-6 * scale, rtol=0)
+    env.close()
+
+
+def test_a_run_puts_its_specialists_first_weighs_them_in_the_reference_term_and_refuses_them_alone(tmp_path):
+    cfg = _cloning_cfg(1, 0)
+    policy = ActorCritic(cfg.policy, cfg.env.obs_dim, 12)
+    save_checkpoint(tmp_path / "warm.pt", policy, None, cfg, [GO1], {"iteration": 0, "samples": 0, "wall_time": 0.0})
+    pace_cfg = _cloning_cfg(1, 0)
+    pace_cfg.env.joystick = replace(pace_cfg.env.joystick, gaits=("pace",), gait_share=1.0, stand_share=0.0)
+    save_checkpoint(tmp_path / "pace.pt", _unlike(policy), None, pace_cfg, [GO1, ANYMAL_C],
+                    {"iteration": 0, "samples": 0, "wall_time": 0.0})
+    run_cfg = _cloning_cfg(1, 0, tmp_path / "warm.pt")
+    run_cfg.ppo.reference_coef = 1.0
+    run_cfg.cloning.specialists, run_cfg.cloning.specialist_weight = (str(tmp_path / "pace.pt"),), 2.0
+    trainer = Trainer(run_cfg, tmp_path / "run", log_tensorboard=False)
+    # the warm start's weight (teacher_weight 0) leaves it out of the term: the specialist alone, at its weight
+    (specialist,) = trainer.reference_term.teachers.teachers
+    assert specialist.first and sorted(specialist.knows.nonzero().tolist()) == sorted(
+        [LAYOUT_NAMES.index(k), gait_index("pace")] for k in ("back", "facing"))
+    assert trainer.reference_term.teacher_weights.tolist() == [2.0]
+    assert trainer.teachers_digest.count("+") == 1  # the specialist's and the warm start's, checked on a resume
+    trainer.close()
+    for owner, name, value, message in ((None, "init_from", None, "specialists teach beside a warm start"),
+                                        ("cloning", "specialist_weight", -1.0, "specialist_weight must be >= 0"),
+                                        ("ppo", "reference_coef", 0.0, "give --reference-coef > 0 too")):
+        bad = copy.deepcopy(run_cfg)
+        setattr(getattr(bad, owner) if owner else bad, name, value)
+        with pytest.raises(MetalocoError, match=message):
+            Trainer(bad, tmp_path / "bad", log_tensorboard=False)
 
 
 def test_a_run_takes_its_layout_teachers_knowledge_from_its_checkpoint(tmp_path):
@@ -480,7 +548,7 @@ def test_the_teachers_kept_beside_ppo_label_the_rows_they_know_at_their_weight()
     labels = TeacherLabels(teachers, cloned_gaits(CloningConfig(), warm_started=True))
     storage = RolloutStorage(8, 4, env.cfg.critic_obs_dim, 12, policy.state_size, labelled=True)
     collect_rollout(policy, env, storage, obs, policy.initial_state(4), torch.ones(4, dtype=torch.bool), 0.95, 0.95,
-                    reference_term=ReferenceTerm(gait_weights, labels, 0.5))
+                    reference_term=ReferenceTerm(gait_weights, labels, torch.tensor([0.5])))
     assert storage.starts[1:].any()
     with torch.no_grad():
         taught, _ = teacher.sequence(storage.obs, teacher.initial_state(4), storage.starts)
@@ -499,7 +567,7 @@ def test_a_run_keeps_its_teachers_beside_ppo_checks_them_on_resume_and_refuses_t
     run_cfg = _cloning_cfg(2, 0, source)
     run_cfg.ppo.reference_coef, run_cfg.cloning.teacher_weight = 1.0, 0.5
     trainer = Trainer(run_cfg, tmp_path / "run", log_tensorboard=False)
-    assert trainer.cloning is None and trainer.reference_term.teacher_weight == 0.5
+    assert trainer.cloning is None and trainer.reference_term.teacher_weights.tolist() == [0.5]
     trainer.train(progress=False)
     assert (trainer.storage.label_weights == 0.5).all()  # every row a knees-back trot, which the warm start knows
     assert load_checkpoint(tmp_path / "run" / "checkpoint.pt")["progress"]["teacher"] == trainer.teachers_digest

@@ -45,6 +45,14 @@ labels. ``CloningConfig.reference_lateral`` False commands those layouts no late
 (``teachable_lateral``, ``LocomotionEnv.restrict_lateral``), so their trot has one teacher: in v44 (v41's recipe
 with it) their label error on the teacher's rows fell to 0.007-0.010 and their trot survived 1.000 / 0.925 of the
 field's episodes, their other gaits 0.05-0.15 below v41's.
+
+Specialists (``CloningConfig.specialists``) are checkpoints trained on one gait or a few (their joystick's gaits at a
+gait share of 1) on the robots a universal policy falls on at them: a universal run gives a robot tall for its track
+about 0.2 M samples of pace in 5 M, and a specialist given 5 M samples of the pace on 128 such robots kept every
+knees-back test robot up at it (the universal policy: 0.575 / 0.675 of the field's pace episodes). They label the rows
+of the gaits they know before every other teacher and the reference, cloned gait or not, in cloning and in PPO's
+reference term (at ``CloningConfig.specialist_weight``): the universal policy learns their actions by regression where
+PPO alone would need the samples the specialist had.
 """
 
 from __future__ import annotations
@@ -100,6 +108,11 @@ class CloningConfig:
     # A config written when this was one switch (true: every reference label) still reads: true as every gait, false
     # as none, on the command line too (``--set cloning.weight_borne=true``).
     weight_borne: tuple[str, ...] = ()
+    # Checkpoints of gait specialists (module docstring): each labels the gaits and layouts it knows
+    # (``teacher_knowledge``) before the other teachers and the reference. (): none.
+    specialists: tuple[str, ...] = ()
+    # Weight of the specialists' labels in PPO's reference term, relative to ``PPOConfig.reference_coef``.
+    specialist_weight: float = 1.0
 
     def __post_init__(self) -> None:
         borne = (self.weight_borne,) if isinstance(self.weight_borne, str) else self.weight_borne
@@ -135,9 +148,10 @@ def reference_weights(cloning: CloningConfig, ppo: PPOConfig, warm_started: bool
 
 def teacher_knowledge(env: EnvConfig, layouts: set[str]) -> torch.Tensor:
     """(layouts, gaits) bool, ``LAYOUT_NAMES`` by ``GAIT_NAMES``: what a policy trained in ``env`` on robots of
-    ``layouts`` knows: its gait, the gaits its joystick drew and the stand where it stood."""
+    ``layouts`` knows: its gait where its joystick kept it in some draws, the gaits its joystick drew and the stand
+    where it stood."""
     joystick = env.joystick
-    gaits = {env.gait, *(joystick.gaits if joystick.gait_share > 0 else ())}
+    gaits = {*(joystick.gaits if joystick.gait_share > 0 else ()), *((env.gait,) if joystick.gait_share < 1 else ())}
     if joystick.stand_share > 0 and joystick.stand_below > 0:
         gaits.add("stand")
     return torch.tensor([[layout in layouts and gait in gaits for gait in GAIT_NAMES] for layout in LAYOUT_NAMES])
@@ -170,6 +184,7 @@ class Teacher:
     policy: ActorCritic
     env: EnvConfig
     knows: torch.Tensor | None = None  # (layouts, gaits) bool on the env's device (``teacher_knowledge``); None: all
+    first: bool = False  # a specialist's: it labels the rows it knows of the cloned gaits too
 
     @property
     def knows_lateral(self) -> bool:
@@ -197,8 +212,8 @@ def teachers_digest(teachers: tuple[Teacher, ...]) -> str | None:
 class TeacherLabels:
     """Each step's labels: the first teacher that knows a free row's layout and gait (``Teacher.labels``) labels it
     with its clean action, the reference the others; free rows are those of the gaits not cloned (``cloned``, by gait
-    index), every row with ``teachers_first``. Each teacher keeps its recurrent state from step to step, cleared
-    where a meta-episode starts, as the policy's is."""
+    index), every row with ``teachers_first`` or for a teacher that comes ``first`` (a specialist). Each teacher keeps
+    its recurrent state from step to step, cleared where a meta-episode starts, as the policy's is."""
 
     def __init__(self, teachers: tuple[Teacher, ...], cloned: torch.Tensor, teachers_first: bool = False,
                  weight_borne: torch.Tensor | None = None):
@@ -209,21 +224,22 @@ class TeacherLabels:
 
     @torch.no_grad()
     def __call__(self, env, obs: torch.Tensor, starts: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """(B, A) the step's labels and (B,) bool, the rows a teacher labelled."""
+        """(B, A) the step's labels and (B,) long, the index of the teacher that labelled each row (-1: the
+        reference)."""
         if self.states is None:
             self.states = [torch.zeros(env.num_envs, t.policy.actor_state_size, device=obs.device)
                            for t in self.teachers]
         keep = (~starts).float()[:, None]
         label = env.reference_action(_borne(self.weight_borne, env))
         free = torch.ones_like(starts) if self.teachers_first else ~self.cloned[env.cmd.gait]
-        taught = torch.zeros_like(starts)
+        labeller = torch.full_like(env.cmd.gait, -1)
         for k, teacher in enumerate(self.teachers):
             action, self.states[k] = teacher.policy.actor_step(self.teacher_observation(env, obs, teacher),
                                                                self.states[k] * keep)
-            mine = free & ~taught & teacher.labels(env)
+            mine = (free | teacher.first) & (labeller < 0) & teacher.labels(env)
             label = torch.where(mine[:, None], env.convert_action(action, teacher.env), label)
-            taught = taught | mine
-        return label, taught
+            labeller = torch.where(mine, k, labeller)
+        return label, labeller
 
     def teacher_observation(self, env, obs: torch.Tensor, teacher: Teacher) -> torch.Tensor:
         """``obs`` as ``teacher``'s action convention has it: the previous action converted (the rest is the same)."""
@@ -244,11 +260,12 @@ def _borne(weight_borne: torch.Tensor | None, env) -> torch.Tensor | bool:
 class ReferenceTerm:
     """The labels of PPO's reference term (``ppo`` module docstring), step by step: the reference's action with its
     gait's weight (``reference_weights``), and, given ``teachers`` (a ``TeacherLabels``), the teachers' actions on
-    the rows they label, at ``teacher_weight`` (``CloningConfig.teacher_weight``)."""
+    the rows they label, at each teacher's weight (``teacher_weights``, one per teacher:
+    ``CloningConfig.teacher_weight`` or ``specialist_weight``)."""
 
-    def __init__(self, gait_weights: torch.Tensor, teachers: TeacherLabels | None = None, teacher_weight: float = 0.0,
-                 weight_borne: torch.Tensor | None = None):
-        self.gait_weights, self.teachers, self.teacher_weight = gait_weights, teachers, teacher_weight
+    def __init__(self, gait_weights: torch.Tensor, teachers: TeacherLabels | None = None,
+                 teacher_weights: torch.Tensor | None = None, weight_borne: torch.Tensor | None = None):
+        self.gait_weights, self.teachers, self.teacher_weights = gait_weights, teachers, teacher_weights
         self.weight_borne = weight_borne  # as TeacherLabels' (given teachers, their TeacherLabels labels)
 
     def __call__(self, env, obs: torch.Tensor, starts: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -256,13 +273,13 @@ class ReferenceTerm:
         weights = self.gait_weights[env.cmd.gait]
         if self.teachers is None:
             return env.reference_action(_borne(self.weight_borne, env)), weights
-        label, taught = self.teachers(env, obs, starts)
-        return label, torch.where(taught, torch.full_like(weights, self.teacher_weight), weights)
+        label, labeller = self.teachers(env, obs, starts)
+        return label, torch.where(labeller >= 0, self.teacher_weights[labeller.clamp(min=0)], weights)
 
 
 class ReferenceCloning:
-    """Collection with teachers' actions and the cloning update, for ``policy`` on ``env``; ``teachers``: the warm
-    start's first (none without one), then the layout teacher's."""
+    """Collection with teachers' actions and the cloning update, for ``policy`` on ``env``; ``teachers``: the
+    specialists first, then the warm start's (none without one), then the layout teacher's."""
 
     def __init__(self, policy: ActorCritic, cfg: CloningConfig, teachers: tuple[Teacher, ...] = (),
                  world: World = World()):
@@ -289,8 +306,8 @@ class ReferenceCloning:
         for _ in range(storage.steps):
             state = state * (~starts).float()[:, None]
             mean, value, next_state = self.policy.step(obs, state)
-            label, taught = self.labels(env, obs, starts)
-            group = taught.long() * len(LAYOUT_NAMES) + env.slot_layout  # (labeller, layout) flattened
+            label, labeller = self.labels(env, obs, starts)
+            group = (labeller >= 0).long() * len(LAYOUT_NAMES) + env.slot_layout  # (labeller, layout) flattened
             errors[0].view(-1).index_add_(0, group, ((mean - label) ** 2).mean(-1))
             errors[1].view(-1).index_add_(0, group, torch.ones_like(value))
             executed = torch.where(by_student, mean, label)

@@ -192,19 +192,21 @@ class Trainer:
         # Reference cloning, until its samples are spent and PPO's first iteration has reset the optimizer (a
         # checkpoint says whether that happened: samples alone do not, a resume may change the samples per iteration)
         cloning = 0 < cfg.cloning.samples and (not resume or data["progress"].get("cloning", False))
-        if cfg.cloning.teacher_weight < 0:
-            raise MetalocoError(f"cloning's teacher_weight must be >= 0, got {cfg.cloning.teacher_weight}")
-        teacher_term = cfg.cloning.teacher_weight > 0
-        if teacher_term and cfg.ppo.reference_coef <= 0:
-            raise MetalocoError("cloning's teacher_weight weighs the teachers in PPO's reference term: give "
-                                "--reference-coef > 0 too")
+        for name in ("teacher_weight", "specialist_weight"):
+            if getattr(cfg.cloning, name) < 0:
+                raise MetalocoError(f"cloning's {name} must be >= 0, got {getattr(cfg.cloning, name)}")
+        specialist_term = bool(cfg.cloning.specialists) and cfg.cloning.specialist_weight > 0
+        teacher_term = cfg.cloning.teacher_weight > 0 or specialist_term
+        if teacher_term and cfg.ppo.reference_coef <= 0 and not (specialist_term and cloning):
+            raise MetalocoError("cloning's teacher_weight and specialists weigh the teachers in PPO's reference term: "
+                                "give --reference-coef > 0 too")
         teachers = self._teachers() if cloning or teacher_term else ()
         if teacher_term and not teachers:
             raise MetalocoError("cloning's teacher_weight needs a teacher: give --init-from")
         self.teachers_digest = teachers_digest(teachers)
         saved = data["progress"].get("teacher") if resume else None
         if saved is not None and self.teachers_digest is not None and saved != self.teachers_digest:
-            sources = " or ".join(filter(None, (cfg.init_from, cfg.cloning.layout_teacher)))
+            sources = " or ".join(filter(None, (*cfg.cloning.specialists, cfg.init_from, cfg.cloning.layout_teacher)))
             raise MetalocoError(f"{sources} is not the policy this run began learning from (it changed since); "
                                 "restore it to resume, or start a new run")
         self.cloning = ReferenceCloning(self.policy, cfg.cloning, teachers, self.world) if cloning else None
@@ -217,10 +219,15 @@ class Trainer:
         if cfg.ppo.reference_coef > 0:
             warm_started = cfg.init_from is not None
             borne = weight_borne_gaits(cfg.cloning, self.device)
-            labels = (TeacherLabels(teachers, cloned_gaits(cfg.cloning, warm_started).to(self.device),
-                                    cfg.cloning.teachers_first, borne) if teacher_term else None)
+            # the teachers that weigh in the term (a weight of 0 labels as the reference's zero weight would)
+            weighed = [(t, cfg.cloning.specialist_weight if t.first else cfg.cloning.teacher_weight) for t in teachers]
+            weighed = [(t, w) for t, w in weighed if w > 0] if teacher_term else []
+            labels = (TeacherLabels(tuple(t for t, _ in weighed),
+                                    cloned_gaits(cfg.cloning, warm_started).to(self.device),
+                                    cfg.cloning.teachers_first, borne) if weighed else None)
+            teacher_weights = torch.tensor([w for _, w in weighed], device=self.device)
             self.reference_term = ReferenceTerm(reference_weights(cfg.cloning, cfg.ppo, warm_started).to(self.device),
-                                                labels, cfg.cloning.teacher_weight, borne)
+                                                labels, teacher_weights, borne)
         if self.world.main:  # written once every check has passed: a refused run leaves the folder as it was
             if not resume:
                 self.run_dir.mkdir(parents=True, exist_ok=True)
@@ -331,23 +338,27 @@ class Trainer:
                 self.policy.log_std.fill_(math.log(self.cfg.init_std))
 
     def _teachers(self) -> tuple[Teacher, ...]:
-        """Reference cloning's teachers for the gaits it does not clone: the warm start's policy as it was (read
-        again from ``init_from`` on a resume; their digests are checked), then ``CloningConfig.layout_teacher``'s;
-        each knows the layouts of its checkpoint's robots and the gaits of its config (``teacher_knowledge``)."""
-        layout_teacher = self.cfg.cloning.layout_teacher
+        """Reference cloning's teachers: ``CloningConfig.specialists`` first (they label their gaits, cloned or not),
+        then for the gaits it does not clone the warm start's policy as it was (read again from ``init_from`` on a
+        resume; their digests are checked), then ``CloningConfig.layout_teacher``'s; each knows the layouts of its
+        checkpoint's robots and the gaits of its config (``teacher_knowledge``)."""
+        layout_teacher, specialists = self.cfg.cloning.layout_teacher, self.cfg.cloning.specialists
         if self.cfg.init_from is None:
             if layout_teacher is not None:
                 raise MetalocoError("cloning's layout_teacher teaches beside a warm start: give --init-from too")
+            if specialists:
+                raise MetalocoError("cloning's specialists teach beside a warm start: give --init-from too")
             return ()
         teachers = []
-        sources = [("--init-from", self.cfg.init_from)]
+        sources = [("cloning.specialists", path, True) for path in specialists]
+        sources.append(("--init-from", self.cfg.init_from, False))
         if layout_teacher is not None:
-            sources.append(("cloning.layout_teacher", layout_teacher))
-        for option, path in sources:
+            sources.append(("cloning.layout_teacher", layout_teacher, False))
+        for option, path, first in sources:
             teacher = copy.deepcopy(self.policy)
             source, layouts = self._load_policy(teacher, Path(path), option)
             knows = teacher_knowledge(source.env, layouts).to(self.device)
-            teachers.append(Teacher(teacher.requires_grad_(False), source.env, knows))
+            teachers.append(Teacher(teacher.requires_grad_(False), source.env, knows, first))
         return tuple(teachers)
 
     def _load_policy(self, policy: ActorCritic, path: Path,
