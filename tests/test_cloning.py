@@ -328,7 +328,8 @@ def test_a_run_puts_its_specialists_first_weighs_them_in_the_reference_term_and_
     trainer.close()
     for owner, name, value, message in ((None, "init_from", None, "specialists teach beside a warm start"),
                                         ("cloning", "specialist_weight", -1.0, "specialist_weight must be >= 0"),
-                                        ("ppo", "reference_coef", 0.0, "give --reference-coef > 0 too")):
+                                        ("ppo", "reference_coef", 0.0, "specialists teach in cloning"),
+                                        ("cloning", "specialist_weight", 0.0, "specialists teach in cloning")):
         bad = copy.deepcopy(run_cfg)
         setattr(getattr(bad, owner) if owner else bad, name, value)
         with pytest.raises(MetalocoError, match=message):

@@ -195,11 +195,15 @@ class Trainer:
         for name in ("teacher_weight", "specialist_weight"):
             if getattr(cfg.cloning, name) < 0:
                 raise MetalocoError(f"cloning's {name} must be >= 0, got {getattr(cfg.cloning, name)}")
-        specialist_term = bool(cfg.cloning.specialists) and cfg.cloning.specialist_weight > 0
+        if cfg.cloning.teacher_weight > 0 and cfg.ppo.reference_coef <= 0:
+            raise MetalocoError("cloning's teacher_weight weighs the teachers in PPO's reference term: give "
+                                "--reference-coef > 0 too")
+        specialist_term = bool(cfg.cloning.specialists) and cfg.cloning.specialist_weight > 0 \
+            and cfg.ppo.reference_coef > 0
+        if cfg.cloning.specialists and not (specialist_term or cloning):
+            raise MetalocoError("cloning's specialists teach in cloning (--clone-samples) or in PPO's reference term "
+                                "(--reference-coef > 0 with cloning.specialist_weight > 0): give one")
         teacher_term = cfg.cloning.teacher_weight > 0 or specialist_term
-        if teacher_term and cfg.ppo.reference_coef <= 0 and not (specialist_term and cloning):
-            raise MetalocoError("cloning's teacher_weight and specialists weigh the teachers in PPO's reference term: "
-                                "give --reference-coef > 0 too")
         teachers = self._teachers() if cloning or teacher_term else ()
         if teacher_term and not teachers:
             raise MetalocoError("cloning's teacher_weight needs a teacher: give --init-from")
