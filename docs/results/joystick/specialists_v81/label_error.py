@@ -2,12 +2,13 @@
 test's gait row ROW (default gait/pace/0.2) on the 40 knees-back test robots, the specialist labelling each step as
 PPO's reference term does (``TeacherLabels``, its recurrent state carried along). Per robot group, those tall for
 their track (stance height over half track above 3.15) and the rest: the mean squared action difference over the
-steps the robot stands (actions in the policy's units, 12 joints) and the row's survival.
+steps before a fall (actions in the policy's units, 12 joints) and the row's survival.
 
     python label_error.py SPECIALIST CHECKPOINT [CHECKPOINT ...] [--row ROW]
 
-docs/results.md, "### v81-v85": `python docs/results/joystick/specialists_v81/label_error.py
-docs/results/joystick/specialists_v81/spec_pace/checkpoint.pt runs/v84/checkpoint.pt`.
+docs/results.md, "### v81-v87": `python docs/results/joystick/specialists_v81/label_error.py
+docs/results/joystick/specialists_v81/spec_pace/checkpoint.pt
+docs/results/joystick/specialists_v81/v84/checkpoint.pt`.
 """
 import argparse
 
