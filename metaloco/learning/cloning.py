@@ -52,7 +52,9 @@ about 0.2 M samples of pace in 5 M, and a specialist given 5 M samples of the pa
 knees-back test robot up at it (the universal policy: 0.575 / 0.675 of the field's pace episodes). They label the rows
 of the gaits they know before every other teacher and the reference, cloned gait or not, in cloning and in PPO's
 reference term (at ``CloningConfig.specialist_weight``): the universal policy learns their actions by regression where
-PPO alone would need the samples the specialist had.
+PPO alone would need the samples the specialist had. At weight 5 the pace specialist lifted the joystick line's
+knees-back gait rows (v84, v86, seeds 0 and 1: mean survival 0.885 and 0.890, the pace at 0.5 m/s 0.825 and 0.850;
+the same recipe without it 0.827 and 0.675; docs/results.md, "### v81-v87").
 """
 
 from __future__ import annotations
@@ -111,8 +113,9 @@ class CloningConfig:
     # Checkpoints of gait specialists (module docstring): each labels the gaits and layouts it knows
     # (``teacher_knowledge``) before the other teachers and the reference. (): none.
     specialists: tuple[str, ...] = ()
-    # Weight of the specialists' labels in PPO's reference term, relative to ``PPOConfig.reference_coef``.
-    specialist_weight: float = 1.0
+    # Weight of the specialists' labels in PPO's reference term, relative to ``PPOConfig.reference_coef``. 5: on the
+    # joystick line a pace specialist at 1 gained nothing, at 5 it did at two seeds, at 10 the walk gave it back.
+    specialist_weight: float = 5.0
 
     def __post_init__(self) -> None:
         borne = (self.weight_borne,) if isinstance(self.weight_borne, str) else self.weight_borne
