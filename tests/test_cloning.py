@@ -334,6 +334,13 @@ def test_a_run_puts_its_specialists_first_weighs_them_in_the_reference_term_and_
         setattr(getattr(bad, owner) if owner else bad, name, value)
         with pytest.raises(MetalocoError, match=message):
             Trainer(bad, tmp_path / "bad", log_tensorboard=False)
+    # specialists that teach in cloning alone: the run resumes once its cloning is over
+    clone_only = _cloning_cfg(2, 1, tmp_path / "warm.pt")
+    clone_only.cloning.specialists = run_cfg.cloning.specialists
+    Trainer(clone_only, tmp_path / "clone_only", log_tensorboard=False).train(progress=False)
+    resumed = Trainer(clone_only, tmp_path / "clone_only", resume=True, log_tensorboard=False)
+    assert resumed.cloning is None and resumed.reference_term is None
+    resumed.close()
 
 
 def test_a_run_takes_its_layout_teachers_knowledge_from_its_checkpoint(tmp_path):

@@ -200,7 +200,8 @@ class Trainer:
                                 "--reference-coef > 0 too")
         specialist_term = bool(cfg.cloning.specialists) and cfg.cloning.specialist_weight > 0 \
             and cfg.ppo.reference_coef > 0
-        if cfg.cloning.specialists and not (specialist_term or cloning):
+        # the configured cloning, not this start's: a resumed run's cloning may be over
+        if cfg.cloning.specialists and not (specialist_term or cfg.cloning.samples > 0):
             raise MetalocoError("cloning's specialists teach in cloning (--clone-samples) or in PPO's reference term "
                                 "(--reference-coef > 0 with cloning.specialist_weight > 0): give one")
         teacher_term = cfg.cloning.teacher_weight > 0 or specialist_term
@@ -223,7 +224,7 @@ class Trainer:
         if cfg.ppo.reference_coef > 0:
             warm_started = cfg.init_from is not None
             borne = weight_borne_gaits(cfg.cloning, self.device)
-            # the teachers that weigh in the term (a weight of 0 labels as the reference's zero weight would)
+            # the teachers that weigh in the term: one at weight 0 stays out, its rows learn the reference
             weighed = [(t, cfg.cloning.specialist_weight if t.first else cfg.cloning.teacher_weight) for t in teachers]
             weighed = [(t, w) for t, w in weighed if w > 0] if teacher_term else []
             labels = (TeacherLabels(tuple(t for t, _ in weighed),
