@@ -296,6 +296,8 @@ def test_a_specialist_labels_the_gaits_it_knows_before_the_other_teachers_and_th
         scale = float(taught[name][:, row].abs().max())
         assert torch.allclose(storage.labels[:, row], taught[name][:, row], atol=1e-6 * scale, rtol=0), (row, name)
     assert storage.label_weights.tolist() == [[0.5, 1.0, 2.0, 2.0]] * 8  # the trot's reference row at its gait's
+    with pytest.raises(ValueError, match="one per teacher"):
+        ReferenceTerm(torch.ones(len(GAIT_NAMES)), labels, torch.tensor([2.0]))
     # in cloning too, the specialist first on the pace's rows, which the warm start would leave to the reference
     cloning = ReferenceCloning(policy, CloningConfig(), teachers)
     storage = RolloutStorage(6, 4, env.cfg.critic_obs_dim, 12, policy.state_size)

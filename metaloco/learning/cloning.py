@@ -19,7 +19,8 @@ PPO then starts with a fresh optimizer.
 
 A second teacher (``CloningConfig.layout_teacher``, a checkpoint) takes the rows of the gaits not cloned whose robot's
 leg layout the warm start never trained on: a teacher labels only the layouts and gaits its own training had
-(``teacher_knowledge``), the warm start first, the rows no teacher knows learn the reference. The joystick line knows
+(``teacher_knowledge``), the warm start before it (specialists, below, before both), the rows no teacher knows learn
+the reference. The joystick line knows
 the planner's gaits on knees-back robots alone, and 5 M samples of PPO on the shipped default's 70 robots of every
 layout (v24: from v14 at 25 M samples) left the other layouts near zero reward (0.002-0.017 a step over their last
 40 iterations, the knees-back robots' 0.077), where the shipped default walks them all: it teaches them the trot.
@@ -47,14 +48,15 @@ with it) their label error on the teacher's rows fell to 0.007-0.010 and their t
 field's episodes, their other gaits 0.05-0.15 below v41's.
 
 Specialists (``CloningConfig.specialists``) are checkpoints trained on one gait or a few (their joystick's gaits at a
-gait share of 1) on the robots a universal policy falls on at them: a universal run gives a robot tall for its track
-about 0.2 M samples of pace in 5 M, and a specialist given 5 M samples of the pace on 128 such robots kept every
-knees-back test robot up at it (the universal policy: 0.575 / 0.675 of the field's pace episodes). They label the rows
+gait share of 1) on the robots a universal policy falls on at them: a universal run gives its robots tall for their
+track (40 of 128) about 0.2 M samples of pace together in 5 M, and a specialist given 5 M samples of the pace on 128
+such robots kept every knees-back test robot up at it (v74, the universal policy it started from: 0.575 / 0.675 of
+the field's pace episodes). They label the rows
 of the gaits they know before every other teacher and the reference, cloned gait or not, in cloning and in PPO's
 reference term (at ``CloningConfig.specialist_weight``): the universal policy learns their actions by regression where
 PPO alone would need the samples the specialist had. At weight 5 the pace specialist lifted the joystick line's
 knees-back gait rows (v84, v86, seeds 0 and 1: mean survival 0.885 and 0.890, the pace at 0.5 m/s 0.825 and 0.850;
-the same recipe without it 0.827 and 0.675; docs/results.md, "### v81-v87").
+the same recipe without it 0.827, the pace at 0.5 m/s 0.675; docs/results.md, "### v81-v87").
 """
 
 from __future__ import annotations
@@ -114,7 +116,8 @@ class CloningConfig:
     # (``teacher_knowledge``) before the other teachers and the reference. (): none.
     specialists: tuple[str, ...] = ()
     # Weight of the specialists' labels in PPO's reference term, relative to ``PPOConfig.reference_coef``. 5: on the
-    # joystick line a pace specialist at 1 gained nothing, at 5 it did at two seeds, at 10 the walk gave it back.
+    # joystick line the pace and bound specialists at 1 gained nothing (v81), the pace's at 5 did at two seeds, at 10
+    # the walk gave it back.
     specialist_weight: float = 5.0
 
     def __post_init__(self) -> None:
@@ -178,11 +181,11 @@ def teachable_lateral(teachers: tuple[Teacher, ...]) -> torch.Tensor:
 
 @dataclass
 class Teacher:
-    """The warm start's policy as the teacher of the gaits not cloned, with the environment config it was trained
-    in: its action convention (its actions converted to the run's, ``LocomotionEnv.convert_action``, and its
-    previous-action input shown in its own, ``LocomotionEnv.observed_action``) and observation (a teacher that
-    never saw lateral commands, its input at zero weight, would teach the trot to ignore them, so rows with one
-    learn the reference)."""
+    """A teacher's policy (the warm start's, the layout teacher's or a specialist's; module docstring), with the
+    environment config it was trained in: its action convention (its actions converted to the run's,
+    ``LocomotionEnv.convert_action``, and its previous-action input shown in its own,
+    ``LocomotionEnv.observed_action``) and observation (a teacher that never saw lateral commands, its input at zero
+    weight, would teach the trot to ignore them, so rows with one learn the reference)."""
 
     policy: ActorCritic
     env: EnvConfig
@@ -215,8 +218,9 @@ def teachers_digest(teachers: tuple[Teacher, ...]) -> str | None:
 class TeacherLabels:
     """Each step's labels: the first teacher that knows a free row's layout and gait (``Teacher.labels``) labels it
     with its clean action, the reference the others; free rows are those of the gaits not cloned (``cloned``, by gait
-    index), every row with ``teachers_first`` or for a teacher that comes ``first`` (a specialist). Each teacher keeps
-    its recurrent state from step to step, cleared where a meta-episode starts, as the policy's is."""
+    index), every row with ``teachers_first`` or for a teacher that comes ``first`` (a specialist). The order of
+    ``teachers`` decides which labels a row both know (``Trainer._teachers`` puts the specialists first). Each teacher
+    keeps its recurrent state from step to step, cleared where a meta-episode starts, as the policy's is."""
 
     def __init__(self, teachers: tuple[Teacher, ...], cloned: torch.Tensor, teachers_first: bool = False,
                  weight_borne: torch.Tensor | None = None):
@@ -268,6 +272,8 @@ class ReferenceTerm:
 
     def __init__(self, gait_weights: torch.Tensor, teachers: TeacherLabels | None = None,
                  teacher_weights: torch.Tensor | None = None, weight_borne: torch.Tensor | None = None):
+        if teachers is not None and (teacher_weights is None or len(teacher_weights) != len(teachers.teachers)):
+            raise ValueError("ReferenceTerm: give teacher_weights, one per teacher")
         self.gait_weights, self.teachers, self.teacher_weights = gait_weights, teachers, teacher_weights
         self.weight_borne = weight_borne  # as TeacherLabels' (given teachers, their TeacherLabels labels)
 

@@ -2,6 +2,8 @@
 ratio RATIO_INDEX (0: stance height over half the wheelbase, 1: over half the track) exceeds RATIO, those the
 universal policies fall on at that gait: the first 128 of its first 1,024 robots above it, with the checkpoint's own
 templates, layouts and seed. Its checkpoint teaches the gait to a universal run (``--set cloning.specialists=...``).
+Every draw is the gait; a zero command still stands (the joystick's ``stand_below``). The run's robots are the script's
+(``robots.json``), not its config's: ``metaloco train --resume`` of it would draw the config's robots instead.
 
     python gait_specialist.py GAIT CHECKPOINT OUT_DIR SAMPLES RATIO_INDEX RATIO [NUM_ENVS]
 
@@ -10,6 +12,7 @@ pace docs/results/joystick/clearance_v75_v79/v76/checkpoint.pt runs/spec_pace 50
 ... runs/spec_bound 5000000 0 2.8`.
 """
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 from metaloco.config import TrainConfig
@@ -27,9 +30,7 @@ runner.training_robots = lambda _cfg: chosen
 cfg.num_robots = len(chosen)
 cfg.init_from = src
 cfg.total_samples = samples
-cfg.env.joystick.gaits = (gait,)
-cfg.env.joystick.gait_share = 1.0
-cfg.env.joystick.stand_share = 0.0
+cfg.env.joystick = replace(cfg.env.joystick, gaits=(gait,), gait_share=1.0, stand_share=0.0)  # checked as a config
 cfg.snapshot_minutes = ()
 if len(sys.argv) > 7:
     cfg.env.num_envs = int(sys.argv[7])

@@ -18,7 +18,7 @@ import torch
 from metaloco.evaluation.evaluate import select_robots
 from metaloco.evaluation.field import run_field, scene_models, select_tasks
 from metaloco.learning.checkpoint import load_checkpoint, policy_from_checkpoint
-from metaloco.learning.cloning import Teacher, TeacherLabels, teacher_knowledge
+from metaloco.learning.cloning import CloningConfig, Teacher, TeacherLabels, cloned_gaits, teacher_knowledge
 from metaloco.robots.spec import RobotSpec
 
 TALL = 3.15
@@ -37,14 +37,13 @@ teacher = Teacher(teacher_policy.requires_grad_(False), teacher_cfg.env, teacher
 tasks = select_tasks((args.row,))
 
 
-
 class LabelError:
     """The policy as ``run_field`` steps it, keeping its last action, and the ``on_step`` that compares it with the
     specialist's label (``on_step`` sees the step before the physics)."""
 
     def __init__(self, policy, num_robots: int):
         self.policy, self.actor_state_size = policy, policy.actor_state_size
-        self.labels = TeacherLabels((teacher,), torch.ones(1, dtype=torch.bool), teachers_first=True)
+        self.labels = TeacherLabels((teacher,), cloned_gaits(CloningConfig(), warm_started=True))
         self.error, self.steps = np.zeros(num_robots), np.zeros(num_robots)
         self.action = None
 
@@ -57,6 +56,8 @@ class LabelError:
         return self.action, state
 
     def __call__(self, jobs, t, env, obs, state, alive):
+        if t == 0:  # a new batch: the specialist's state sized to it
+            self.labels.states = None
         label, labeller = self.labels(env, obs, torch.full((env.num_envs,), t == 0))
         mine = (alive & (labeller == 0)).numpy()
         diff = ((self.action - label) ** 2).mean(1).numpy()
@@ -69,6 +70,8 @@ class LabelError:
 for path in args.checkpoints:
     data = load_checkpoint(path)
     policy, cfg = policy_from_checkpoint(data)
+    if cfg.env.layout != teacher_cfg.env.layout:
+        raise SystemExit(f"{path}: its observation is not the specialist's")
     robots, models, _ = select_robots(data["robots"])
     tall = np.array([r.support_ratios[1] > TALL for r in robots])
     probe = LabelError(policy, len(robots))
