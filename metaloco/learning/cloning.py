@@ -56,7 +56,7 @@ of the gaits they know before every other teacher and the reference, cloned gait
 reference term (at ``CloningConfig.specialist_weight``): the universal policy learns their actions by regression where
 PPO alone would need the samples the specialist had. At weight 5 the pace specialist lifted the joystick line's
 knees-back gait rows (v84, v86, seeds 0 and 1: mean survival 0.885 and 0.890, the pace at 0.5 m/s 0.825 and 0.850;
-the same recipe without it 0.827 and 0.842, the pace at 0.5 m/s 0.675 and 0.700; docs/results.md, "### v81-v88").
+the same recipe without it 0.827 and 0.842, the pace at 0.5 m/s 0.675 and 0.700; docs/results.md, "### v81-v89").
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ Every draw is the gait; a zero command still stands (the joystick's ``stand_belo
 
     python gait_specialist.py GAIT CHECKPOINT OUT_DIR SAMPLES RATIO_INDEX RATIO [NUM_ENVS]
 
-docs/results.md, "### v81-v88": the pace specialist, `python docs/results/joystick/specialists_v81/gait_specialist.py
+docs/results.md, "### v81-v89": the pace specialist, `python docs/results/joystick/specialists_v81/gait_specialist.py
 pace docs/results/joystick/clearance_v75_v79/v76/checkpoint.pt runs/spec_pace 5000000 1 3.15`; the bound's, `bound
 ... runs/spec_bound 5000000 0 2.8`.
 """

@@ -6,7 +6,7 @@ steps before a fall (actions in the policy's units, 12 joints) and the row's sur
 
     python label_error.py SPECIALIST CHECKPOINT [CHECKPOINT ...] [--row ROW]
 
-docs/results.md, "### v81-v88": `python docs/results/joystick/specialists_v81/label_error.py
+docs/results.md, "### v81-v89": `python docs/results/joystick/specialists_v81/label_error.py
 docs/results/joystick/specialists_v81/spec_pace/checkpoint.pt
 docs/results/joystick/specialists_v81/v84/checkpoint.pt`.
 """
