@@ -19,44 +19,42 @@ PPO then starts with a fresh optimizer.
 
 A second teacher (``CloningConfig.layout_teacher``, a checkpoint) takes the rows of the gaits not cloned whose robot's
 leg layout the warm start never trained on: a teacher labels only the layouts and gaits its own training had
-(``teacher_knowledge``), the warm start before it (specialists, below, before both), the rows no teacher knows learn
-the reference. The joystick line knows
-the planner's gaits on knees-back robots alone, and 5 M samples of PPO on the shipped default's 70 robots of every
-layout (v24: from v14 at 25 M samples) left the other layouts near zero reward (0.002-0.017 a step over their last
-40 iterations, the knees-back robots' 0.077), where the shipped default walks them all: it teaches them the trot.
-With the cloned gaits' rule the knees-back robots' gaits learn the reference for the cloning's samples too, and
-after 1 M samples of it and 4 M of PPO (v27) the knees-back walk at 0.5 m/s survived 0.333 of the field's episodes
-(v22, the same warm start without the layouts: 0.821). ``CloningConfig.teachers_first`` lets a teacher keep the
-cloned gaits it knows; off by default: with it (v28) the knees-back walk at 0.5 m/s came back to 0.564 and the bound
-rose, but the pace and pronk fell and the other layouts' trot survived 0.400 / 0.400 (v27: 0.575 / 0.500).
-In PPO after the cloning v27 lost part of the trot it had cloned; ``CloningConfig.teacher_weight`` keeps the teachers
-beside PPO as the reference term keeps the reference (``ReferenceTerm``): the rows they label in cloning go on
-learning their actions, at that weight. At 1 (v30, from v23) the other layouts' trot tracked closer but survived no
-more (0.450 of the field's episodes at 0.2 and 0.5 m/s), though the shipped default's labels, executed, keep every
-robot of the layouts test set up: the student does not learn them closely enough. Off by default.
-The update reports each rollout's label error by leg layout (``label_error/<layout>``): with the warm start's
-statistics refitted (``TrainConfig.refit_normalizer``) and a student share of 0.8 (v38, 3 M samples from v23), the
-knees-back rows' stayed at 0.0015-0.0024 and the other layouts' fell to 0.024-0.036, on the training robots: the
-student does not fit them there either; twice the samples (v41, 6 M) brought them to 0.016-0.021 and the other
-layouts' trot on the field's test robots from 0.700 / 0.675 to 0.875 / 0.850 of the episodes at 0.2 / 0.5 m/s.
-Twice that again (v42, 12 M) brought the error to 0.010-0.013 and the field rows nowhere (each within 0.1 of v41's).
-Split by labeller, the largest error of v42's rollouts is on the other layouts' trot rows with a lateral command,
-which the layout teacher (no lateral input) leaves to the reference: 0.034-0.130, against 0.011-0.015 on the rows it
-labels. ``CloningConfig.reference_lateral`` False commands those layouts no lateral speed while cloning lasts
-(``teachable_lateral``, ``LocomotionEnv.restrict_lateral``), so their trot has one teacher: in v44 (v41's recipe
-with it) their label error on the teacher's rows fell to 0.007-0.010 and their trot survived 1.000 / 0.925 of the
-field's episodes, their other gaits 0.05-0.15 below v41's.
+(``teacher_knowledge``), the warm start before it (specialists, below, before both), the rows no teacher knows learn the
+reference. The joystick line knows the planner's gaits on knees-back robots alone, and 5 M samples of PPO on the shipped
+default's 70 robots of every layout (v24: from v14 at 25 M samples) left the other layouts near zero reward (0.002-0.017
+a step over their last 40 iterations, the knees-back robots' 0.077), where the shipped default walks them all: it
+teaches them the trot. With the cloned gaits' rule the knees-back robots' gaits learn the reference for the cloning's
+samples too, and after 1 M samples of it and 4 M of PPO (v27) the knees-back walk at 0.5 m/s survived 0.333 of the
+field's episodes (v22, the same warm start without the layouts: 0.821). ``CloningConfig.teachers_first`` lets a teacher
+keep the cloned gaits it knows; off by default: with it (v28) the knees-back walk at 0.5 m/s came back to 0.564 and the
+bound rose, but the pace and pronk fell and the other layouts' trot survived 0.400 / 0.400 (v27: 0.575 / 0.500). In PPO
+after the cloning v27 lost part of the trot it had cloned; ``CloningConfig.teacher_weight`` keeps the teachers beside
+PPO as the reference term keeps the reference (``ReferenceTerm``): the rows they label in cloning go on learning their
+actions, at that weight. At 1 (v30, from v23) the other layouts' trot tracked closer but survived no more (0.450 of the
+field's episodes at 0.2 and 0.5 m/s), though the shipped default's labels, executed, keep every robot of the layouts
+test set up: the student does not learn them closely enough. Off by default. The update reports each rollout's label
+error by leg layout (``label_error/<layout>``): with the warm start's statistics refitted
+(``TrainConfig.refit_normalizer``) and a student share of 0.8 (v38, 3 M samples from v23), the knees-back rows' stayed
+at 0.0015-0.0024 and the other layouts' fell to 0.024-0.036, on the training robots: the student does not fit them there
+either; twice the samples (v41, 6 M) brought them to 0.016-0.021 and the other layouts' trot on the field's test robots
+from 0.700 / 0.675 to 0.875 / 0.850 of the episodes at 0.2 / 0.5 m/s. Twice that again (v42, 12 M) brought the error to
+0.010-0.013 and the field rows nowhere (each within 0.1 of v41's). Split by labeller, the largest error of v42's
+rollouts is on the other layouts' trot rows with a lateral command, which the layout teacher (no lateral input) leaves
+to the reference: 0.034-0.130, against 0.011-0.015 on the rows it labels. ``CloningConfig.reference_lateral`` False
+commands those layouts no lateral speed while cloning lasts (``teachable_lateral``, ``LocomotionEnv.restrict_lateral``),
+so their trot has one teacher: in v44 (v41's recipe with it) their label error on the teacher's rows fell to 0.007-0.010
+and their trot survived 1.000 / 0.925 of the field's episodes, their other gaits 0.05-0.15 below v41's.
 
 Specialists (``CloningConfig.specialists``) are checkpoints trained on one gait or a few (their joystick's gaits at a
 gait share of 1) on the robots a universal policy falls on at them: a universal run gives its robots tall for their
 track (40 of 128) about 0.2 M samples of pace together in 5 M, and a specialist given 5 M samples of the pace on 128
-such robots kept every knees-back test robot up at it (v74, the universal policy it started from: 0.575 / 0.675 of
-the field's pace episodes). They label the rows
-of the gaits they know before every other teacher and the reference, cloned gait or not, in cloning and in PPO's
-reference term (at ``CloningConfig.specialist_weight``): the universal policy learns their actions by regression where
-PPO alone would need the samples the specialist had. At weight 5 the pace specialist lifted the joystick line's
-knees-back gait rows (v84, v86, seeds 0 and 1: mean survival 0.885 and 0.890, the pace at 0.5 m/s 0.825 and 0.850;
-the same recipe without it 0.827 and 0.842, the pace at 0.5 m/s 0.675 and 0.700; docs/results.md, "### v81-v89").
+such robots kept every knees-back test robot up at it (v74, the universal policy it started from: 0.575 / 0.675 of the
+field's pace episodes). They label the rows of the gaits they know before every other teacher and the reference, cloned
+gait or not, in cloning and in PPO's reference term (at ``CloningConfig.specialist_weight``): the universal policy
+learns their actions by regression where PPO alone would need the samples the specialist had. At weight 5 the pace
+specialist lifted the joystick line's knees-back gait rows (v84, v86, seeds 0 and 1: mean survival 0.885 and 0.890, the
+pace at 0.5 m/s 0.825 and 0.850; the same recipe without it 0.827 and 0.842, the pace at 0.5 m/s 0.675 and 0.700;
+docs/results.md, "### v81-v89").
 """
 
 from __future__ import annotations
